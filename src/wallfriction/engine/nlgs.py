@@ -1,0 +1,351 @@
+"""Nonlinear Gauss-Seidel on body velocities (matrix-free).
+
+Each sweep visits the contacts in order; at each one it rebuilds the local relative velocity
+from the current body velocities, removes the contact's own contribution (u_free = u - W P),
+solves the local Coulomb problem exactly (:mod:`local_coulomb`), and applies the impulse change
+to the bodies at once. There are three loops, one per contact kind, so that a scene pays only
+for the kinds it has; ``rotation`` is False when no contact has friction, and then angular
+velocities are neither read nor written.
+
+Convergence measure, equivalent to LMGC90's "Quad" norm (QuadDV <= 1 with its ``tol``):
+
+    quad = sqrt( sum_k |W dP_k|^2 / sum_k |W P_k|^2 )
+
+evaluated inline over a sweep, where dP_k is the change of contact k's impulse in that sweep
+and W dP_k the change of its local velocity; the solve stops when quad < tol.
+"""
+
+import math
+
+from wallfriction.engine.jit import kernel
+from wallfriction.engine.local_coulomb import coulomb_diag, coulomb_general, project_cone
+
+
+@kernel
+def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot, rotation):
+    sum_dv = 0.0
+    sum_wp = 0.0
+    for k in range(start, stop):
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - v[j, 0]
+        uy = v[i, 1] - v[j, 1]
+        uz = v[i, 2] - v[j, 2]
+        if rotation:
+            ri = radius[i]
+            rj = radius[j]
+            ox = ri * w[i, 0] + rj * w[j, 0]
+            oy = ri * w[i, 1] + rj * w[j, 1]
+            oz = ri * w[i, 2] + rj * w[j, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation)
+        sum_dv += dv2
+        sum_wp += wp2
+        mi = inv_m[i]
+        mj = inv_m[j]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        v[j, 0] -= dx * mj
+        v[j, 1] -= dy * mj
+        v[j, 2] -= dz * mj
+        if rotation:
+            # n x dP: both grains turn the same way, dw = -(r / I) n x dP
+            cx = ny * dz - nz * dy
+            cy = nz * dx - nx * dz
+            cz = nx * dy - ny * dx
+            si = rot[i]
+            sj = rot[j]
+            w[i, 0] -= si * cx
+            w[i, 1] -= si * cy
+            w[i, 2] -= si * cz
+            w[j, 0] -= sj * cx
+            w[j, 1] -= sj * cy
+            w[j, 2] -= sj * cz
+    return sum_dv, sum_wp
+
+
+@kernel
+def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation):
+    """Local solve of a diagonal-W contact in global components; writes P[k].
+
+    Returns the impulse change and this contact's terms of the Quad measure.
+    """
+    px, py, pz = P[k, 0], P[k, 1], P[k, 2]
+    pn = px * nx + py * ny + pz * nz
+    un = ux * nx + uy * ny + uz * nz
+    wnk = wn[k]
+    qn = un - wnk * pn + bias[k]
+    if rotation:
+        wtk = wt[k]
+        # free tangential velocity u_t - wt P_t, as a 3-vector in the tangent plane
+        qx = (ux - un * nx) - wtk * (px - pn * nx)
+        qy = (uy - un * ny) - wtk * (py - pn * ny)
+        qz = (uz - un * nz) - wtk * (pz - pn * nz)
+    else:
+        wtk = 0.0
+        qx = 0.0
+        qy = 0.0
+        qz = 0.0
+    # The closed form is isotropic in the tangent plane, so the 3-vector q_t can be used as is:
+    # its norm plays the role of |(q_t1, q_t2)|.
+    qt = math.sqrt(qx * qx + qy * qy + qz * qz)
+    if rotation and qt > 0.0:
+        an, at, _ = coulomb_diag(qn, qt, 0.0, wnk, wtk, mu[k])
+        scale = at / qt
+    else:
+        an, _, _ = coulomb_diag(qn, 0.0, 0.0, wnk, 1.0, 0.0)
+        scale = 0.0
+    nPx = an * nx + scale * qx
+    nPy = an * ny + scale * qy
+    nPz = an * nz + scale * qz
+    dx = nPx - px
+    dy = nPy - py
+    dz = nPz - pz
+    P[k, 0] = nPx
+    P[k, 1] = nPy
+    P[k, 2] = nPz
+    dn = dx * nx + dy * ny + dz * nz
+    dt2 = dx * dx + dy * dy + dz * dz - dn * dn
+    at2 = (scale * qt) ** 2
+    dv2 = wnk * wnk * dn * dn + wtk * wtk * dt2
+    wp2 = wnk * wnk * an * an + wtk * wtk * at2
+    return dx, dy, dz, dv2, wp2
+
+
+@kernel
+def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
+                  static_v, rotation):
+    sum_dv = 0.0
+    sum_wp = 0.0
+    for k in range(start, stop):
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - static_v[j, 0]
+        uy = v[i, 1] - static_v[j, 1]
+        uz = v[i, 2] - static_v[j, 2]
+        if rotation:
+            ri = radius[i]
+            ox = ri * w[i, 0]
+            oy = ri * w[i, 1]
+            oz = ri * w[i, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation)
+        sum_dv += dv2
+        sum_wp += wp2
+        mi = inv_m[i]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        if rotation:
+            si = rot[i]
+            w[i, 0] -= si * (ny * dz - nz * dy)
+            w[i, 1] -= si * (nz * dx - nx * dz)
+            w[i, 2] -= si * (nx * dy - ny * dx)
+    return sum_dv, sum_wp
+
+
+@kernel
+def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
+                wall_v, wall_invm, frame, W, Winv, rotation):
+    """Contacts with a wall free along some axes: full 3x3 local W, exact general solve."""
+    sum_dv = 0.0
+    sum_wp = 0.0
+    for k in range(start, stop):
+        i = ci[k]
+        j = cj[k]
+        f = frame[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - wall_v[j, 0]
+        uy = v[i, 1] - wall_v[j, 1]
+        uz = v[i, 2] - wall_v[j, 2]
+        if rotation:
+            ri = radius[i]
+            ox = ri * w[i, 0]
+            oy = ri * w[i, 1]
+            oz = ri * w[i, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        Wk = W[k]
+        # local components of u and P
+        u0 = f[0, 0] * ux + f[0, 1] * uy + f[0, 2] * uz
+        u1 = f[1, 0] * ux + f[1, 1] * uy + f[1, 2] * uz
+        u2 = f[2, 0] * ux + f[2, 1] * uy + f[2, 2] * uz
+        px, py, pz = P[k, 0], P[k, 1], P[k, 2]
+        p0 = f[0, 0] * px + f[0, 1] * py + f[0, 2] * pz
+        p1 = f[1, 0] * px + f[1, 1] * py + f[1, 2] * pz
+        p2 = f[2, 0] * px + f[2, 1] * py + f[2, 2] * pz
+        q0 = u0 - (Wk[0, 0] * p0 + Wk[0, 1] * p1 + Wk[0, 2] * p2) + bias[k]
+        q1 = u1 - (Wk[1, 0] * p0 + Wk[1, 1] * p1 + Wk[1, 2] * p2)
+        q2 = u2 - (Wk[2, 0] * p0 + Wk[2, 1] * p1 + Wk[2, 2] * p2)
+        mk = mu[k] if rotation else 0.0
+        a0, a1, a2 = coulomb_general(Wk, Winv[k], q0, q1, q2, mk)
+        d0, d1, d2 = a0 - p0, a1 - p1, a2 - p2
+        wd0 = Wk[0, 0] * d0 + Wk[0, 1] * d1 + Wk[0, 2] * d2
+        wd1 = Wk[1, 0] * d0 + Wk[1, 1] * d1 + Wk[1, 2] * d2
+        wd2 = Wk[2, 0] * d0 + Wk[2, 1] * d1 + Wk[2, 2] * d2
+        wa0 = Wk[0, 0] * a0 + Wk[0, 1] * a1 + Wk[0, 2] * a2
+        wa1 = Wk[1, 0] * a0 + Wk[1, 1] * a1 + Wk[1, 2] * a2
+        wa2 = Wk[2, 0] * a0 + Wk[2, 1] * a1 + Wk[2, 2] * a2
+        sum_dv += wd0 * wd0 + wd1 * wd1 + wd2 * wd2
+        sum_wp += wa0 * wa0 + wa1 * wa1 + wa2 * wa2
+        dx = f[0, 0] * d0 + f[1, 0] * d1 + f[2, 0] * d2
+        dy = f[0, 1] * d0 + f[1, 1] * d1 + f[2, 1] * d2
+        dz = f[0, 2] * d0 + f[1, 2] * d1 + f[2, 2] * d2
+        P[k, 0] = px + dx
+        P[k, 1] = py + dy
+        P[k, 2] = pz + dz
+        mi = inv_m[i]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        wall_v[j, 0] -= dx * wall_invm[j, 0]
+        wall_v[j, 1] -= dy * wall_invm[j, 1]
+        wall_v[j, 2] -= dz * wall_invm[j, 2]
+        if rotation:
+            si = rot[i]
+            w[i, 0] -= si * (ny * dz - nz * dy)
+            w[i, 1] -= si * (nz * dx - nx * dz)
+            w[i, 2] -= si * (nx * dy - ny * dx)
+    return sum_dv, sum_wp
+
+
+@kernel
+def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
+          static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history):
+    """NLGS sweeps until quad < tol or ``max_sweeps``. Returns (sweeps, quad).
+
+    ``history`` (length >= max_sweeps, or empty) receives quad after every sweep.
+    """
+    quad = 0.0
+    sweeps = 0
+    while sweeps < max_sweeps:
+        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
+                           rotation)
+        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius,
+                               inv_m, rot, static_v, rotation)
+        a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
+                             wall_v, wall_invm, frame, W, Winv, rotation)
+        sweeps += 1
+        sum_dv = a1 + a2 + a3
+        sum_wp = b1 + b2 + b3
+        quad = math.sqrt(sum_dv / sum_wp) if sum_wp > 0.0 else 0.0
+        if history.shape[0] >= sweeps:
+            history[sweeps - 1] = quad
+        if not math.isfinite(quad):
+            break
+        if quad < tol:
+            break
+    return sweeps, quad
+
+
+@kernel
+def apply_impulses(n_gg, n_static, n, ci, cj, normal, P, v, w, inv_m, rot, wall_v, wall_invm,
+                   rotation):
+    """Add M^-1 H P to the body velocities (warm start)."""
+    for k in range(n):
+        i = ci[k]
+        j = cj[k]
+        px, py, pz = P[k, 0], P[k, 1], P[k, 2]
+        if px == 0.0 and py == 0.0 and pz == 0.0:
+            continue
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        v[i, 0] += px * inv_m[i]
+        v[i, 1] += py * inv_m[i]
+        v[i, 2] += pz * inv_m[i]
+        cx = ny * pz - nz * py
+        cy = nz * px - nx * pz
+        cz = nx * py - ny * px
+        if rotation:
+            w[i, 0] -= rot[i] * cx
+            w[i, 1] -= rot[i] * cy
+            w[i, 2] -= rot[i] * cz
+        if k < n_gg:
+            v[j, 0] -= px * inv_m[j]
+            v[j, 1] -= py * inv_m[j]
+            v[j, 2] -= pz * inv_m[j]
+            if rotation:
+                w[j, 0] -= rot[j] * cx
+                w[j, 1] -= rot[j] * cy
+                w[j, 2] -= rot[j] * cz
+        elif k >= n_static:
+            wall_v[j, 0] -= px * wall_invm[j, 0]
+            wall_v[j, 1] -= py * wall_invm[j, 1]
+            wall_v[j, 2] -= pz * wall_invm[j, 2]
+
+
+@kernel
+def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radius, static_v,
+             wall_v, rotation):
+    """Signorini-Coulomb residual and overlaps after the solve.
+
+    Returns (residual, max_overlap, mean_overlap, n_loaded): residual is
+    sqrt(sum |r_k|^2 / sum |P_k|^2) with r_k the natural map (rho_k = 1 / W_nn); overlaps are
+    over the contacts that carry a normal impulse.
+    """
+    sum_r = 0.0
+    sum_p = 0.0
+    max_ov = 0.0
+    sum_ov = 0.0
+    loaded = 0
+    for k in range(n):
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
+        ri = radius[i]
+        ox, oy, oz = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
+        if k < n_gg:
+            ux -= v[j, 0]
+            uy -= v[j, 1]
+            uz -= v[j, 2]
+            rj = radius[j]
+            ox += rj * w[j, 0]
+            oy += rj * w[j, 1]
+            oz += rj * w[j, 2]
+        elif k < n_static:
+            ux -= static_v[j, 0]
+            uy -= static_v[j, 1]
+            uz -= static_v[j, 2]
+        else:
+            ux -= wall_v[j, 0]
+            uy -= wall_v[j, 1]
+            uz -= wall_v[j, 2]
+        if rotation:
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        un_raw = ux * nx + uy * ny + uz * nz
+        un = un_raw + bias[k]
+        px, py, pz = P[k, 0], P[k, 1], P[k, 2]
+        pn = px * nx + py * ny + pz * nz
+        # Tangential parts as 3-vectors: the natural map only needs their norms and directions.
+        tux, tuy, tuz = ux - un_raw * nx, uy - un_raw * ny, uz - un_raw * nz
+        tpx, tpy, tpz = px - pn * nx, py - pn * ny, pz - pn * nz
+        mk = mu[k] if rotation else 0.0
+        rho = 1.0 / wn[k]
+        # r = P - proj_K(P - rho (u + mu |u_t| e_n))
+        an = pn - rho * (un + mk * math.sqrt(tux * tux + tuy * tuy + tuz * tuz))
+        ax, ay, az = tpx - rho * tux, tpy - rho * tuy, tpz - rho * tuz
+        at = math.sqrt(ax * ax + ay * ay + az * az)
+        cn, ct, _ = project_cone(an, at, 0.0, mk)
+        scale = ct / at if at > 0.0 else 0.0
+        sx, sy, sz = ax * scale, ay * scale, az * scale
+        r2 = (pn - cn) ** 2 + (tpx - sx) ** 2 + (tpy - sy) ** 2 + (tpz - sz) ** 2
+        sum_r += r2
+        sum_p += px * px + py * py + pz * pz
+        if pn > 0.0:
+            ov = max(0.0, -gap[k])
+            max_ov = max(max_ov, ov)
+            sum_ov += ov
+            loaded += 1
+    residual = math.sqrt(sum_r / sum_p) if sum_p > 0.0 else math.sqrt(sum_r)
+    mean_ov = sum_ov / loaded if loaded > 0 else 0.0
+    return residual, max_ov, mean_ov, loaded

@@ -1,0 +1,390 @@
+"""The Moreau-Jean time step as a fixed list of named stages.
+
+    refresh_pairs   Verlet candidate lists, rebuilt only when a contact could be missed
+    gather          active contacts (gap < alert), normals, gap terms
+    free_velocity   v_free = v + h (g + F / m); prescribed walls take their velocity
+    prepare         local Delassus blocks; warm start from the stored global impulses
+    solve           nonlinear Gauss-Seidel until the Quad measure is below tol
+    diagnose        Signorini-Coulomb residual, overlaps, work of the impulses
+    store_impulses  impulses back onto the persistent pairs (global frame)
+    integrate       x += h ((1 - theta) v_begin + theta v_end), periodic wrap
+
+Restitution is 0 and there is no position correction, so there is no restitution or relax
+stage: an existing overlap is never pushed back (no energy is injected).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wallfriction.engine import cells, contacts, nlgs
+from wallfriction.engine.jit import kernel
+from wallfriction.engine.scene import Scene
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (NaN, or a state the scheme cannot handle)."""
+
+
+@dataclass
+class SolverSettings:
+    """Numerical settings of the time step and of the NLGS solver.
+
+    tol : Quad convergence threshold (LMGC90's default 1.666e-4).
+    max_sweeps : cap on NLGS sweeps per step; hitting it is counted as non-convergence.
+    theta : theta of the Moreau-Jean scheme, in [0.5, 1].
+    warm_start : start each solve from the previous step's impulses (matched by pair).
+    alert : contacts with a gap below this distance enter the solver; raised automatically
+        to 2 h v_max so that no closing contact is missed.
+    skin : extra distance of the Verlet candidate lists.
+    """
+
+    tol: float = 1.666e-4
+    max_sweeps: int = 1000
+    theta: float = 0.5
+    warm_start: bool = True
+    alert: float = 0.02
+    skin: float = 0.25
+
+    def __post_init__(self):
+        checks = [
+            ("tol", self.tol > 0.0),
+            ("max_sweeps", int(self.max_sweeps) >= 1),
+            ("theta", 0.5 <= self.theta <= 1.0),
+            ("alert", self.alert >= 0.0),
+            ("skin", self.skin > 0.0),
+        ]
+        for name, ok in checks:
+            if not ok:
+                raise ValueError(f"solver setting {name} = {getattr(self, name)!r} is out of range")
+        self.max_sweeps = int(self.max_sweeps)
+
+
+@dataclass
+class StepReport:
+    """What a step reports on itself."""
+
+    sweeps: int
+    quad: float
+    converged: bool
+    residual: float
+    max_overlap: float
+    mean_overlap: float
+    n_contacts: int
+    n_loaded: int
+    impulse_work: float  # kinetic energy change caused by the contact impulses (<= 0)
+    rebuilt: bool
+    seconds: dict = field(default_factory=dict)
+
+
+class Simulation:
+    """A scene integrated in time. State arrays are public and may be read between steps.
+
+    Parameters
+    ----------
+    scene : the :class:`Scene` to simulate (copied).
+    settings : :class:`SolverSettings`.
+    """
+
+    def __init__(self, scene: Scene, settings: SolverSettings | None = None):
+        self.scene = scene
+        self.settings = settings or SolverSettings()
+        g = scene.grains
+        self.n_grains = len(g)
+        self.x = g.positions.copy()
+        self.v = g.velocities.copy()
+        self.w = g.angular_velocities.copy()
+        self.radius = g.radii.copy()
+        self.mass = g.masses
+        self.inv_m = 1.0 / self.mass
+        inertia = 0.4 * self.mass * self.radius**2  # solid sphere
+        self.rot = self.radius / inertia  # dw = -(r / I) n x dP
+        self.rotation = scene.uses_friction
+        if not self.rotation:
+            self.w[:] = 0.0
+        self.gravity = scene.gravity.copy()
+        self.box = scene.box_lengths.copy()
+        self.grain_friction = scene.grain_friction
+        self.time = 0.0
+        self.steps_done = 0
+
+        walls = scene.walls
+        self.n_walls = len(walls)
+        self.wall_names = [w.name for w in walls]
+        self.wall_disp = np.zeros((self.n_walls, 3))
+        self.wall_v = np.array([w.initial_velocity for w in walls]).reshape(-1, 3)
+        self.wall_invm = np.zeros((self.n_walls, 3))
+        self.wall_ext_acc = np.zeros((self.n_walls, 3))
+        self.wall_prescribed_v = self.wall_v.copy()
+        self.wall_is_free = np.array([w.is_free for w in walls], dtype=np.bool_)
+        for k, w in enumerate(walls):
+            free = w.free_axes
+            if free.any():
+                self.wall_invm[k, free] = 1.0 / w.mass
+                acc = w.force / w.mass + (self.gravity if w.gravity else 0.0)
+                self.wall_ext_acc[k, free] = acc[free]
+        self.wall_mass = np.array([w.mass if w.is_free else np.inf for w in walls])
+        self.ws_pos0 = np.concatenate([w.sphere_positions for w in walls]) if walls else np.zeros((0, 3))
+        self.ws_r = np.concatenate([w.sphere_radii for w in walls]) if walls else np.zeros(0)
+        self.ws_wall = np.concatenate(
+            [np.full(len(w.sphere_radii), k, np.int64) for k, w in enumerate(walls)]
+        ) if walls else np.zeros(0, np.int64)
+        self.n_planes = len(scene.planes)
+        self.plane_names = [p.name for p in scene.planes]
+        self.pl_pt = np.array([p.point for p in scene.planes]).reshape(-1, 3)
+        self.pl_n = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
+        # friction and velocity of the static bodies: walls first, then planes
+        self.static_mu = np.concatenate(
+            [[w.friction for w in walls], [p.friction for p in scene.planes]]
+        ).astype(float)
+        self.static_v = np.zeros((self.n_walls + self.n_planes, 3))
+
+        n_all = self.n_grains + len(self.ws_r)
+        self.sph_pos = np.zeros((n_all, 3))
+        self.sph_r = np.concatenate([self.radius, self.ws_r])
+        self._pairs_ref = None
+        self._skin = float(self.settings.skin)
+        e = np.empty(0, np.int64)
+        self.gg_a, self.gg_b, self.gw_g, self.gw_s, self.gp_g, self.gp_p = e, e, e, e, e, e
+        self.P_gg = np.zeros((0, 3))
+        self.P_gw = np.zeros((0, 3))
+        self.P_gp = np.zeros((0, 3))
+        self.cs = contacts.ContactSet(1)
+        self.n_planes_end = 0
+        self.wall_force = np.zeros((self.n_walls, 3))
+        self.plane_force = np.zeros((self.n_planes, 3))
+        self.history = np.zeros(0)
+        self.n_rebuilds = 0
+
+    # -- stages ---------------------------------------------------------------------------
+    def _place_spheres(self):
+        _place_spheres(self.x, self.ws_pos0, self.ws_wall, self.wall_disp, self.box, self.sph_pos)
+
+    def refresh_pairs(self, alert: float) -> bool:
+        """Rebuild the candidate lists if some sphere moved far enough to miss a contact."""
+        self._place_spheres()
+        if alert > 0.5 * self._skin:
+            self._skin = 2.0 * alert
+            self._pairs_ref = None
+        if self._pairs_ref is not None:
+            moved = cells.max_displacement(self.sph_pos, self._pairs_ref, self.box)
+            # two spheres approach by at most twice the largest displacement
+            if 2.0 * moved < self._skin - alert:
+                return False
+        self._rebuild_pairs()
+        return True
+
+    def _rebuild_pairs(self):
+        a, b = cells.build_pairs(self.sph_pos, self.sph_r, self.n_grains, self.box, self._skin)
+        wall = b >= self.n_grains
+        old = (self.gg_a, self.gg_b, self.P_gg, self.gw_g, self.gw_s, self.P_gw)
+        self.gg_a, self.gg_b = a[~wall], b[~wall]
+        self.gw_g, self.gw_s = a[wall], b[wall] - self.n_grains
+        gp_old = (self.gp_g, self.gp_p, self.P_gp)
+        self.gp_g, self.gp_p = cells.build_plane_pairs(
+            self.x, self.radius, self.pl_pt, self.pl_n, self._skin
+        )
+        n_s = max(len(self.ws_r), 1)
+        self.P_gg = _carry(old[0], old[1], old[2], self.gg_a, self.gg_b, self.n_grains)
+        self.P_gw = _carry(old[3], old[4], old[5], self.gw_g, self.gw_s, n_s)
+        self.P_gp = _carry(gp_old[0], gp_old[1], gp_old[2], self.gp_g, self.gp_p, max(self.n_planes, 1))
+        cap = len(self.gg_a) + len(self.gw_g) + len(self.gp_g)
+        if cap > self.cs.cap:
+            self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
+        self._pairs_ref = self.sph_pos.copy()
+        self.n_rebuilds += 1
+
+    def alert_distance(self, h: float) -> float:
+        """Alert distance for step h: at least 2 h v_max, walls included."""
+        vmax = float(np.sqrt((self.v**2).sum(1).max())) if self.n_grains else 0.0
+        if self.rotation and self.n_grains:
+            vmax += float(np.sqrt((self.w**2).sum(1).max()) * self.radius.max())
+        if self.n_walls:
+            vmax = max(vmax, float(np.sqrt((self.wall_v**2).sum(1).max())))
+        return max(self.settings.alert, 2.0 * h * vmax)
+
+    # -- the step ---------------------------------------------------------------------------
+    def step(self, h: float, record_history: bool = False, cold: bool = False) -> StepReport:
+        """Advance by one time step ``h``; returns the step's :class:`StepReport`."""
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f"time step must be > 0, got {h}")
+        st = self.settings
+        theta = st.theta
+        clock = time.perf_counter
+        t0 = clock()
+        alert = self.alert_distance(h)
+        rebuilt = self.refresh_pairs(alert)
+        t1 = clock()
+
+        cs = self.cs
+        cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts._gather(
+            self.x, self.v, self.radius, self.gg_a, self.gg_b, self.gw_g, self.gw_s,
+            self.gp_g, self.gp_p, self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall,
+            self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.box,
+            alert, h, theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
+        )
+        t2 = clock()
+
+        v_begin = self.v.copy()
+        w_begin = self.w.copy() if self.rotation else self.w
+        wall_v_begin = self.wall_v.copy()
+        self.v += h * self.gravity
+        free_axes = self.wall_invm > 0.0
+        self.wall_v = np.where(free_axes, self.wall_v + h * self.wall_ext_acc, self.wall_prescribed_v)
+        self.static_v[: self.n_walls] = self.wall_v
+        ke_free = self.kinetic_energy()
+
+        n = cs.n
+        contacts._delassus(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, self.inv_m, self.rot, self.radius,
+            self.grain_friction, self.static_mu, self.wall_invm, cs.wn, cs.wt, cs.mu, cs.frame,
+            cs.W, cs.Winv,
+        )
+        contacts._warm_start(
+            cs.n_gg, cs.n_static, n, cs.src, cs.normal, cs.mu, cs.impulse, self.P_gg, self.P_gw,
+            self.P_gp, self.n_planes_end, st.warm_start and not cold,
+        )
+        nlgs.apply_impulses(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.impulse, self.v, self.w,
+            self.inv_m, self.rot, self.wall_v, self.wall_invm, self.rotation,
+        )
+        t3 = clock()
+
+        self.history = np.zeros(st.max_sweeps) if record_history else np.zeros(0)
+        sweeps, quad = nlgs.solve(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.mu,
+            cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
+            self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, st.tol,
+            st.max_sweeps, self.history,
+        )
+        if record_history:
+            self.history = self.history[:sweeps]
+        t4 = clock()
+
+        if not (math.isfinite(quad) and np.isfinite(self.v).all() and np.isfinite(self.wall_v).all()):
+            raise SimulationError(
+                f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
+                f"measure (quad = {quad}); the time step {h:g} may be too large for this scene"
+            )
+        residual, max_ov, mean_ov, loaded = nlgs.diagnose(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias, cs.wn, cs.mu,
+            cs.impulse, self.v, self.w, self.radius, self.static_v, self.wall_v, self.rotation,
+        )
+        impulse_work = self.kinetic_energy() - ke_free
+        _body_forces(
+            cs.n_gg, cs.n_static, n, self.n_planes_end, cs.cj, cs.impulse, self.n_walls, h,
+            self.wall_force, self.plane_force,
+        )
+        contacts._store(
+            cs.n_gg, n, cs.src, cs.impulse, self.P_gg, self.P_gw, self.P_gp, self.n_planes_end
+        )
+        t5 = clock()
+
+        # theta-method positions; orientations are never integrated (spheres)
+        self.x += h * ((1.0 - theta) * v_begin + theta * self.v)
+        self.wall_disp += h * ((1.0 - theta) * wall_v_begin + theta * self.wall_v)
+        _wrap(self.x, self.box)
+        del w_begin
+        self.time += h
+        self.steps_done += 1
+        t6 = clock()
+        return StepReport(
+            sweeps=int(sweeps), quad=float(quad), converged=bool(quad < st.tol),
+            residual=float(residual), max_overlap=float(max_ov), mean_overlap=float(mean_ov),
+            n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
+            rebuilt=bool(rebuilt),
+            seconds={"pairs": t1 - t0, "gather": t2 - t1, "prepare": t3 - t2,
+                     "solve": t4 - t3, "diagnose": t5 - t4, "integrate": t6 - t5},
+        )
+
+    # -- observables --------------------------------------------------------------------------
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy of grains and free walls."""
+        ke = 0.5 * float(self.mass @ (self.v**2).sum(1))
+        if self.rotation:
+            ke += 0.5 * float((0.4 * self.mass * self.radius**2) @ (self.w**2).sum(1))
+        for k in range(self.n_walls):
+            if self.wall_is_free[k]:
+                free = self.wall_invm[k] > 0.0
+                ke += 0.5 * self.wall_mass[k] * float((self.wall_v[k, free] ** 2).sum())
+        return ke
+
+    @property
+    def wall_positions(self) -> np.ndarray:
+        """Displacement of each wall since t = 0."""
+        return self.wall_disp
+
+    def contact_arrays(self) -> dict:
+        """Views of the last step's active contacts (see :mod:`contacts` for conventions)."""
+        cs = self.cs
+        n = cs.n
+        kind = np.full(n, contacts.KIND_GRAIN_GRAIN, np.int8)
+        kind[cs.n_gg : cs.n_static] = contacts.KIND_STATIC
+        kind[cs.n_static : n] = contacts.KIND_FREE_WALL
+        return {
+            "i": cs.ci[:n], "j": cs.cj[:n], "kind": kind, "normal": cs.normal[:n],
+            "gap": cs.gap[:n], "impulse": cs.impulse[:n], "n_gg": cs.n_gg,
+            "n_planes_end": self.n_planes_end, "n_static": cs.n_static,
+        }
+
+
+def _carry(old_a, old_b, old_P, new_a, new_b, base):
+    """Impulses of the new pairs, taken from the old pairs with the same identity."""
+    P = np.zeros((len(new_a), 3))
+    if len(old_a) == 0 or len(new_a) == 0:
+        return P
+    old_key = old_a.astype(np.int64) * base + old_b
+    new_key = new_a.astype(np.int64) * base + new_b
+    order = np.argsort(old_key, kind="stable")
+    pos = np.searchsorted(old_key[order], new_key)
+    pos = np.minimum(pos, len(order) - 1)
+    hit = old_key[order][pos] == new_key
+    P[hit] = old_P[order[pos[hit]]]
+    return P
+
+
+@kernel
+def _place_spheres(x, ws_pos0, ws_wall, wall_disp, box, out):
+    n = x.shape[0]
+    for i in range(n):
+        out[i, 0] = x[i, 0]
+        out[i, 1] = x[i, 1]
+        out[i, 2] = x[i, 2]
+    for s in range(ws_pos0.shape[0]):
+        k = ws_wall[s]
+        for a in range(3):
+            p = ws_pos0[s, a] + wall_disp[k, a]
+            if box[a] > 0.0:
+                p -= box[a] * math.floor(p / box[a])
+            out[n + s, a] = p
+
+
+@kernel
+def _wrap(x, box):
+    for a in range(3):
+        if box[a] > 0.0:
+            for i in range(x.shape[0]):
+                x[i, a] -= box[a] * math.floor(x[i, a] / box[a])
+                if x[i, a] >= box[a]:  # round-off of floor for tiny negatives
+                    x[i, a] -= box[a]
+
+
+@kernel
+def _body_forces(n_gg, n_static, n, n_planes_end, cj, P, n_walls, h, wall_force, plane_force):
+    """Force exerted by the grains on each wall and plane over the step (-sum P / h)."""
+    wall_force[:] = 0.0
+    plane_force[:] = 0.0
+    inv_h = 1.0 / h
+    for k in range(n_gg, n):
+        j = cj[k]
+        if n_gg <= k < n_planes_end:
+            q = j - n_walls
+            for a in range(3):
+                plane_force[q, a] -= P[k, a] * inv_h
+        else:
+            for a in range(3):
+                wall_force[j, a] -= P[k, a] * inv_h
