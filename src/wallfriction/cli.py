@@ -15,7 +15,9 @@ def _run_scene(args) -> int:
     scene, settings, run, text = load_scene(args.scene)
     dt = args.dt if args.dt is not None else run.get("dt")
     steps = args.steps if args.steps is not None else run.get("steps")
-    every = args.sample_every if args.sample_every is not None else run.get("sample_every", max(1, (steps or 1) // 10))
+    every = args.sample_every
+    if every is None:
+        every = run.get("sample_every", max(1, (steps or 1) // 10))
     if dt is None or steps is None:
         print("error: give --dt and --steps (or run.dt and run.steps in the scene file)", file=sys.stderr)
         return 2

@@ -107,7 +107,8 @@ def _gather(
         ) - radius[i]
         if gap < alert:
             un0 = nx * v[i, 0] + ny * v[i, 1] + nz * v[i, 2]
-            _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, n_walls + q, p, nx, ny, nz, gap, un0, h, theta)
+            _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, n_walls + q, p, nx, ny, nz, gap, un0,
+                 h, theta)
             k += 1
     n_planes_end = k
     n_static = k

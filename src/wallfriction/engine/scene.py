@@ -220,7 +220,7 @@ class Scene:
 
     # -- checks -----------------------------------------------------------------------------
     def _check_geometry(self):
-        pos, radii = self.grains.positions, self.grains.radii
+        pos = self.grains.positions
         cutoff = 2.0 * self.max_radius
         for a in range(3):
             length = self.box_lengths[a]

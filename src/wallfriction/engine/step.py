@@ -209,11 +209,26 @@ class Simulation:
 
     # -- the step ---------------------------------------------------------------------------
     def step(self, h: float, record_history: bool = False, cold: bool = False) -> StepReport:
-        """Advance by one time step ``h``; returns the step's :class:`StepReport`."""
+        """Advance by one time step ``h``; returns the step's :class:`StepReport`.
+
+        ``record_history`` keeps the Quad measure after every sweep in ``self.history``;
+        ``cold`` ignores the stored impulses for this step (for convergence studies).
+        """
+        ctx = self.prepare(h, cold=cold)
+        t3 = time.perf_counter()
+        st = self.settings
+        self.history = np.zeros(st.max_sweeps) if record_history else np.zeros(0)
+        sweeps, quad = self.solve(st.tol, st.max_sweeps, self.history)
+        if record_history:
+            self.history = self.history[:sweeps]
+        ctx["seconds"]["solve"] = time.perf_counter() - t3
+        return self.finish(ctx, sweeps, quad)
+
+    def prepare(self, h: float, cold: bool = False) -> dict:
+        """Stages up to the solve: pairs, gather, free velocities, Delassus, warm start."""
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f"time step must be > 0, got {h}")
         st = self.settings
-        theta = st.theta
         clock = time.perf_counter
         t0 = clock()
         alert = self.alert_distance(h)
@@ -225,18 +240,17 @@ class Simulation:
             self.x, self.v, self.radius, self.gg_a, self.gg_b, self.gw_g, self.gw_s,
             self.gp_g, self.gp_p, self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall,
             self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.box,
-            alert, h, theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
+            alert, h, st.theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
         )
         t2 = clock()
 
-        v_begin = self.v.copy()
-        w_begin = self.w.copy() if self.rotation else self.w
-        wall_v_begin = self.wall_v.copy()
+        ctx = {"h": h, "rebuilt": rebuilt, "v_begin": self.v.copy(),
+               "wall_v_begin": self.wall_v.copy()}
         self.v += h * self.gravity
         free_axes = self.wall_invm > 0.0
         self.wall_v = np.where(free_axes, self.wall_v + h * self.wall_ext_acc, self.wall_prescribed_v)
         self.static_v[: self.n_walls] = self.wall_v
-        ke_free = self.kinetic_energy()
+        ctx["ke_free"] = self.kinetic_energy()
 
         n = cs.n
         contacts._delassus(
@@ -252,19 +266,27 @@ class Simulation:
             cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.impulse, self.v, self.w,
             self.inv_m, self.rot, self.wall_v, self.wall_invm, self.rotation,
         )
-        t3 = clock()
+        ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
+        return ctx
 
-        self.history = np.zeros(st.max_sweeps) if record_history else np.zeros(0)
-        sweeps, quad = nlgs.solve(
-            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.mu,
+    def solve(self, tol: float, max_sweeps: int, history=None):
+        """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
+        cs = self.cs
+        return nlgs.solve(
+            cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.mu,
             cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
-            self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, st.tol,
-            st.max_sweeps, self.history,
+            self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, float(tol),
+            int(max_sweeps), np.zeros(0) if history is None else history,
         )
-        if record_history:
-            self.history = self.history[:sweeps]
-        t4 = clock()
 
+    def finish(self, ctx: dict, sweeps: int, quad: float) -> StepReport:
+        """Stages after the solve: checks, diagnostics, impulse storage, positions."""
+        clock = time.perf_counter
+        t4 = clock()
+        h = ctx["h"]
+        theta = self.settings.theta
+        cs = self.cs
+        n = cs.n
         if not (math.isfinite(quad) and np.isfinite(self.v).all() and np.isfinite(self.wall_v).all()):
             raise SimulationError(
                 f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
@@ -274,7 +296,7 @@ class Simulation:
             cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias, cs.wn, cs.mu,
             cs.impulse, self.v, self.w, self.radius, self.static_v, self.wall_v, self.rotation,
         )
-        impulse_work = self.kinetic_energy() - ke_free
+        impulse_work = self.kinetic_energy() - ctx["ke_free"]
         _body_forces(
             cs.n_gg, cs.n_static, n, self.n_planes_end, cs.cj, cs.impulse, self.n_walls, h,
             self.wall_force, self.plane_force,
@@ -285,20 +307,17 @@ class Simulation:
         t5 = clock()
 
         # theta-method positions; orientations are never integrated (spheres)
-        self.x += h * ((1.0 - theta) * v_begin + theta * self.v)
-        self.wall_disp += h * ((1.0 - theta) * wall_v_begin + theta * self.wall_v)
+        self.x += h * ((1.0 - theta) * ctx["v_begin"] + theta * self.v)
+        self.wall_disp += h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
         _wrap(self.x, self.box)
-        del w_begin
         self.time += h
         self.steps_done += 1
-        t6 = clock()
+        seconds = dict(ctx["seconds"], diagnose=t5 - t4, integrate=clock() - t5)
         return StepReport(
-            sweeps=int(sweeps), quad=float(quad), converged=bool(quad < st.tol),
+            sweeps=int(sweeps), quad=float(quad), converged=bool(quad < self.settings.tol),
             residual=float(residual), max_overlap=float(max_ov), mean_overlap=float(mean_ov),
             n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
-            rebuilt=bool(rebuilt),
-            seconds={"pairs": t1 - t0, "gather": t2 - t1, "prepare": t3 - t2,
-                     "solve": t4 - t3, "diagnose": t5 - t4, "integrate": t6 - t5},
+            rebuilt=bool(ctx["rebuilt"]), seconds=seconds,
         )
 
     # -- observables --------------------------------------------------------------------------

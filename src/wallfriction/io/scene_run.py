@@ -75,9 +75,11 @@ def _dataset(sim, samples, stats, dt) -> xr.Dataset:
             "wall_velocity": (("sample", "wall", "xyz"), stack["wall_velocity"],
                               {"units": "sqrt(g d)", "long_name": "rigid wall velocity"}),
             "wall_force": (("sample", "wall", "xyz"), stack["wall_force"],
-                           {"units": "m g", "long_name": "force of the grains on the wall over the last step"}),
+                           {"units": "m g",
+                            "long_name": "force of the grains on the wall over the last step"}),
             "plane_force": (("sample", "plane", "xyz"), stack["plane_force"],
-                            {"units": "m g", "long_name": "force of the grains on the plane over the last step"}),
+                            {"units": "m g",
+                             "long_name": "force of the grains on the plane over the last step"}),
         },
         coords={
             "time": (("sample",), stack["time"], {"units": "sqrt(d / g)", "long_name": "time"}),

@@ -24,7 +24,7 @@ def lattice_grains(origin, counts, spacing, dmin, dmax, jitter=0.0, seed=0):
     ``spacing`` must exceed ``dmax + 2 jitter`` so that no two grains overlap.
     """
     counts = [int(c) for c in counts]
-    if spacing < dmax + 2.0 * jitter:
+    if spacing < dmax + 2.0 * jitter - 1e-12:
         raise ValueError(
             f"lattice spacing {spacing} is below dmax + 2 jitter = {dmax + 2 * jitter}: grains "
             "would overlap"

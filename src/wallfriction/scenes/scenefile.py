@@ -77,7 +77,8 @@ def _grains(spec) -> Grains:
         except ValueError as err:
             raise SceneError(f"grains.lattice: {err}") from None
         return Grains(pos, radii, **kwargs)
-    return Grains(np.asarray(spec["positions"], float), spec["radii"], velocities=spec.get("velocities"), **kwargs)
+    return Grains(np.asarray(spec["positions"], float), spec["radii"],
+                  velocities=spec.get("velocities"), **kwargs)
 
 
 def _wall(spec, periodic) -> RigidWall:

@@ -1,0 +1,42 @@
+"""The matrix-free NLGS sweep against a dense Delassus Gauss-Seidel (tests/naive.py)."""
+
+import numpy as np
+import pytest
+
+import naive
+from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation
+from wallfriction.scenes.builders import lattice_grains
+
+
+def _cluster_scene(friction=0.4):
+    """Grains on a floor plane and a prescribed wall, under a wall free along z (and x)."""
+    pos, radii = lattice_grains([0.6, 0.6, 0.7], [3, 3, 2], 1.02, 0.9, 1.0, jitter=0.01, seed=3)
+    rng = np.random.default_rng(4)
+    vel = rng.normal(scale=0.3, size=pos.shape)
+    grains = Grains(pos, radii, velocities=vel, angular_velocities=rng.normal(size=pos.shape))
+    wall_pos = np.array([[0.6, 0.6, 2.75], [1.6, 1.6, 2.75], [2.6, 0.6, 2.75]])
+    top = RigidWall("top", wall_pos, 0.5, friction,
+                    motion=(AxisMotion("free", 0.1), AxisMotion("fixed"), AxisMotion("free", -0.2)),
+                    mass=3.0)
+    side = RigidWall("side", [[-0.5, 1.6, 0.7]], 0.5, friction,
+                     motion=(AxisMotion("prescribed", 0.3), AxisMotion(), AxisMotion()))
+    return Scene(grains, planes=[Plane([0, 0, 0.2], [0, 0, 1], friction, "floor")],
+                 walls=[top, side], grain_friction=friction)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.4])
+@pytest.mark.parametrize("sweeps", [1, 3])
+def test_sweeps_equal_dense_gauss_seidel(friction, sweeps):
+    sim = Simulation(_cluster_scene(friction))
+    sim.settings.alert = 0.1
+    sim.step(1e-3)  # a first step gives warm-start impulses
+    sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
+    sim.prepare(1e-3)
+    cs = sim.cs
+    kinds = (cs.n_gg, cs.n_static - cs.n_gg, cs.n - cs.n_static)
+    assert min(kinds) > 0, f"scene must exercise every contact kind, got {kinds}"
+    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps)
+    sim.solve(tol=0.0, max_sweeps=sweeps)
+    got = sim.cs.impulse[: cs.n]
+    # same algorithm, same order: equal up to the fixed point's round-off
+    assert np.allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())

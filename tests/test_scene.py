@@ -1,0 +1,89 @@
+"""Scene checks name the offending item; scene files are schema-checked; examples run."""
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from wallfriction.cli import main
+from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, SceneError
+from wallfriction.scenes.scenefile import example_scenes, scene_from_dict
+
+
+def test_bad_radius_names_the_grain():
+    with pytest.raises(SceneError, match="grain 2: radius"):
+        Grains([[0, 0, 0], [2, 0, 0], [4, 0, 0]], [0.5, 0.5, -0.1])
+
+
+def test_negative_friction_names_the_plane():
+    with pytest.raises(SceneError, match="plane 'side'.*>= 0"):
+        Plane([0, 0, 0], [0, 1, 0], -0.2, "side")
+
+
+def test_grain_outside_periodic_box():
+    with pytest.raises(SceneError, match="grain 1: x = 12 is outside the periodic box"):
+        Scene(Grains([[1, 1, 1], [12, 1, 1]], 0.5), periodic={"x": 10.0})
+
+
+def test_overlapping_walls_are_refused():
+    a = RigidWall("bottom", [[0, 0, 0]], 0.5, 0.5)
+    b = RigidWall("top", [[0.5, 0, 0]], 0.5, 0.5)
+    with pytest.raises(SceneError, match="walls 'bottom' and 'top' overlap"):
+        Scene(Grains([[5, 5, 5]], 0.5), walls=[a, b])
+
+
+def test_free_wall_needs_mass_and_grain_behind_plane():
+    with pytest.raises(SceneError, match="wall 'top'.*mass"):
+        RigidWall("top", [[0, 0, 0]], 0.5, 0.5, motion=(AxisMotion(), AxisMotion(), AxisMotion("free")))
+    with pytest.raises(SceneError, match="grain 0: centre is behind plane 'floor'"):
+        Scene(Grains([[0, 0, -1]], 0.5), planes=[Plane([0, 0, 0], [0, 0, 1], 0.3, "floor")])
+
+
+def _minimal():
+    return {"grains": {"positions": [[0, 0, 0.5]], "radii": 0.5},
+            "planes": [{"name": "floor", "point": [0, 0, 0], "normal": [0, 0, 1], "friction": 0.3}]}
+
+
+@pytest.mark.parametrize("edit,message", [
+    (lambda d: d["planes"][0].update(friction=-0.1), r"planes\.0\.friction"),
+    (lambda d: d.update(colour="red"), "colour"),
+    (lambda d: d.update(solver={"tol": "1e-5"}), r"solver\.tol: '1e-5' is not of type 'number'"),
+    (lambda d: d["grains"].update(radii=0), r"grains\.radii"),
+])
+def test_schema_errors_name_the_key(edit, message):
+    data = _minimal()
+    edit(data)
+    with pytest.raises(SceneError, match=message):
+        scene_from_dict(data)
+
+
+def test_yaml_reads_1e_minus_5_as_a_string_and_the_schema_says_so():
+    data = yaml.safe_load("tol: 1e-5")
+    assert isinstance(data["tol"], str)  # the PyYAML pitfall the schema must catch
+    d = _minimal()
+    d["solver"] = data
+    with pytest.raises(SceneError, match="solver.tol"):
+        scene_from_dict(d)
+
+
+@pytest.mark.parametrize("path", example_scenes(), ids=lambda p: p.stem)
+def test_examples_run_from_the_command_line(path, tmp_path, capsys):
+    out = tmp_path / "out.nc"
+    assert main(["run-scene", str(path), "--steps", "20", "--dt", "1e-3", "--sample-every", "10",
+                 "-o", str(out), "-q"]) == 0
+    with xr.open_dataset(out, engine="netcdf4") as ds:
+        assert ds.sizes["sample"] == 3 and ds.sizes["step"] == 20
+        for name in ("position", "velocity", "angular_velocity", "wall_force", "plane_force",
+                     "sweeps", "quad", "residual", "max_overlap", "converged"):
+            assert name in ds
+        assert "scene_yaml" in ds.attrs and "version_numba" in ds.attrs
+        assert np.isfinite(ds["position"]).all()
+    assert not list(tmp_path.glob(".*tmp*")), "temporary file left behind"
+
+
+def test_cli_reports_bad_scene(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("grains: {positions: [[0, 0, 0]], radii: -1}\n")
+    assert main(["run-scene", str(bad), "--steps", "1", "--dt", "1e-3", "-o", str(tmp_path / "o.nc")]) == 1
+    assert "grains.radii" in capsys.readouterr().err
+    assert not (tmp_path / "o.nc").exists()
