@@ -7,7 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import naive
-from wallfriction.engine.local_coulomb import coulomb_diag, coulomb_general, natural_map
+from wallfriction.engine.local_coulomb import (
+    coulomb_diag,
+    coulomb_diag_vec,
+    coulomb_general,
+    natural_map,
+    tangent_basis,
+)
 
 finite = st.floats(-10, 10, allow_nan=False)
 positive = st.floats(0.05, 10, allow_nan=False)
@@ -20,7 +26,7 @@ friction = st.one_of(st.just(0.0), st.floats(1e-6, 1.5, allow_nan=False))
 def test_diag_matches_brute_force_projection(qn, q1, q2, wn, wt, mu):
     """P_n = max(0, -q_n/wn) and P_t = nearest point of the disc of radius mu P_n to -q_t/wt,
     found by scanning a polar grid; the grid step (radius / 400) bounds the difference."""
-    pn, p1, p2 = coulomb_diag(qn, q1, q2, wn, wt, mu)
+    pn, p1, p2 = coulomb_diag(qn, q1, q2, 1 / wn, 1 / wt, mu)
     ref_n = max(0.0, -qn / wn)
     assert pn == ref_n or math.isclose(pn, ref_n, rel_tol=1e-14)
     ref_t = naive.project_disc(np.array([-q1 / wt, -q2 / wt]), mu * ref_n)
@@ -83,17 +89,31 @@ def test_general_solve_matches_fixed_point_reference(seed, mu):
 def test_general_equals_closed_form_when_diagonal(qn, q1, q2, wn, wt, mu):
     W = np.diag([wn, wt, wt])
     a = np.array(coulomb_general(W, np.linalg.inv(W), qn, q1, q2, mu))
-    b = np.array(coulomb_diag(qn, q1, q2, wn, wt, mu))
+    b = np.array(coulomb_diag(qn, q1, q2, 1 / wn, 1 / wt, mu))
     assert np.allclose(a, b, rtol=1e-9, atol=1e-12 * (np.abs(b).max() + 1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(finite, finite, finite, positive, positive, friction, st.integers(0, 10**6))
+def test_vector_form_equals_frame_form(qn, q1, q2, wn, wt, mu, seed):
+    """The sweep's basis-free form equals the local-frame form in any tangent basis."""
+    n = np.random.default_rng(seed).normal(size=3)
+    n /= np.linalg.norm(n)
+    t1, t2 = tangent_basis(n)
+    q = q1 * t1 + q2 * t2
+    pn, px, py, pz = coulomb_diag_vec(qn, q[0], q[1], q[2], 1 / wn, 1 / wt, mu)
+    ref = coulomb_diag(qn, q1, q2, 1 / wn, 1 / wt, mu)
+    assert pn == ref[0]
+    assert np.allclose([px, py, pz], ref[1] * t1 + ref[2] * t2, rtol=1e-12, atol=1e-14 * (abs(ref[0]) + 1))
 
 
 def test_named_edge_cases():
     # separating contact: no impulse
-    assert coulomb_diag(0.3, 1.0, 0.0, 1.0, 3.5, 0.5) == (0.0, 0.0, 0.0)
+    assert coulomb_diag(0.3, 1.0, 0.0, 1.0, 1 / 3.5, 0.5) == (0.0, 0.0, 0.0)
     # zero normal approach exactly: no impulse
-    assert coulomb_diag(0.0, 1.0, 0.0, 1.0, 3.5, 0.5) == (0.0, 0.0, 0.0)
-    # tangential impulse exactly mu times normal on the sliding boundary
-    pn, p1, p2 = coulomb_diag(-1.0, -3.5, 0.0, 1.0, 3.5, 1.0)
+    assert coulomb_diag(0.0, 1.0, 0.0, 1.0, 1 / 3.5, 0.5) == (0.0, 0.0, 0.0)
+    # stick impulse exactly mu times normal: on the boundary, kept as is
+    pn, p1, p2 = coulomb_diag(-1.0, -2.0, 0.0, 1.0, 0.5, 1.0)
     assert (pn, p1, p2) == (1.0, 1.0, 0.0)
     # frictionless: no tangential impulse at all
-    assert coulomb_diag(-1.0, 5.0, 5.0, 1.0, 3.5, 0.0)[1:] == (0.0, 0.0)
+    assert coulomb_diag(-1.0, 5.0, 5.0, 1.0, 1 / 3.5, 0.0)[1:] == (0.0, 0.0)

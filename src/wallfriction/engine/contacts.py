@@ -44,6 +44,8 @@ class ContactSet:
         self.bias = np.zeros(cap)
         self.wn = np.zeros(cap)
         self.wt = np.zeros(cap)
+        self.inv_wn = np.zeros(cap)
+        self.inv_wt = np.zeros(cap)
         self.mu = np.zeros(cap)
         self.impulse = np.zeros((cap, 3))
         # Local frame and Delassus block of free-wall contacts (index k - n_static).
@@ -142,7 +144,7 @@ def _gather(
 @kernel
 def _delassus(
     n_gg, n_static, n, ci, cj, normal, inv_m, rot, radius, grain_mu, static_mu,
-    wall_invm, wn, wt, mu, frame, W, Winv,
+    wall_invm, wn, wt, inv_wn, inv_wt, mu, frame, W, Winv,
 ):
     """Local Delassus blocks. For a solid sphere r^2 / I = 5 / (2 m), so w_t = 7 / (2 m)."""
     for k in range(n):
@@ -156,6 +158,8 @@ def _delassus(
             mu[k] = grain_mu
         else:
             mu[k] = static_mu[j]
+        inv_wn[k] = 1.0 / wn[k]
+        inv_wt[k] = 1.0 / wt[k]
         if k >= n_static:
             # Grain part diagonal in (n, t1, t2); the wall adds R diag(1/M_axis) R^T.
             nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]

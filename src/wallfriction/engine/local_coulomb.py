@@ -28,24 +28,48 @@ _N_BISECT = 48
 
 
 @kernel
-def coulomb_diag(qn, qt1, qt2, wn, wt, mu):
-    """Exact solve for W = diag(wn, wt, wt). Returns the local impulse (Pn, Pt1, Pt2).
+def coulomb_diag(qn, qt1, qt2, inv_wn, inv_wt, mu):
+    """Exact solve for W = diag(wn, wt, wt), given 1/wn and 1/wt. Returns (Pn, Pt1, Pt2).
 
     With a diagonal W the normal and tangential parts decouple: P_n = max(0, -q_n / wn), and
-    P_t is the projection of the stick impulse -q_t / wt onto the disc of radius mu P_n.
+    P_t is the projection of the stick impulse -q_t / wt onto the disc of radius mu P_n. The
+    square root is taken only when the contact slides.
     """
     if qn >= 0.0:
         return 0.0, 0.0, 0.0
-    pn = -qn / wn
-    p1 = -qt1 / wt
-    p2 = -qt2 / wt
-    norm = math.sqrt(p1 * p1 + p2 * p2)
+    pn = -qn * inv_wn
+    p1 = -qt1 * inv_wt
+    p2 = -qt2 * inv_wt
+    norm2 = p1 * p1 + p2 * p2
     limit = mu * pn
-    if norm > limit:
-        s = limit / norm
+    if norm2 > limit * limit:
+        s = limit / math.sqrt(norm2)
         p1 *= s
         p2 *= s
     return pn, p1, p2
+
+
+@kernel
+def coulomb_diag_vec(qn, qx, qy, qz, inv_wn, inv_wt, mu):
+    """:func:`coulomb_diag` with the tangential part given as a 3-vector in the tangent plane.
+
+    The diagonal solve is isotropic in that plane, so no tangent basis is needed; this is the
+    form the sweeps use. Returns (Pn, Ptx, Pty, Ptz).
+    """
+    if qn >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    pn = -qn * inv_wn
+    tx = -qx * inv_wt
+    ty = -qy * inv_wt
+    tz = -qz * inv_wt
+    norm2 = tx * tx + ty * ty + tz * tz
+    limit = mu * pn
+    if norm2 > limit * limit:
+        s = limit / math.sqrt(norm2)
+        tx *= s
+        ty *= s
+        tz *= s
+    return pn, tx, ty, tz
 
 
 @kernel

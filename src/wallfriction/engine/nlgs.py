@@ -18,11 +18,12 @@ and W dP_k the change of its local velocity; the solve stops when quad < tol.
 import math
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.local_coulomb import coulomb_diag, coulomb_general, project_cone
+from wallfriction.engine.local_coulomb import coulomb_diag_vec, coulomb_general, project_cone
 
 
 @kernel
-def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot, rotation):
+def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
+              rot, rotation):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -41,7 +42,8 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, in
             ux += ny * oz - nz * oy
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
-        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation)
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
+                                               rotation)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -69,7 +71,7 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, in
 
 
 @kernel
-def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation):
+def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P, rotation):
     """Local solve of a diagonal-W contact in global components; writes P[k].
 
     Returns the impulse change and this contact's terms of the Quad measure.
@@ -81,27 +83,20 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation):
     qn = un - wnk * pn + bias[k]
     if rotation:
         wtk = wt[k]
-        # free tangential velocity u_t - wt P_t, as a 3-vector in the tangent plane
+        # free tangential velocity u_t - wt P_t
         qx = (ux - un * nx) - wtk * (px - pn * nx)
         qy = (uy - un * ny) - wtk * (py - pn * ny)
         qz = (uz - un * nz) - wtk * (pz - pn * nz)
+        an, bx, by, bz = coulomb_diag_vec(qn, qx, qy, qz, inv_wn[k], inv_wt[k], mu[k])
     else:
         wtk = 0.0
-        qx = 0.0
-        qy = 0.0
-        qz = 0.0
-    # The closed form is isotropic in the tangent plane, so the 3-vector q_t can be used as is:
-    # its norm plays the role of |(q_t1, q_t2)|.
-    qt = math.sqrt(qx * qx + qy * qy + qz * qz)
-    if rotation and qt > 0.0:
-        an, at, _ = coulomb_diag(qn, qt, 0.0, wnk, wtk, mu[k])
-        scale = at / qt
-    else:
-        an, _, _ = coulomb_diag(qn, 0.0, 0.0, wnk, 1.0, 0.0)
-        scale = 0.0
-    nPx = an * nx + scale * qx
-    nPy = an * ny + scale * qy
-    nPz = an * nz + scale * qz
+        an = -qn * inv_wn[k] if qn < 0.0 else 0.0
+        bx = 0.0
+        by = 0.0
+        bz = 0.0
+    nPx = an * nx + bx
+    nPy = an * ny + by
+    nPz = an * nz + bz
     dx = nPx - px
     dy = nPy - py
     dz = nPz - pz
@@ -110,15 +105,14 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation):
     P[k, 2] = nPz
     dn = dx * nx + dy * ny + dz * nz
     dt2 = dx * dx + dy * dy + dz * dz - dn * dn
-    at2 = (scale * qt) ** 2
     dv2 = wnk * wnk * dn * dn + wtk * wtk * dt2
-    wp2 = wnk * wnk * an * an + wtk * wtk * at2
+    wp2 = wnk * wnk * an * an + wtk * wtk * (bx * bx + by * by + bz * bz)
     return dx, dy, dz, dv2, wp2
 
 
 @kernel
-def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
-                  static_v, rotation):
+def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
+                  inv_m, rot, static_v, rotation):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -136,7 +130,8 @@ def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius
             ux += ny * oz - nz * oy
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
-        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, mu, P, rotation)
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
+                                               rotation)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -218,8 +213,8 @@ def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, r
 
 
 @kernel
-def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
-          static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history):
+def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
+          rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history):
     """NLGS sweeps until quad < tol or ``max_sweeps``. Returns (sweeps, quad).
 
     ``history`` (length >= max_sweeps, or empty) receives quad after every sweep.
@@ -227,10 +222,10 @@ def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, 
     quad = 0.0
     sweeps = 0
     while sweeps < max_sweeps:
-        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius, inv_m, rot,
-                           rotation)
-        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, mu, P, v, w, radius,
-                               inv_m, rot, static_v, rotation)
+        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
+                           radius, inv_m, rot, rotation)
+        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
+                               v, w, radius, inv_m, rot, static_v, rotation)
         a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
                              wall_v, wall_invm, frame, W, Winv, rotation)
         sweeps += 1

@@ -255,8 +255,8 @@ class Simulation:
         n = cs.n
         contacts._delassus(
             cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, self.inv_m, self.rot, self.radius,
-            self.grain_friction, self.static_mu, self.wall_invm, cs.wn, cs.wt, cs.mu, cs.frame,
-            cs.W, cs.Winv,
+            self.grain_friction, self.static_mu, self.wall_invm, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
+            cs.mu, cs.frame, cs.W, cs.Winv,
         )
         contacts._warm_start(
             cs.n_gg, cs.n_static, n, cs.src, cs.normal, cs.mu, cs.impulse, self.P_gg, self.P_gw,
@@ -273,8 +273,8 @@ class Simulation:
         """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
         cs = self.cs
         return nlgs.solve(
-            cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.mu,
-            cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
+            cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn,
+            cs.inv_wt, cs.mu, cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
             self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, float(tol),
             int(max_sweeps), np.zeros(0) if history is None else history,
         )

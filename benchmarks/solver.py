@@ -1,0 +1,166 @@
+"""NLGS throughput, step cost and warm-start gain on a dense bed in the shear-cell box.
+
+The box is the paper's: 20 d x 10 d, periodic in x, flat frictional sidewalls (planes at
+y = 0 and y = 10, mu_pw = 0.3), a bumpy floor (a disordered layer of glued spheres of diameter
+d), grains of diameters uniform on [0.9, 1.1] d, mu = 0.5. The packing is made by deposition
+under gravity with the engine itself and cached in benchmarks/.cache (delete it to redo).
+
+Measured at h = 1e-3 sqrt(d/g), tol = 1.666e-4:
+- ``sweep_updates_per_s``: contact updates per second inside NLGS sweeps (fixed sweep count);
+- ``step_ms_median`` and ``sweeps_per_step_median`` over warm-started steps;
+- ``sweeps_per_step_cold``: the same steps solved from zero impulses;
+- ``sweep_updates_per_s_frictionless``: the same contacts with every friction set to zero, where
+  the solver skips tangential work and angular velocities (a feature the scene does not use).
+
+Usage: python benchmarks/solver.py [--n 10000] [--steps 20] [--seed 1]
+The last line printed is one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from wallfriction.engine import Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
+from wallfriction.scenes.builders import lattice_grains, sphere_layer
+
+LX, LY = 20.0, 10.0
+CACHE = Path(__file__).parent / ".cache"
+
+
+def box_scene(pos, radii, mu=0.5, mu_pw=0.3, seed=1):
+    floor_pos, floor_r = sphere_layer([0, 0, 0.5], [LX, LY], 1.0, kind="random", seed=seed,
+                                      periodic=(LX, 0.0))
+    floor_pos[:, 1] = np.clip(floor_pos[:, 1], 0.0, LY)
+    floor = RigidWall("bottom", floor_pos, floor_r, mu)
+    planes = [Plane([0, 0, 0], [0, 1, 0], mu_pw, "sidewall_y0"),
+              Plane([0, LY, 0], [0, -1, 0], mu_pw, "sidewall_y1")]
+    return Scene(Grains(pos, radii), periodic={"x": LX}, planes=planes, walls=[floor],
+                 grain_friction=mu)
+
+
+def deposit(n, seed, log):
+    """Loose lattice above the floor, let it fall and settle; returns (positions, radii)."""
+    path = CACHE / f"bed_N{n}_seed{seed}.npz"
+    if path.exists():
+        data = np.load(path)
+        return data["positions"], data["radii"]
+    nx, ny = 17, 8
+    nz = -(-n // (nx * ny))
+    pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], 1.12, 0.9, 1.1, jitter=0.01, seed=seed)
+    order = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # keep the lowest n
+    pos, radii = pos[order], radii[order]
+    sim = Simulation(box_scene(pos, radii, seed=seed), SolverSettings(tol=1e-3, max_sweeps=200))
+    h = 4e-3
+    t0 = time.perf_counter()
+    step = 0
+    while True:
+        rep = sim.step(h)
+        step += 1
+        ke = sim.kinetic_energy() / n
+        if step % 250 == 0:
+            log(f"deposit step {step} t = {sim.time:.1f} ke/grain = {ke:.2e} sweeps = {rep.sweeps} "
+                f"contacts = {rep.n_contacts} top = {sim.x[:, 2].max():.1f} "
+                f"({time.perf_counter() - t0:.0f} s)")
+        if (sim.time > 8.0 and ke < 1e-4) or sim.time > 40.0:
+            break
+    # settle with the benchmark's own accuracy
+    sim.settings = SolverSettings(tol=1.666e-4, max_sweeps=2000)
+    for _ in range(200):
+        sim.step(1e-3)
+    CACHE.mkdir(exist_ok=True)
+    np.savez(path, positions=sim.x, radii=sim.radius)
+    return sim.x.copy(), sim.radius.copy()
+
+
+def sweep_rate(sim, h, n_sweeps=40, repeats=3):
+    """Contact updates per second in plain sweeps on the prepared contact set."""
+    rates = []
+    for _ in range(repeats):
+        v, w, wall_v = sim.v.copy(), sim.w.copy(), sim.wall_v.copy()
+        P = sim.cs.impulse.copy()
+        t = time.perf_counter()
+        sim.solve(tol=0.0, max_sweeps=n_sweeps)
+        dt = time.perf_counter() - t
+        rates.append(sim.cs.n * n_sweeps / dt)
+        sim.v[:], sim.w[:], sim.wall_v[:] = v, w, wall_v
+        sim.cs.impulse[:] = P
+    return statistics.median(rates)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=10000)
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cold-cap", type=int, default=20000)
+    args = ap.parse_args(argv)
+
+    def log(msg):
+        print(msg, file=sys.stderr, flush=True)
+
+    pos, radii = deposit(args.n, args.seed, log)
+    h = 1e-3
+    settings = SolverSettings(tol=1.666e-4, max_sweeps=args.cold_cap)
+    sim = Simulation(box_scene(pos, radii, seed=args.seed), settings)
+    for _ in range(5):  # warm up: compile, fill the warm-start impulses
+        sim.step(h)
+
+    warm_sweeps, step_ms, stage = [], [], {}
+    for _ in range(args.steps):
+        t = time.perf_counter()
+        rep = sim.step(h)
+        step_ms.append(1e3 * (time.perf_counter() - t))
+        warm_sweeps.append(rep.sweeps)
+        for k, s in rep.seconds.items():
+            stage.setdefault(k, []).append(1e3 * s)
+    ctx = sim.prepare(h)
+    rate = sweep_rate(sim, h)
+    sweeps, quad = sim.solve(settings.tol, settings.max_sweeps)
+    sim.finish(ctx, sweeps, quad)
+
+    cold_sweeps, cold_capped = [], 0
+    for _ in range(max(3, args.steps // 4)):
+        rep = sim.step(h, cold=True)
+        cold_sweeps.append(rep.sweeps)
+        cold_capped += not rep.converged
+        sim.step(h)  # back to a warm state between cold samples
+
+    frictionless = Simulation(box_scene(sim.x.copy(), radii, mu=0.0, mu_pw=0.0, seed=args.seed),
+                              settings)
+    frictionless.step(h)
+    frictionless.prepare(h)
+    rate_frictionless = sweep_rate(frictionless, h)
+
+    result = {
+        "benchmark": "solver",
+        "n_grains": int(args.n),
+        "n_contacts": int(rep.n_contacts),
+        "n_loaded_contacts": int(rep.n_loaded),
+        "bed_height": float(sim.x[:, 2].max()),
+        "threads": 1,  # the sweep is serial; numba's pool is not used by it
+        "numba_threads_available": int(numba.get_num_threads()),
+        "dt": h,
+        "tol": settings.tol,
+        "sweep_updates_per_s": rate,
+        "sweep_updates_per_s_frictionless": rate_frictionless,
+        "step_ms_median": statistics.median(step_ms),
+        "stage_ms_median": {k: statistics.median(v) for k, v in stage.items()},
+        "sweeps_per_step_median": statistics.median(warm_sweeps),
+        "sweeps_per_step_cold": statistics.median(cold_sweeps),
+        "cold_steps_hitting_cap": int(cold_capped),
+        "cold_cap": args.cold_cap,
+        "warm_start_gain": statistics.median(cold_sweeps) / max(statistics.median(warm_sweeps), 1),
+    }
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
