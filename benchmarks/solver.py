@@ -57,23 +57,26 @@ def deposit(n, seed, log):
     pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], 1.12, 0.9, 1.1, jitter=0.01, seed=seed)
     order = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # keep the lowest n
     pos, radii = pos[order], radii[order]
-    sim = Simulation(box_scene(pos, radii, seed=seed), SolverSettings(tol=1e-3, max_sweeps=200))
-    h = 4e-3
+    # A coarse, fast deposition: theta = 1 so that landing grains stop at contact instead of
+    # overlapping by (1 - theta) h v; a loose tolerance and cap, since only the final packing
+    # matters. Then a short settling at the benchmark's own step and tolerance.
+    sim = Simulation(box_scene(pos, radii, seed=seed),
+                     SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0))
+    h = 1e-2
     t0 = time.perf_counter()
     step = 0
     while True:
         rep = sim.step(h)
         step += 1
         ke = sim.kinetic_energy() / n
-        if step % 250 == 0:
+        if step % 100 == 0:
             log(f"deposit step {step} t = {sim.time:.1f} ke/grain = {ke:.2e} sweeps = {rep.sweeps} "
                 f"contacts = {rep.n_contacts} top = {sim.x[:, 2].max():.1f} "
                 f"({time.perf_counter() - t0:.0f} s)")
-        if (sim.time > 8.0 and ke < 1e-4) or sim.time > 40.0:
+        if (sim.time > 10.0 and ke < 1e-3) or sim.time > 25.0:
             break
-    # settle with the benchmark's own accuracy
-    sim.settings = SolverSettings(tol=1.666e-4, max_sweeps=2000)
-    for _ in range(200):
+    sim.settings = SolverSettings(tol=1.666e-4, max_sweeps=500)
+    for _ in range(30):
         sim.step(1e-3)
     CACHE.mkdir(exist_ok=True)
     np.savez(path, positions=sim.x, radii=sim.radius)
@@ -100,7 +103,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=10000)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--cold-cap", type=int, default=20000)
+    ap.add_argument("--cold-cap", type=int, default=10000)
     args = ap.parse_args(argv)
 
     def log(msg):

@@ -16,3 +16,4 @@ CACHE = os.environ.get("WALLFRICTION_NUMBA_CACHE", "1") != "0"
 def kernel(fn):
     """Compile ``fn`` as a serial numba kernel with the project's options."""
     return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy")(fn)
+
