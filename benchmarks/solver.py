@@ -3,7 +3,8 @@
 The box is the paper's: 20 d x 10 d, periodic in x, flat frictional sidewalls (planes at
 y = 0 and y = 10, mu_pw = 0.3), a bumpy floor (a disordered layer of glued spheres of diameter
 d), grains of diameters uniform on [0.9, 1.1] d, mu = 0.5. The packing is made by deposition
-under gravity with the engine itself and cached in benchmarks/.cache (delete it to redo).
+under gravity with the engine itself, then settled at the measurement's own step and
+tolerance, and cached in benchmarks/.cache (delete it to redo; about 15 minutes for 10,000).
 
 Measured at h = 1e-3 sqrt(d/g), tol = 1.666e-4:
 - ``sweep_updates_per_s``: contact updates per second inside NLGS sweeps (fixed sweep count);
@@ -46,20 +47,43 @@ def box_scene(pos, radii, mu=0.5, mu_pw=0.3, seed=1):
                  grain_friction=mu)
 
 
-def deposit(n, seed, log):
-    """Loose lattice above the floor, let it fall and settle; returns (positions, radii)."""
+def deposit(n, seed, log, settle_steps=300):
+    """Loose lattice above the floor, let it fall, then settle; returns the grains' state.
+
+    Two cached stages: a coarse, fast deposition (bed_coarse_*.npz), then ``settle_steps``
+    steps at the benchmark's own step and tolerance (bed_*.npz), until the bed no longer creeps.
+    """
     path = CACHE / f"bed_N{n}_seed{seed}.npz"
     if path.exists():
         data = np.load(path)
-        return data["positions"], data["radii"]
+        return data["positions"], data["radii"], data["velocities"], data["angular_velocities"]
+    coarse = CACHE / f"bed_coarse_N{n}_seed{seed}.npz"
+    CACHE.mkdir(exist_ok=True)
+    if coarse.exists():
+        data = np.load(coarse)
+        pos, radii = data["positions"], data["radii"]
+    else:
+        pos, radii = _coarse_deposit(n, seed, log)
+        np.savez(coarse, positions=pos, radii=radii)
+    sim = Simulation(box_scene(pos, radii, seed=seed), SolverSettings(tol=1.666e-4, max_sweeps=10000))
+    t0 = time.perf_counter()
+    for step in range(settle_steps):
+        rep = sim.step(1e-3)
+        if step % 25 == 0:
+            log(f"settle step {step} sweeps = {rep.sweeps} ke/grain = {sim.kinetic_energy() / n:.2e} "
+                f"({time.perf_counter() - t0:.0f} s)")
+    np.savez(path, positions=sim.x, radii=sim.radius, velocities=sim.v, angular_velocities=sim.w)
+    return sim.x.copy(), sim.radius.copy(), sim.v.copy(), sim.w.copy()
+
+
+def _coarse_deposit(n, seed, log):
     nx, ny = 17, 8
     nz = -(-n // (nx * ny))
     pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], 1.12, 0.9, 1.1, jitter=0.01, seed=seed)
     order = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # keep the lowest n
     pos, radii = pos[order], radii[order]
-    # A coarse, fast deposition: theta = 1 so that landing grains stop at contact instead of
-    # overlapping by (1 - theta) h v; a loose tolerance and cap, since only the final packing
-    # matters. Then a short settling at the benchmark's own step and tolerance.
+    # theta = 1 so that landing grains stop at contact instead of overlapping by
+    # (1 - theta) h v; a loose tolerance and cap, since only the final packing matters.
     sim = Simulation(box_scene(pos, radii, seed=seed),
                      SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0))
     h = 1e-2
@@ -74,13 +98,7 @@ def deposit(n, seed, log):
                 f"contacts = {rep.n_contacts} top = {sim.x[:, 2].max():.1f} "
                 f"({time.perf_counter() - t0:.0f} s)")
         if (sim.time > 10.0 and ke < 1e-3) or sim.time > 25.0:
-            break
-    sim.settings = SolverSettings(tol=1.666e-4, max_sweeps=500)
-    for _ in range(30):
-        sim.step(1e-3)
-    CACHE.mkdir(exist_ok=True)
-    np.savez(path, positions=sim.x, radii=sim.radius)
-    return sim.x.copy(), sim.radius.copy()
+            return sim.x.copy(), sim.radius.copy()
 
 
 def sweep_rate(sim, h, n_sweeps=40, repeats=3):
@@ -109,10 +127,11 @@ def main(argv=None):
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
-    pos, radii = deposit(args.n, args.seed, log)
+    pos, radii, vel, omega = deposit(args.n, args.seed, log)
     h = 1e-3
     settings = SolverSettings(tol=1.666e-4, max_sweeps=args.cold_cap)
     sim = Simulation(box_scene(pos, radii, seed=args.seed), settings)
+    sim.v[:], sim.w[:] = vel, omega
     for _ in range(5):  # warm up: compile, fill the warm-start impulses
         sim.step(h)
 

@@ -43,6 +43,79 @@ def _scene_schema(args) -> int:
     return 0
 
 
+def _log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _prepare(args) -> int:
+    import numpy as np
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.scenes.shear_cell import prepare_packing
+
+    spec = json.loads(args.spec)
+    p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, **spec)
+    ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in p.items()})
+    ds.attrs.update(provenance_attrs(packing_spec=args.spec))
+    with atomic_path(args.output) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4")
+    _log(f"wrote {args.output}")
+    return 0
+
+
+def _dims(name, value):
+    import numpy as np
+
+    shape = np.shape(value)
+    base = {"positions": "grain", "radii": "grain", "velocities": "grain", "angular_velocities": "grain",
+            "bottom_positions": "bottom_sphere", "bottom_radii": "bottom_sphere",
+            "top_positions": "top_sphere", "top_radii": "top_sphere"}.get(name)
+    if base is None:
+        return ()
+    return (base, "xyz")[: len(shape)]
+
+
+def _simulate(args) -> int:
+    import xarray as xr
+
+    from wallfriction.simulate import CaseSpec, run_case
+
+    spec = json.loads(args.spec)
+    options = {k: spec.pop(k) for k in ("progress_seconds", "checkpoint_seconds") if k in spec}
+    case = CaseSpec(**spec)
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    run_case(case, packing, args.output, checkpoint=args.checkpoint, log=_log,
+             provenance={"packing": str(args.packing)}, **options)
+    return 0
+
+
+def _compile(args) -> int:
+    """Compile every kernel once (one process), so that parallel jobs only read the cache."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation
+
+    grains = Grains([[1.0, 1.0, 1.0], [2.05, 1.0, 1.0]], 0.5, velocities=[[0.1, 0, 0], [0, 0, 0]])
+    walls = [RigidWall("driven", [[1.0, 1.0, -0.05]], 0.5, 0.5,
+                       motion=(AxisMotion("prescribed", 1.0), AxisMotion(), AxisMotion())),
+             RigidWall("free", [[1.5, 1.0, 2.0]], 0.5, 0.5,
+                       motion=(AxisMotion(), AxisMotion(), AxisMotion("free")), mass=10.0)]
+    for mu in (0.5, 0.0):
+        scene = Scene(grains, periodic={"x": 6.0}, planes=[Plane([0, 0, 0], [0, 1, 0], mu, "side")],
+                      walls=walls, grain_friction=mu)
+        sim = Simulation(scene)
+        for _ in range(3):
+            sim.step(1e-3)
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.output).write_text(f"numba kernels compiled; state {np.round(sim.x, 6).tolist()}\n")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wallfriction", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -56,6 +129,19 @@ def main(argv=None) -> int:
     p.set_defaults(func=_run_scene)
     p = sub.add_parser("scene-schema", help="print the JSON schema of scene files")
     p.set_defaults(func=_scene_schema)
+    p = sub.add_parser("compile", help="compile and cache the numba kernels")
+    p.add_argument("-o", "--output", required=True, help="flag file written when done")
+    p.set_defaults(func=_compile)
+    p = sub.add_parser("prepare", help="prepare a shear-cell packing (deposit, lay the top wall, settle)")
+    p.add_argument("--spec", required=True, help="JSON: n, seed, mu and the preparation settings")
+    p.add_argument("-o", "--output", required=True, help="NetCDF file of the packing")
+    p.set_defaults(func=_prepare)
+    p = sub.add_parser("simulate", help="run one shear-cell case")
+    p.add_argument("--spec", required=True, help="JSON: the case and its numerical settings")
+    p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
+    p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
+    p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
+    p.set_defaults(func=_simulate)
     args = parser.parse_args(argv)
     from wallfriction.engine import SceneError, SimulationError
 

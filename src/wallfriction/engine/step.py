@@ -159,6 +159,7 @@ class Simulation:
         self.plane_force = np.zeros((self.n_planes, 3))
         self.history = np.zeros(0)
         self.n_rebuilds = 0
+        self.last_dt = 0.0
 
     # -- stages ---------------------------------------------------------------------------
     def _place_spheres(self):
@@ -312,6 +313,7 @@ class Simulation:
         _wrap(self.x, self.box)
         self.time += h
         self.steps_done += 1
+        self.last_dt = h
         seconds = dict(ctx["seconds"], diagnose=t5 - t4, integrate=clock() - t5)
         return StepReport(
             sweeps=int(sweeps), quad=float(quad), converged=bool(quad < self.settings.tol),
@@ -319,6 +321,33 @@ class Simulation:
             n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
             rebuilt=bool(ctx["rebuilt"]), seconds=seconds,
         )
+
+    # -- checkpoints ------------------------------------------------------------------------
+    _STATE = ("x", "v", "w", "wall_disp", "wall_v", "gg_a", "gg_b", "gw_g", "gw_s", "gp_g", "gp_p",
+              "P_gg", "P_gw", "P_gp")
+
+    def state_dict(self) -> dict:
+        """Everything that determines the next steps: restoring it into a Simulation of the same
+        scene continues bit for bit (same thread count), warm-start impulses and Verlet lists
+        included."""
+        d = {k: getattr(self, k).copy() for k in self._STATE}
+        d["pairs_ref"] = self._pairs_ref.copy() if self._pairs_ref is not None else np.zeros((0, 3))
+        d["scalars"] = np.array([self._skin, self.time, self.steps_done, self._pairs_ref is not None])
+        return d
+
+    def load_state_dict(self, d) -> None:
+        for k in self._STATE:
+            if getattr(self, k).shape[1:] != d[k].shape[1:]:
+                raise ValueError(f"checkpoint field {k} has shape {d[k].shape}, not this scene's")
+            setattr(self, k, np.array(d[k]))
+        if self.x.shape != (self.n_grains, 3):
+            raise ValueError("checkpoint is for another number of grains")
+        skin, t, steps, has_ref = d["scalars"]
+        self._skin, self.time, self.steps_done = float(skin), float(t), int(steps)
+        self._pairs_ref = np.array(d["pairs_ref"]) if has_ref else None
+        cap = len(self.gg_a) + len(self.gw_g) + len(self.gp_g)
+        if cap > self.cs.cap:
+            self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
 
     # -- observables --------------------------------------------------------------------------
     def kinetic_energy(self) -> float:

@@ -1,0 +1,13 @@
+# Reproduction of Artoni & Richard, PRL 115, 158001 (2015). Thin on purpose: the rules live in
+# rules/*.smk and call `python -m wallfriction <step>`; nothing heavy is imported here.
+configfile: "config.yaml"
+
+
+include: "rules/common.smk"
+include: "rules/simulate.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        expand("results/raw/{case}.nc", case=CASES),

@@ -1,0 +1,42 @@
+# The paper's 16 cases at N = 10000: (M~, V~) in {(0.2, 0.1), (0.2, 1), (0.2, 10), (2, 1)}
+# times mu_pw in {0.05, 0.1, 0.2, 0.3}. Keys are documented in
+# src/wallfriction/schemas/config.schema.yaml. Provisional numerical defaults: the accuracy
+# benchmark (issue on run time against error) will set them.
+n_grains: 10000
+seed: 1
+grain_friction: 0.5
+cases:
+  - {V: 0.1, M: 0.2, mu_pw: 0.05}
+  - {V: 0.1, M: 0.2, mu_pw: 0.1}
+  - {V: 0.1, M: 0.2, mu_pw: 0.2}
+  - {V: 0.1, M: 0.2, mu_pw: 0.3}
+  - {V: 1, M: 0.2, mu_pw: 0.05}
+  - {V: 1, M: 0.2, mu_pw: 0.1}
+  - {V: 1, M: 0.2, mu_pw: 0.2}
+  - {V: 1, M: 0.2, mu_pw: 0.3}
+  - {V: 10, M: 0.2, mu_pw: 0.05}
+  - {V: 10, M: 0.2, mu_pw: 0.1}
+  - {V: 10, M: 0.2, mu_pw: 0.2}
+  - {V: 10, M: 0.2, mu_pw: 0.3}
+  - {V: 1, M: 2, mu_pw: 0.05}
+  - {V: 1, M: 2, mu_pw: 0.1}
+  - {V: 1, M: 2, mu_pw: 0.2}
+  - {V: 1, M: 2, mu_pw: 0.3}
+preparation:
+  reference_load: 0.2
+  coarse_dt: 1.0e-2
+  settle_time: 5.0
+  fine_steps: 100
+  fine_dt: 1.0e-3
+simulate:
+  displacement_per_step: 2.0e-3
+  dt_max: 2.0e-3
+  warmup_displacement: 100.0
+  production_displacement: 200.0
+  sample_displacement: 2.0
+  progress_seconds: 60
+  checkpoint_seconds: 600
+solver:
+  tol: 1.666e-4
+  max_sweeps: 1000
+  theta: 0.5

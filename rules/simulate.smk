@@ -1,0 +1,56 @@
+# Compile once, prepare one packing per (N, seed), simulate every case.
+
+
+rule compile_kernels:
+    output:
+        "results/.numba_compiled",
+    log:
+        "results/logs/compile_kernels.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    threads: 1
+    shell:
+        NUMBA_ENV + "python -m wallfriction compile -o {output} 2> {log}"
+
+
+rule prepare:
+    input:
+        rules.compile_kernels.output,
+    output:
+        PACKING,
+    params:
+        spec=lambda w: wf.as_json(wf.packing_spec(config)),
+    log:
+        f"results/logs/prepare_N{config['n_grains']}_seed{config['seed']}.log",
+    benchmark:
+        f"results/benchmarks/prepare_N{config['n_grains']}_seed{config['seed']}.tsv"
+    conda:
+        "../envs/wallfriction.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+    shell:
+        NUMBA_ENV + "python -m wallfriction prepare --spec {params.spec:q} -o {output} 2> {log}"
+
+
+rule simulate:
+    input:
+        packing=PACKING,
+        compiled=rules.compile_kernels.output,
+    output:
+        "results/raw/{case}.nc",
+    params:
+        spec=lambda w: wf.as_json(wf.case_spec(config, w.case)),
+        checkpoint="results/checkpoints/{case}.npz",
+    log:
+        "results/logs/simulate_{case}.log",
+    benchmark:
+        "results/benchmarks/simulate_{case}.tsv"
+    conda:
+        "../envs/wallfriction.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+    shell:
+        NUMBA_ENV + "python -m wallfriction simulate --spec {params.spec:q} --packing {input.packing}"
+        " --checkpoint {params.checkpoint} -o {output} 2> {log}"

@@ -1,0 +1,117 @@
+"""The paper's shear cell and its preparation.
+
+Geometry (Artoni & Richard 2015): a box of l_x = 20 d (periodic) by l_y = 10 d, flat frictional
+sidewalls (planes y = 0 and y = l_y, friction mu_pw), a bumpy bottom wall driven at V along x
+and a bumpy top wall of mass M = M~ N m, fixed in x and y, free along z under its weight.
+
+Bumpy walls. The paper does not say how they are built. Ours is one disordered layer of glued
+spheres of diameter d whose centres lie in a plane, placed by random sequential addition with a
+least centre distance of 0.6 d (glued spheres of one wall may overlap) until 300 consecutive
+trials fail. Near saturation every point of the plane is within 0.6 d of a centre, so no grain
+(diameter >= 0.9 d) can pass, and the roughness (bumps about 0.4 d deep, no ordered direction)
+prevents both slip and crystallisation at the wall. ``bottom_slip`` in the raw records measures
+the slip that remains (1 - mean v_x of the grains touching the bottom wall / V).
+
+Preparation, one packing per (N, seed), shared by every case: grains on a loose lattice fall
+onto the bottom wall (coarse steps, theta = 1 so that landing grains stop at contact), settle;
+the top wall is laid just above the highest grain with a reference load, and the whole settles
+again. Each case then sets its own V, M~ and mu_pw and starts with a warm-up.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
+from wallfriction.scenes.builders import lattice_grains, sphere_layer
+
+LX, LY = 20.0, 10.0
+WALL_DIAMETER = 1.0
+BOTTOM_Z = 0.5  # centres of the bottom wall's spheres
+_LATTICE_PITCH = 1.12  # >= 1.1 d + 2 jitter: no initial overlap
+
+
+def bumpy_layer(z: float, seed: int):
+    """Centres and radii of a bumpy wall layer at height ``z`` (periodic in x)."""
+    pos, radii = sphere_layer([0.0, 0.0, z], [LX, LY], WALL_DIAMETER, kind="random", seed=seed,
+                              periodic=(LX, 0.0))
+    return pos, radii
+
+
+def cell_scene(grains: Grains, mu: float, mu_pw: float, bottom, top=None, V: float = 0.0,
+               top_mass: float | None = None) -> Scene:
+    """The cell around ``grains``; ``bottom`` and ``top`` are (positions, radii) of the walls."""
+    walls = [RigidWall("bottom", bottom[0], bottom[1], mu,
+                       motion=(AxisMotion("prescribed", V), AxisMotion(), AxisMotion()))]
+    if top is not None:
+        walls.append(RigidWall("top", top[0], top[1], mu,
+                               motion=(AxisMotion(), AxisMotion(), AxisMotion("free")),
+                               mass=top_mass))
+    planes = [Plane([0, 0, 0], [0, 1, 0], mu_pw, "sidewall_y0"),
+              Plane([0, LY, 0], [0, -1, 0], mu_pw, "sidewall_y1")]
+    return Scene(grains, periodic={"x": LX}, planes=planes, walls=walls, grain_friction=mu)
+
+
+def initial_grains(n: int, seed: int) -> Grains:
+    """n grains, diameters uniform on [0.9, 1.1] d, on a loose lattice above the bottom wall."""
+    nx, ny = 17, 8
+    nz = -(-n // (nx * ny))
+    pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], _LATTICE_PITCH, 0.9, 1.1,
+                                jitter=0.01, seed=seed)
+    keep = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # the lowest n
+    return Grains(pos[keep], radii[keep])
+
+
+def coarse_settle(sim: Simulation, h: float, min_time: float, max_time: float, ke_per_grain: float,
+                  log=None) -> None:
+    """Steps of ``h`` until at least ``min_time`` has passed and the kinetic energy per grain is
+    below ``ke_per_grain`` (or ``max_time`` has passed)."""
+    t0, start = time.perf_counter(), sim.time
+    while True:
+        rep = sim.step(h)
+        ke = sim.kinetic_energy() / sim.n_grains
+        if log and sim.steps_done % 100 == 0:
+            log(f"  t = {sim.time:.1f} ke/grain = {ke:.2e} sweeps = {rep.sweeps} "
+                f"contacts = {rep.n_contacts} top = {sim.x[:, 2].max():.1f} "
+                f"({time.perf_counter() - t0:.0f} s)")
+        if (sim.time - start >= min_time and ke < ke_per_grain) or sim.time - start >= max_time:
+            return
+
+
+def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
+                    reference_load: float = 0.2, coarse_dt: float = 1e-2, settle_time: float = 5.0,
+                    fine_steps: int = 100, fine_dt: float = 1e-3, fine_tol: float = 1.666e-4,
+                    log=None) -> dict:
+    """Deposit, settle, lay the top wall (mass ``reference_load`` N m), settle again.
+
+    Returns arrays: grain positions, radii, velocities, angular velocities; bottom and top
+    wall sphere positions and radii.
+    """
+    coarse = SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0)
+    bottom = bumpy_layer(BOTTOM_Z, seed)
+    grains = initial_grains(n, seed)
+    sim = Simulation(cell_scene(grains, mu, mu_pw, bottom), coarse)
+    if log:
+        log(f"deposition of {n} grains")
+    coarse_settle(sim, coarse_dt, 2.0 * settle_time, 10.0 * settle_time, 1e-3, log)
+
+    top_z = float((sim.x[:, 2] + sim.radius).max()) + 0.5 * WALL_DIAMETER + 0.05
+    top = bumpy_layer(top_z, seed + 1)
+    top_mass = reference_load * float(sim.mass.sum())
+    laid = Grains(sim.x.copy(), sim.radius.copy(), velocities=sim.v.copy(),
+                  angular_velocities=sim.w.copy())
+    sim = Simulation(cell_scene(laid, mu, mu_pw, bottom, top, top_mass=top_mass), coarse)
+    if log:
+        log(f"top wall laid at z = {top_z:.2f}, load {top_mass:.0f} m g")
+    coarse_settle(sim, coarse_dt, settle_time, 5.0 * settle_time, 1e-3, log)
+    sim.settings = SolverSettings(tol=fine_tol, max_sweeps=10000)
+    for _ in range(fine_steps):
+        sim.step(fine_dt)
+    top_pos = top[0] + sim.wall_disp[1]
+    return {
+        "positions": sim.x.copy(), "radii": sim.radius.copy(), "velocities": sim.v.copy(),
+        "angular_velocities": sim.w.copy(), "bottom_positions": bottom[0], "bottom_radii": bottom[1],
+        "top_positions": top_pos, "top_radii": top[1], "reference_load": reference_load,
+    }

@@ -1,0 +1,64 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: wallfriction workflow configuration
+description: >
+  The cases of the shear-cell study and the numerical settings of every step. Lengths in d,
+  times in sqrt(d/g). Write exponents with a decimal point (1.0e-4): PyYAML reads 1e-4 as a
+  string, which this schema refuses.
+type: object
+additionalProperties: false
+required: [n_grains, seed, grain_friction, cases, preparation, simulate, solver]
+properties:
+  n_grains:
+    type: integer
+    minimum: 10
+    description: number of grains N (the paper uses 10000)
+  seed:
+    type: integer
+    minimum: 0
+    description: seed of the prepared packing (grain sizes, lattice jitter, bumpy walls)
+  grain_friction:
+    type: number
+    minimum: 0
+    description: Coulomb friction between grains and between grains and bumpy walls (paper 0.5)
+  cases:
+    type: array
+    minItems: 1
+    description: the (V~, M~, mu_pw) triples to simulate, one simulation each
+    items:
+      type: object
+      additionalProperties: false
+      required: [V, M, mu_pw]
+      properties:
+        V: {type: number, exclusiveMinimum: 0, description: "bottom wall velocity / sqrt(g d)"}
+        M: {type: number, exclusiveMinimum: 0, description: "top wall mass / (N m)"}
+        mu_pw: {type: number, minimum: 0, description: "grain-sidewall friction coefficient"}
+  preparation:
+    type: object
+    additionalProperties: false
+    required: [reference_load, coarse_dt, settle_time, fine_steps, fine_dt]
+    properties:
+      reference_load: {type: number, exclusiveMinimum: 0, description: "M~ of the top wall while the packing settles"}
+      coarse_dt: {type: number, exclusiveMinimum: 0, description: "time step of deposition and settling"}
+      settle_time: {type: number, exclusiveMinimum: 0, description: "settling time after the top wall is laid"}
+      fine_steps: {type: integer, minimum: 0, description: "final steps at the solver tolerance"}
+      fine_dt: {type: number, exclusiveMinimum: 0}
+  simulate:
+    type: object
+    additionalProperties: false
+    required: [displacement_per_step, dt_max, warmup_displacement, production_displacement, sample_displacement]
+    properties:
+      displacement_per_step: {type: number, exclusiveMinimum: 0, description: "bottom wall displacement per step (sets dt = this / V)"}
+      dt_max: {type: number, exclusiveMinimum: 0, description: "cap on the time step"}
+      warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring"}
+      production_displacement: {type: number, exclusiveMinimum: 0, description: "length of the measurement window"}
+      sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
+      progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
+      checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 600}
+  solver:
+    type: object
+    additionalProperties: false
+    required: [tol, max_sweeps]
+    properties:
+      tol: {type: number, exclusiveMinimum: 0, description: "Quad tolerance (LMGC90 default 1.666e-4)"}
+      max_sweeps: {type: integer, minimum: 1}
+      theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}

@@ -1,0 +1,309 @@
+"""One shear-cell case: warm-up, production, raw records, checkpoints.
+
+Lengths are measured in bottom-wall displacement (units of d). The time step follows from the
+case: ``dt = min(displacement_per_step / V, dt_max)``. The run has a warm-up of
+``warmup_displacement``, then a production window of ``production_displacement`` with one sample
+every ``sample_displacement``.
+
+Raw records (one NetCDF per case, float32 where the precision suffices), per sample:
+grain positions and velocities; per-grain contact moments m_i = sum_c (x_c - x_i) (x) f_c
+(components xx, yy, zz, xz; the contact stress of a region is -sum m_i / volume, compression
+positive); the sidewall contacts as a ragged list (grain, wall, contact point, force on the
+wall); ``bottom_slip``. Per step: top wall height and velocity, bottom-wall force, solver
+statistics. Nothing else is recorded: angular velocities and grain-grain contacts are not
+needed by the reductions.
+
+Long runs: a progress line every ``progress_seconds``; a checkpoint (simulation state and the
+records so far) every ``checkpoint_seconds``, written atomically; a run started with an existing
+checkpoint of the same case resumes from it and ends with the same file as an uninterrupted run
+(same thread count). The output appears only once complete; the checkpoint is then removed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from wallfriction.engine import Grains, Simulation, SolverSettings
+from wallfriction.io.atomic import atomic_path
+from wallfriction.io.provenance import provenance_attrs
+from wallfriction.scenes import shear_cell
+
+STEP_FIELDS = ("sweeps", "quad", "converged", "residual", "max_overlap", "mean_overlap",
+               "n_contacts", "impulse_work")
+
+
+@dataclass
+class CaseSpec:
+    """What defines one case (read from the workflow config)."""
+
+    case: str
+    V: float
+    M: float
+    mu_pw: float
+    mu: float = 0.5
+    displacement_per_step: float = 2e-3
+    dt_max: float = 2e-3
+    warmup_displacement: float = 100.0
+    production_displacement: float = 200.0
+    sample_displacement: float = 2.0
+    tol: float = 1.666e-4
+    max_sweeps: int = 1000
+    theta: float = 0.5
+
+    @property
+    def dt(self) -> float:
+        return min(self.displacement_per_step / self.V, self.dt_max)
+
+    def steps(self) -> tuple[int, int, int]:
+        """(warm-up steps, production steps, steps between samples)."""
+        disp = self.V * self.dt
+        every = max(1, round(self.sample_displacement / disp))
+        n_samples = max(1, round(self.production_displacement / (every * disp)))
+        return round(self.warmup_displacement / disp), n_samples * every, every
+
+    def digest(self) -> str:
+        return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def build_case(spec: CaseSpec, packing) -> Simulation:
+    """The case's simulation from a prepared packing (a mapping of arrays)."""
+    grains = Grains(packing["positions"], packing["radii"], velocities=packing["velocities"],
+                    angular_velocities=packing["angular_velocities"])
+    top_mass = spec.M * float(grains.masses.sum())
+    scene = shear_cell.cell_scene(
+        grains, spec.mu, spec.mu_pw, (packing["bottom_positions"], packing["bottom_radii"]),
+        (packing["top_positions"], packing["top_radii"]), V=spec.V, top_mass=top_mass,
+    )
+    return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta))
+
+
+class Records:
+    """Growing record buffers, convertible to and from flat arrays (for checkpoints)."""
+
+    PER_STEP = STEP_FIELDS + ("top_z", "top_vz", "bottom_fx", "bottom_fz")
+
+    def __init__(self):
+        self.step = {k: [] for k in self.PER_STEP}
+        self.samples = {"time": [], "position": [], "velocity": [], "contact_moment": [],
+                        "bottom_slip": [], "n_side": []}
+        self.side = {"grain": [], "wall": [], "point": [], "force": []}
+
+    def to_arrays(self) -> dict:
+        out = {f"step_{k}": np.asarray(v, float) for k, v in self.step.items()}
+        for k, v in self.samples.items():
+            out[f"sample_{k}"] = np.asarray(v)
+        for k, v in self.side.items():
+            empty = np.zeros((0,) if k in ("grain", "wall") else (0, 3))
+            out[f"side_{k}"] = np.concatenate(v) if v else empty
+        return out
+
+    @classmethod
+    def from_arrays(cls, d) -> Records:
+        r = cls()
+        for k in r.step:
+            r.step[k] = list(d[f"step_{k}"])
+        for k in r.samples:
+            r.samples[k] = list(d[f"sample_{k}"])
+        counts = np.asarray(d["sample_n_side"], int)
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        for k in r.side:
+            arr = d[f"side_{k}"]
+            r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
+        return r
+
+
+def _sample(sim: Simulation, rec: Records, V: float):
+    c = sim.contact_arrays()
+    i, normal, P = c["i"], c["normal"], c["impulse"]
+    force = P / sim.last_dt  # on grain i
+    lever = -sim.radius[i, None] * normal  # x_c - x_i
+    moment = np.zeros((sim.n_grains, 4))
+    for col, (a, b) in enumerate(((0, 0), (1, 1), (2, 2), (0, 2))):
+        np.add.at(moment[:, col], i, lever[:, a] * force[:, b])
+    n_gg, n_pl = c["n_gg"], c["n_planes_end"]
+    side = slice(n_gg, n_pl)  # contacts with the sidewall planes
+    g = i[side]
+    rec.side["grain"].append(g.astype(np.int32))
+    rec.side["wall"].append((c["j"][side] - sim.n_walls).astype(np.int8))
+    rec.side["point"].append((sim.x[g] + lever[side]).astype(np.float32))
+    rec.side["force"].append((-force[side]).astype(np.float32))
+    rec.samples["n_side"].append(len(g))
+    # grains touching the bottom wall (wall 0): their mean v_x against V
+    # (the bottom wall is wall 0 and prescribed: its contacts follow the planes' block)
+    sel = slice(n_pl, c["n_static"])
+    loaded = np.abs(P[sel]).sum(1) > 0.0
+    on_bottom = np.unique(i[sel][(c["j"][sel] == 0) & loaded])
+    slip = 1.0 - sim.v[on_bottom, 0].mean() / V if len(on_bottom) else np.nan
+    rec.samples["bottom_slip"].append(slip)
+    rec.samples["time"].append(sim.time)
+    rec.samples["position"].append(sim.x.astype(np.float32))
+    rec.samples["velocity"].append(sim.v.astype(np.float32))
+    rec.samples["contact_moment"].append(moment.astype(np.float32))
+
+
+def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
+             checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
+             stop_after_steps: int | None = None) -> Path | None:
+    """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``."""
+    out = Path(out)
+    sim = build_case(spec, packing)
+    n_warm, n_prod, every = spec.steps()
+    total = n_warm + n_prod
+    rec = Records()
+    ckpt = Path(checkpoint) if checkpoint else None
+    if ckpt and ckpt.exists():
+        with np.load(ckpt) as d:
+            if str(d["digest"]) == spec.digest():
+                sim.load_state_dict({k[6:]: d[k] for k in d.files if k.startswith("state_")})
+                rec = Records.from_arrays(d)
+                log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}/{total}")
+            else:
+                log(f"{spec.case}: ignoring checkpoint {ckpt} (other settings)")
+    h = spec.dt
+    t_start = time.perf_counter()
+    last_log = last_ckpt = t_start
+    steps_at_start = sim.steps_done
+    while sim.steps_done < total:
+        rep = sim.step(h)
+        for k in STEP_FIELDS:
+            rec.step[k].append(float(getattr(rep, k)))
+        rec.step["top_z"].append(float(sim.wall_disp[1, 2]))
+        rec.step["top_vz"].append(float(sim.wall_v[1, 2]))
+        rec.step["bottom_fx"].append(float(sim.wall_force[0, 0]))
+        rec.step["bottom_fz"].append(float(sim.wall_force[0, 2]))
+        s = sim.steps_done
+        if s > n_warm and (s - n_warm) % every == 0:
+            _sample(sim, rec, spec.V)
+        now = time.perf_counter()
+        if now - last_log >= progress_seconds or s == total:
+            rate = (s - steps_at_start) * h * spec.V / (now - t_start)
+            eta = (total - s) * h * spec.V / rate if rate > 0 else math.inf
+            log(f"{spec.case}: displacement {s * h * spec.V:.1f}/{total * h * spec.V:.1f} d, "
+                f"{rate:.3g} d/s, ETA {eta / 60:.1f} min, sweeps {rep.sweeps}, "
+                f"residual {rep.residual:.1e}, top z {sim.wall_disp[1, 2]:+.3f}")
+            last_log = now
+        if ckpt and (now - last_ckpt >= checkpoint_seconds):
+            _write_checkpoint(ckpt, spec, sim, rec)
+            last_ckpt = now
+        if stop_after_steps is not None and s - steps_at_start >= stop_after_steps:
+            if ckpt:
+                _write_checkpoint(ckpt, spec, sim, rec)
+            return None
+    ds = _dataset(spec, sim, rec, n_warm, every)
+    ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
+                                     **(provenance or {})))
+    for k, v in drift(ds).items():
+        ds.attrs[f"drift_{k}"] = v
+    log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))
+    with atomic_path(out) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+    if ckpt and ckpt.exists():
+        ckpt.unlink()
+    return out
+
+
+def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records):
+    arrays = {f"state_{k}": v for k, v in sim.state_dict().items()}
+    arrays.update(rec.to_arrays())
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, digest=np.array(spec.digest()), **arrays)
+
+
+def drift(ds: xr.Dataset) -> dict:
+    """Steady-state checks over the production window: change between its two halves of the
+    mean top wall height (in d) and of the sidewall velocity profile (max over 2 d slices of
+    |v_x| change, divided by V)."""
+    n = ds.sizes["sample"]
+    V = float(ds["V"])
+    steps = ds["top_z"].values[int(ds.attrs["warmup_steps"]):]
+    half = len(steps) // 2
+    top = float(steps[half:].mean() - steps[:half].mean()) if half else 0.0
+    z = ds["side_point"].values[:, 2]
+    vx = _side_velocity(ds)
+    which = np.repeat(np.arange(n), ds["side_count"].values)
+    bins = np.arange(0.0, z.max() + 2.0, 2.0) if len(z) else np.array([0.0, 2.0])
+    slice_of = np.digitize(z, bins)
+    profiles = []
+    for first_half in (True, False):
+        sel = (which < n // 2) if first_half else (which >= n // 2)
+        profiles.append(np.array([vx[sel & (slice_of == b)].mean() if np.any(sel & (slice_of == b))
+                                  else np.nan for b in range(1, len(bins))]))
+    diff = np.abs(profiles[1] - profiles[0]) / V
+    profile = float(np.nanmax(diff)) if np.isfinite(diff).any() else float("nan")
+    return {"top_height": top, "sidewall_velocity_profile": profile}
+
+
+def _side_velocity(ds):
+    """v_x of the grain of each sidewall contact, at its sample."""
+    which = np.repeat(np.arange(ds.sizes["sample"]), ds["side_count"].values)
+    return ds["velocity"].values[which, ds["side_grain"].values, 0]
+
+
+def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
+    a = rec.to_arrays()
+    f4 = np.float32
+    ds = xr.Dataset(
+        {
+            "position": (("sample", "grain", "xyz"), a["sample_position"].astype(f4),
+                         {"units": "d", "long_name": "grain centre (x wrapped into [0, l_x))"}),
+            "velocity": (("sample", "grain", "xyz"), a["sample_velocity"].astype(f4),
+                         {"units": "sqrt(g d)", "long_name": "grain velocity"}),
+            "contact_moment": (("sample", "grain", "moment"), a["sample_contact_moment"].astype(f4),
+                               {"units": "m g d", "long_name": "sum over the grain's contacts of "
+                                "(x_c - x_i) (x) f; stress = -sum / volume (compression > 0)"}),
+            "radius": (("grain",), sim.radius, {"units": "d", "long_name": "grain radius"}),
+            "bottom_slip": (("sample",), a["sample_bottom_slip"],
+                            {"units": "1", "long_name": "1 - mean v_x of grains touching the "
+                             "bottom wall / V"}),
+            "side_count": (("sample",), a["sample_n_side"].astype(np.int32),
+                           {"long_name": "number of sidewall contacts in each sample",
+                            "sample_dimension": "side_contact"}),
+            "side_grain": (("side_contact",), a["side_grain"].astype(np.int32),
+                           {"long_name": "grain of the sidewall contact"}),
+            "side_wall": (("side_contact",), a["side_wall"].astype(np.int8),
+                          {"long_name": "sidewall: 0 at y = 0, 1 at y = l_y"}),
+            "side_point": (("side_contact", "xyz"), a["side_point"].astype(f4),
+                           {"units": "d", "long_name": "contact point on the sidewall"}),
+            "side_force": (("side_contact", "xyz"), a["side_force"].astype(f4),
+                           {"units": "m g", "long_name": "force of the grain on the sidewall"}),
+            "top_z": (("step",), a["step_top_z"], {"units": "d", "long_name": "top wall displacement "
+                                                   "along z since the prepared state"}),
+            "top_vz": (("step",), a["step_top_vz"], {"units": "sqrt(g d)",
+                                                     "long_name": "top wall velocity"}),
+            "bottom_force_x": (("step",), a["step_bottom_fx"],
+                               {"units": "m g", "long_name": "force of the grains on the bottom wall, x"}),
+            "bottom_force_z": (("step",), a["step_bottom_fz"],
+                               {"units": "m g", "long_name": "force of the grains on the bottom wall, z"}),
+        },
+        coords={
+            "time": (("sample",), a["sample_time"], {"units": "sqrt(d / g)", "long_name": "time"}),
+            "xyz": (("xyz",), ["x", "y", "z"], {"long_name": "component"}),
+            "moment": (("moment",), ["xx", "yy", "zz", "xz"], {"long_name": "tensor component"}),
+        },
+    )
+    units = {"sweeps": "1", "quad": "1", "converged": "1", "residual": "1", "max_overlap": "d",
+             "mean_overlap": "d", "n_contacts": "1", "impulse_work": "m g d"}
+    for k in STEP_FIELDS:
+        ds[k] = (("step",), a[f"step_{k}"], {"units": units[k], "long_name": f"solver: {k}"})
+    ds["V"] = ((), spec.V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
+    ds["M"] = ((), spec.M, {"units": "1", "long_name": "top wall mass / (N m)"})
+    ds["mu_pw"] = ((), spec.mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
+    ds.attrs.update(dt=spec.dt, warmup_steps=n_warm, sample_every_steps=every,
+                    box="20 x 10, periodic x", n_grains=sim.n_grains)
+    return ds
+
+
+def _encoding(ds) -> dict:
+    enc = {name: {"_FillValue": None} for name in ds.coords if ds[name].dtype.kind == "f"}
+    for name in ("position", "velocity", "contact_moment"):
+        enc[name] = {"zlib": True, "complevel": 1}
+    return enc

@@ -1,0 +1,21 @@
+# Reduced config: the whole workflow in minutes. 300 grains (a bed of about 2 d), two cases,
+# short windows. Lists replace lists when merged with config.yaml (Snakemake's --configfile).
+n_grains: 300
+seed: 1
+cases:
+  - {V: 1, M: 0.2, mu_pw: 0.1}
+  - {V: 1, M: 0.2, mu_pw: 0.3}
+preparation:
+  reference_load: 0.2
+  coarse_dt: 1.0e-2
+  settle_time: 1.0
+  fine_steps: 10
+  fine_dt: 1.0e-3
+simulate:
+  displacement_per_step: 5.0e-3
+  dt_max: 5.0e-3
+  warmup_displacement: 2.0
+  production_displacement: 4.0
+  sample_displacement: 0.5
+  progress_seconds: 10
+  checkpoint_seconds: 60

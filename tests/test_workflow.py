@@ -1,0 +1,137 @@
+"""The workflow: case ids, config validation, the DAG of the full config, resume after a kill,
+and the reduced config end to end."""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from wallfriction import workflow as wf
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _config(path="config.yaml"):
+    return yaml.safe_load((ROOT / path).read_text())
+
+
+def test_case_ids_are_readable():
+    assert wf.case_id(1.0, 0.2, 0.3) == "V1_M0.2_mu0.3"
+    assert wf.case_id(0.1 + 0.2, 10, 0.05) == "V0.3_M10_mu0.05"  # never 0.30000000000000004
+    assert len(wf.cases(_config())) == 16
+
+
+@pytest.mark.parametrize("edit,message", [
+    (lambda c: c["cases"][0].update(mu_pw=-0.1), r"cases\.0\.mu_pw"),
+    (lambda c: c.update(colour="red"), "colour"),
+    (lambda c: c["solver"].update(tol="1e-5"), r"solver\.tol: '1e-5' is not of type 'number'"),
+    (lambda c: c["cases"].append(dict(c["cases"][0])), "configured twice"),
+])
+def test_bad_configs_are_refused(edit, message):
+    config = _config()
+    edit(config)
+    with pytest.raises(ValueError, match=message):
+        wf.validate_config(config)
+
+
+def _snakemake(*args, cwd=ROOT):
+    return subprocess.run(["snakemake", *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def _job_counts(stdout):
+    counts = {}
+    lines = stdout.splitlines()
+    start = lines.index(next(line for line in lines if line.startswith("Job stats")))
+    for line in lines[start + 3:]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def test_full_config_dry_run_has_sixteen_simulations():
+    res = _snakemake("-n", "--forceall")
+    assert res.returncode == 0, res.stderr
+    assert _job_counts(res.stdout) == {"compile_kernels": 1, "prepare": 1, "simulate": 16, "all": 1,
+                                       "total": 19}
+
+
+def test_snakemake_refuses_a_bad_config(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("cases:\n  - {V: 1, M: 0.2, mu_pw: -0.3}\n")
+    res = _snakemake("-n", "--configfile", str(bad))
+    assert res.returncode != 0
+    assert "cases.0.mu_pw" in res.stderr + res.stdout
+
+
+@pytest.fixture(scope="module")
+def packing():
+    from wallfriction.scenes.shear_cell import prepare_packing
+
+    return prepare_packing(150, 3, settle_time=0.5, fine_steps=5)
+
+
+def _spec(**kw):
+    from wallfriction.simulate import CaseSpec
+
+    base = dict(case="V1_M0.2_mu0.3", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3,
+                dt_max=5e-3, warmup_displacement=0.5, production_displacement=1.0,
+                sample_displacement=0.25)
+    base.update(kw)
+    return CaseSpec(**base)
+
+
+def _compare(a, b):
+    for name in a.variables:
+        x, y = a[name].values, b[name].values
+        assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+
+
+def test_killed_and_resumed_run_equals_uninterrupted(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    spec = _spec()
+    quiet = lambda *_: None  # noqa: E731
+    ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet)
+    ckpt = tmp_path / "case.npz"
+    # a run stopped after 130 steps (past warm-up, mid-production), as a kill would leave it
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet,
+                    stop_after_steps=130) is None
+    assert ckpt.exists() and not (tmp_path / "out.nc").exists()
+    out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet)
+    assert not ckpt.exists()
+    with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
+        assert a.sizes["sample"] == 4 and a.sizes["step"] == 300
+        _compare(a, b)
+
+
+def test_records_are_complete_and_consistent(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    path = run_case(_spec(), packing, tmp_path / "r.nc", log=lambda *_: None)
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        assert int(ds["side_count"].sum()) == ds.sizes["side_contact"]
+        # forces on the sidewalls push outwards: -y on the wall at y = 0, +y at y = l_y
+        fy, wall = ds["side_force"].values[:, 1], ds["side_wall"].values
+        assert np.all(fy[wall == 0] <= 1e-6) and np.all(fy[wall == 1] >= -1e-6)
+        assert ds["position"].dtype == np.float32 and "case_spec" in ds.attrs
+        assert "drift_top_height" in ds.attrs
+        assert "_FillValue" not in ds["time"].encoding  # CF: no fill value on coordinates
+
+
+def test_reduced_config_runs_end_to_end(tmp_path):
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    shutil.copytree(ROOT / "rules", tmp_path / "rules")
+    shutil.copytree(ROOT / "envs", tmp_path / "envs")
+    res = _snakemake("-j1", "--configfile", str(ROOT / "tests/config/ci.yaml"), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    raw = sorted((tmp_path / "results/raw").glob("*.nc"))
+    assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
+    with xr.open_dataset(raw[0], engine="netcdf4") as ds:
+        assert ds.sizes["grain"] == 300 and ds.sizes["sample"] >= 8
