@@ -5,9 +5,13 @@ configfile: "config.yaml"
 
 include: "rules/common.smk"
 include: "rules/simulate.smk"
+include: "rules/reduce.smk"
+include: "rules/analysis.smk"
 
 
 rule all:
     default_target: True
     input:
-        expand("results/raw/{case}.nc", case=CASES),
+        "results/profiles.nc",
+        "results/regimes.csv",
+        "results/scaling_fit.json",

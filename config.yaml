@@ -40,3 +40,8 @@ solver:
   tol: 1.666e-4
   max_sweeps: 1000
   theta: 0.5
+reduce:
+  width: 2.0
+  n_blocks: 10
+  pdf_heights: [3.0, 9.0, 18.0, 36.0]
+  pdf_width: 5.0

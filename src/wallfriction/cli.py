@@ -116,6 +116,111 @@ def _compile(args) -> int:
     return 0
 
 
+def _reduce(args) -> int:
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.reduce.combine import encoding
+    from wallfriction.reduce.profiles import reduce_case
+
+    opts = json.loads(args.spec)
+    with xr.open_dataset(args.raw, engine="netcdf4") as raw:
+        out = reduce_case(raw, **opts)
+    out.attrs.update(provenance_attrs(raw=str(args.raw), reduce_spec=args.spec))
+    with atomic_path(args.output) as tmp:
+        out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
+    return 0
+
+
+def _combine(args) -> int:
+    from pathlib import Path
+
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.reduce.combine import combine, encoding
+
+    per_case = {}
+    for path in args.profiles:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            per_case[Path(path).stem] = ds.load()
+    out = combine(per_case)
+    out.attrs.update(provenance_attrs(inputs=" ".join(args.profiles)))
+    with atomic_path(args.output) as tmp:
+        out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
+    return 0
+
+
+def _regimes(args) -> int:
+    import csv
+
+    import xarray as xr
+
+    from wallfriction.analysis.regimes import THRESHOLDS, classify
+    from wallfriction.io.atomic import atomic_path
+
+    with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
+        rows = []
+        for cid in ds["case"].values:
+            c = ds.sel(case=cid)
+            label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
+            rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]),
+                         "mu_pw": float(c["mu_pw"]), "regime": label,
+                         **{k: round(v, 4) for k, v in info.items()}})
+    keys = ["case", "V", "M", "mu_pw", "regime", "u_bottom", "u_top", "z_lo", "z_hi", "height",
+            "plug_length", "plug_level"]
+    with atomic_path(args.output) as tmp:
+        with open(tmp, "w", newline="") as f:
+            f.write(f"# thresholds: {json.dumps(THRESHOLDS)}\n")
+            w = csv.DictWriter(f, fieldnames=keys, restval="")
+            w.writeheader()
+            w.writerows(rows)
+    return 0
+
+
+def _fit(args) -> int:
+    import numpy as np
+    import xarray as xr
+
+    from wallfriction.analysis import scaling_fit as sf
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import versions
+
+    groups, rejected = [], 0
+    with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
+        for cid in ds["case"].values:
+            c = ds.sel(case=cid)
+            x = (c["vx"] / np.sqrt(c["Tx"])).values
+            y = (c["mu_w"] / c["mu_pw"]).values
+            z = c["z"].values
+            z_top = float(z[np.isfinite(c["vx"].values)].max()) if np.isfinite(c["vx"].values).any() else 0.0
+            ok, out_of_range = sf.select(z, z_top, x, y, c["n_side_contacts"].values)
+            rejected += int(out_of_range.sum())
+            if ok.any():
+                groups.append((x[ok], y[ok]))
+    x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
+    y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
+    result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
+              "selection": sf.SELECTION, "n_points": int(len(x)), "n_cases": len(groups),
+              "n_rejected_out_of_range": rejected, "paper": {"A": 1.2, "B": 1.7},
+              "versions": versions()}
+    if len(x) >= 3:
+        A, B, rms = sf.fit(x, y)
+        result.update(A=A, B=B, rms_residual=rms)
+        if len(groups) >= 2:
+            result.update(sf.bootstrap(groups))
+        lx, ly = sf.linearised(x, y)
+        slope, intercept = np.polyfit(lx, ly, 1)
+        result["linearised"] = {"slope_B": float(slope), "A_from_intercept": float(np.exp(-intercept))}
+    else:
+        result["note"] = "fewer than 3 selected points: no fit"
+    with atomic_path(args.output) as tmp:
+        tmp.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wallfriction", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -142,6 +247,23 @@ def main(argv=None) -> int:
     p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
     p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
     p.set_defaults(func=_simulate)
+    p = sub.add_parser("reduce", help="profiles along z of one case")
+    p.add_argument("--spec", default="{}", help="JSON: width, n_blocks, pdf_heights, pdf_width")
+    p.add_argument("--raw", required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_reduce)
+    p = sub.add_parser("combine", help="all cases' profiles in one (case, z) dataset")
+    p.add_argument("profiles", nargs="+")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_combine)
+    p = sub.add_parser("regimes", help="regime A/B/C of every case (CSV)")
+    p.add_argument("profiles")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_regimes)
+    p = sub.add_parser("fit", help="scaling fit of mu_w / mu_pw against v_x / sqrt(T_x) (JSON)")
+    p.add_argument("profiles")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_fit)
     args = parser.parse_args(argv)
     from wallfriction.engine import SceneError, SimulationError
 

@@ -54,6 +54,16 @@ properties:
       sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
       progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
       checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 600}
+  reduce:
+    type: object
+    additionalProperties: false
+    description: profiles along z (issue on reductions); all optional
+    properties:
+      width: {type: number, exclusiveMinimum: 0, default: 2.0, description: "slice thickness"}
+      n_blocks: {type: integer, minimum: 1, default: 10, description: "blocks of samples for the uncertainties"}
+      pdf_heights: {type: array, items: {type: number}, description: "centres of the force-orientation PDF slices"}
+      pdf_width: {type: number, exclusiveMinimum: 0, default: 5.0}
+      n_angles: {type: integer, minimum: 4, default: 36}
   solver:
     type: object
     additionalProperties: false

@@ -1,0 +1,35 @@
+# Raw records -> per-case profiles -> one (case, z) dataset.
+
+
+rule reduce:
+    input:
+        raw="results/raw/{case}.nc",
+    output:
+        "results/profiles/{case}.nc",
+    params:
+        spec=wf.as_json(config.get("reduce", {})),
+    log:
+        "results/logs/reduce_{case}.log",
+    benchmark:
+        "results/benchmarks/reduce_{case}.tsv"
+    conda:
+        "../envs/wallfriction.yaml"
+    resources:
+        mem_mb=2000,
+    shell:
+        "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
+
+
+rule combine:
+    input:
+        expand("results/profiles/{case}.nc", case=CASES),
+    output:
+        "results/profiles.nc",
+    log:
+        "results/logs/combine.log",
+    benchmark:
+        "results/benchmarks/combine.tsv"
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction combine {input} -o {output} 2> {log}"

@@ -1,0 +1,133 @@
+"""Reductions and analyses on synthetic data with known answers."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from wallfriction import units
+from wallfriction.analysis import regimes, scaling_fit
+from wallfriction.reduce.profiles import reduce_case
+from wallfriction.reduce.slabs import slice_edges, volume_fractions
+
+
+def raw_dataset(pos, vel, radius, moment=None, side=None):
+    """A raw-record dataset as the simulate step writes it. ``side``: per sample, a tuple
+    (grain, wall, point, force) of the sidewall contacts."""
+    S, N, _ = pos.shape
+    moment = np.zeros((S, N, 4)) if moment is None else moment
+    side = side or [(np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros((0, 3)))] * S
+    cat = [np.concatenate([s[k] for s in side]) for k in range(4)]
+    return xr.Dataset({
+        "position": (("sample", "grain", "xyz"), pos), "velocity": (("sample", "grain", "xyz"), vel),
+        "contact_moment": (("sample", "grain", "moment"), moment), "radius": ("grain", radius),
+        "side_count": ("sample", [len(s[0]) for s in side]),
+        "side_grain": ("side_contact", cat[0]), "side_wall": ("side_contact", cat[1]),
+        "side_point": (("side_contact", "xyz"), cat[2].reshape(-1, 3)),
+        "side_force": (("side_contact", "xyz"), cat[3].reshape(-1, 3)),
+        "V": 1.0, "M": 0.2, "mu_pw": 0.3,
+    })
+
+
+def lattice(nz, r, z0=0.5):
+    g = np.stack(np.meshgrid(np.arange(20) + 0.5, np.arange(10) + 0.5, np.arange(nz) + z0,
+                             indexing="ij"), -1).reshape(-1, 3)
+    return g, np.full(len(g), r)
+
+
+def test_volume_fractions_sum_to_one():
+    rng = np.random.default_rng(0)
+    z, r = rng.uniform(0.55, 11.45, 500), rng.uniform(0.45, 0.55, 500)  # inside [0, 12]
+    idx, _, frac = volume_fractions(z, r, slice_edges(12.0, 2.0))
+    assert np.allclose(np.bincount(idx, frac, minlength=500), 1.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.37, 0.81])
+def test_solid_fraction_of_a_lattice_is_exact(offset):
+    """Simple cubic lattice of pitch 1: any slice of integer thickness holds exactly the
+    volume of two spheres per column, whatever its offset, so phi = 4/3 pi r^3 to round-off."""
+    pos, radius = lattice(12, 0.45, z0=0.5 + offset)
+    ds = raw_dataset(pos[None], np.zeros((1, len(pos), 3)), radius)
+    out = reduce_case(ds, n_blocks=1)
+    inside = (out["z"] > 2 + offset) & (out["z"] < 10 + offset)
+    assert np.allclose(out["phi"].where(inside, drop=True), 4 / 3 * np.pi * 0.45**3, rtol=1e-12)
+
+
+def test_hydrostatic_column():
+    """Columns of touching unit spheres (pitch 1): the contact below layer k carries the weight
+    of the layers above, so grain k's moment is m_zz = -(F_below + F_above) / 2 = -(H - z_k) m g.
+    For slices aligned with the layers, the reduced sigma_zz is the hydrostatic rho_b g (H - z)
+    at the slice centre, with rho_b = m per unit volume."""
+    nz = 12
+    pos, radius = lattice(nz, 0.5)
+    mass = units.RHO * 4 / 3 * np.pi * 0.125
+    moment = np.zeros((1, len(pos), 4))
+    moment[0, :, 2] = -(nz - pos[:, 2]) * mass
+    ds = raw_dataset(pos[None], np.zeros((1, len(pos), 3)), radius, moment)
+    out = reduce_case(ds, n_blocks=1, z_max=nz)
+    assert np.allclose(out["sigma_zz"], mass * (nz - out["z"]), rtol=1e-12)
+    assert np.allclose(out["sigma_xz"], 0.0) and np.allclose(out["p"], out["sigma_zz"] / 3)
+
+
+def test_fluctuations_use_the_mean_at_each_grain_centre():
+    """Linear shear v_x = g z plus noise of variance s^2: the grain-centre definition gives
+    T_x = s^2; the slice-mean definition would add g^2 w^2 / 12. Tolerance: 5 standard errors
+    of the block estimate."""
+    rng = np.random.default_rng(1)
+    S, N, gdot, s, w = 40, 4000, 0.5, 0.05, 2.0
+    pos = np.zeros((S, N, 3))
+    pos[..., 0] = rng.uniform(0, 20, (S, N))
+    pos[..., 2] = rng.uniform(1, 19, (S, N))
+    vel = np.zeros((S, N, 3))
+    vel[..., 0] = gdot * pos[..., 2] + rng.normal(0, s, (S, N))
+    side = [(np.arange(N), np.zeros(N, int), pos[k], np.tile([0.1, -1.0, 0.0], (N, 1)))
+            for k in range(S)]
+    out = reduce_case(raw_dataset(pos, vel, np.full(N, 0.5), side=side), width=w, n_blocks=8)
+    mid = (out["z"] > 3) & (out["z"] < 17)
+    tx, err = out["Tx"].where(mid, drop=True), out["Tx_err"].where(mid, drop=True)
+    assert np.all(np.abs(tx - s**2) < 5 * err + 1e-12)
+    # the slice-mean definition, computed naively here, is off by the predicted amount
+    z, v = pos[..., 2].ravel(), vel[..., 0].ravel()
+    k = np.floor(z / w).astype(int)
+    naive = np.array([v[k == b].var() for b in range(2, 8)])
+    assert np.allclose(naive - s**2, gdot**2 * w**2 / 12, rtol=0.1)
+    assert np.allclose(out["vx"].where(mid, drop=True), gdot * out["z"].where(mid, drop=True), atol=0.01)
+    assert np.allclose(out["mu_w"].where(mid, drop=True), 0.1)
+
+
+def _profile(kind, z, H):
+    if kind == "A":
+        return np.exp(-z / 3.0)
+    if kind == "B":
+        return 1.0 - np.exp(-(H - z) / 3.0)
+    if kind == "C":
+        return 0.5 + 0.5 * np.exp(-z / 2.0) - 0.5 * np.exp(-(H - z) / 2.0)
+    return 1.0 - z / H  # linear: no localisation
+
+
+@pytest.mark.parametrize("kind,label", [("A", "A"), ("B", "B"), ("C", "C"), ("linear", "ambiguous")])
+def test_regimes_on_synthetic_profiles(kind, label):
+    z = np.arange(1.0, 45.0, 2.0)
+    assert regimes.classify(z, _profile(kind, z, 45.0))[0] == label
+
+
+def test_no_flow_is_ambiguous():
+    z = np.arange(1.0, 45.0, 2.0)
+    assert regimes.classify(z, np.full_like(z, 0.99))[0] == "ambiguous"
+
+
+def test_fit_recovers_known_parameters_within_its_interval():
+    """Noisy synthetic cases drawn from the law with A = 1.2, B = 1.7: the fitted values must
+    lie within the bootstrap 95 % interval, which must contain the truth."""
+    rng = np.random.default_rng(2)
+    groups = []
+    for _ in range(16):
+        x = rng.uniform(0.2, 4.0, 15)
+        y = scaling_fit.law(x, 1.2, 1.7) + rng.normal(0, 0.02, x.shape)
+        groups.append((x, y))
+    x = np.concatenate([g[0] for g in groups])
+    y = np.concatenate([g[1] for g in groups])
+    A, B, rms = scaling_fit.fit(x, y)
+    ci = scaling_fit.bootstrap(groups, n_boot=200)
+    assert ci["A_ci95"][0] <= 1.2 <= ci["A_ci95"][1] and ci["B_ci95"][0] <= 1.7 <= ci["B_ci95"][1]
+    assert ci["A_ci95"][0] <= A <= ci["A_ci95"][1] and ci["B_ci95"][0] <= B <= ci["B_ci95"][1]
+    assert rms == pytest.approx(0.02, rel=0.2)
