@@ -47,11 +47,15 @@ def box_scene(pos, radii, mu=0.5, mu_pw=0.3, seed=1):
                  grain_friction=mu)
 
 
-def deposit(n, seed, log, settle_steps=300):
+def deposit(n, seed, log, settle_steps=600, settle_dt=4e-3):
     """Loose lattice above the floor, let it fall, then settle; returns the grains' state.
 
     Two cached stages: a coarse, fast deposition (bed_coarse_*.npz), then ``settle_steps``
-    steps at the benchmark's own step and tolerance (bed_*.npz), until the bed no longer creeps.
+    steps of ``settle_dt`` at the benchmark's tolerance and 20 at its time step (bed_*.npz).
+    The coarse bed is not in equilibrium at the fine tolerance: started from it, the bed sags
+    with an acceleration growing with height (measured: 0.9 g at the top in the first 0.01),
+    whatever the sweep cap (2,000 or 20,000), so a settling time of the order of the free-fall
+    time of the bed is needed before warm starts can pay.
     """
     path = CACHE / f"bed_N{n}_seed{seed}.npz"
     if path.exists():
@@ -65,10 +69,10 @@ def deposit(n, seed, log, settle_steps=300):
     else:
         pos, radii = _coarse_deposit(n, seed, log)
         np.savez(coarse, positions=pos, radii=radii)
-    sim = Simulation(box_scene(pos, radii, seed=seed), SolverSettings(tol=1.666e-4, max_sweeps=10000))
+    sim = Simulation(box_scene(pos, radii, seed=seed), SolverSettings(tol=1.666e-4, max_sweeps=3000))
     t0 = time.perf_counter()
-    for step in range(settle_steps):
-        rep = sim.step(1e-3)
+    for step in range(settle_steps + 20):
+        rep = sim.step(settle_dt if step < settle_steps else 1e-3)
         if step % 25 == 0:
             log(f"settle step {step} sweeps = {rep.sweeps} ke/grain = {sim.kinetic_energy() / n:.2e} "
                 f"({time.perf_counter() - t0:.0f} s)")

@@ -117,6 +117,7 @@ def _compile(args) -> int:
 
 
 def _reduce(args) -> int:
+    import netCDF4
     import xarray as xr
 
     from wallfriction.io.atomic import atomic_path
@@ -125,7 +126,11 @@ def _reduce(args) -> int:
     from wallfriction.reduce.profiles import reduce_case
 
     opts = json.loads(args.spec)
-    with xr.open_dataset(args.raw, engine="netcdf4") as raw:
+    # Memory is bounded by one sample only if neither xarray (cache=False: no whole-variable
+    # copy on first access) nor HDF5 (its per-variable chunk cache, 64 MiB by default here,
+    # keeps every decompressed sample it has read) holds on to what was read.
+    netCDF4.set_chunk_cache(4 * 2**20)
+    with xr.open_dataset(args.raw, engine="netcdf4", cache=False) as raw:
         out = reduce_case(raw, **opts)
     out.attrs.update(provenance_attrs(raw=str(args.raw), reduce_spec=args.spec))
     with atomic_path(args.output) as tmp:

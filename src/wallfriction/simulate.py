@@ -304,6 +304,8 @@ def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
 
 def _encoding(ds) -> dict:
     enc = {name: {"_FillValue": None} for name in ds.coords if ds[name].dtype.kind == "f"}
+    # One sample per chunk: the reduction reads sample by sample, and a chunk spanning many
+    # samples (netCDF's default here) would be decompressed and cached whole.
     for name in ("position", "velocity", "contact_moment"):
-        enc[name] = {"zlib": True, "complevel": 1}
+        enc[name] = {"zlib": True, "complevel": 1, "chunksizes": (1,) + ds[name].shape[1:]}
     return enc
