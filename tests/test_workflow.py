@@ -54,11 +54,12 @@ def _job_counts(stdout):
     return counts
 
 
-def test_full_config_dry_run_has_sixteen_simulations():
+def test_full_config_dry_run_has_sixteen_simulations_and_reductions():
     res = _snakemake("-n", "--forceall")
     assert res.returncode == 0, res.stderr
-    assert _job_counts(res.stdout) == {"compile_kernels": 1, "prepare": 1, "simulate": 16, "all": 1,
-                                       "total": 19}
+    assert _job_counts(res.stdout) == {"compile_kernels": 1, "prepare": 1, "simulate": 16,
+                                       "reduce": 16, "combine": 1, "regimes": 1, "fit": 1, "all": 1,
+                                       "total": 38}
 
 
 def test_snakemake_refuses_a_bad_config(tmp_path):
@@ -135,3 +136,11 @@ def test_reduced_config_runs_end_to_end(tmp_path):
     assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
     with xr.open_dataset(raw[0], engine="netcdf4") as ds:
         assert ds.sizes["grain"] == 300 and ds.sizes["sample"] >= 8
+    with xr.open_dataset(tmp_path / "results/profiles.nc", engine="netcdf4") as ds:
+        assert ds.sizes["case"] == 2 and list(ds["mu_pw"].values) == [0.1, 0.3]
+        for name in list(ds.data_vars) + list(ds.coords):
+            assert "long_name" in ds[name].attrs, name
+            assert name == "case" or "units" in ds[name].attrs, name
+        assert "_FillValue" not in ds["z"].encoding
+    assert (tmp_path / "results/regimes.csv").read_text().count("\n") == 4  # comment, header, 2
+    assert '"law"' in (tmp_path / "results/scaling_fit.json").read_text()
