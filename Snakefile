@@ -7,11 +7,12 @@ include: "rules/common.smk"
 include: "rules/simulate.smk"
 include: "rules/reduce.smk"
 include: "rules/analysis.smk"
+include: "rules/figures.smk"
 
 
 rule all:
     default_target: True
     input:
-        "results/profiles.nc",
+        expand("results/figures/fig{k}.pdf", k=range(1, 6)),
         "results/regimes.csv",
         "results/scaling_fit.json",

@@ -45,3 +45,8 @@ reduce:
   n_blocks: 10
   pdf_heights: [3.0, 9.0, 18.0, 36.0]
   pdf_width: 5.0
+figures:
+  velocity_group: {V: 10, M: 0.2}
+  pdf_cases:
+    - {V: 1, M: 0.2, mu_pw: 0.1}
+    - {V: 1, M: 0.2, mu_pw: 0.3}

@@ -10,7 +10,7 @@ rule compile_kernels:
         "../envs/wallfriction.yaml"
     threads: 1
     shell:
-        NUMBA_ENV + "python -m wallfriction compile -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} --numba-cache .numba_cache compile -o {output} 2> {log}"
 
 
 rule prepare:
@@ -30,7 +30,8 @@ rule prepare:
     resources:
         mem_mb=2000,
     shell:
-        NUMBA_ENV + "python -m wallfriction prepare --spec {params.spec:q} -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} --numba-cache .numba_cache prepare"
+        " --spec {params.spec:q} -o {output} 2> {log}"
 
 
 rule simulate:
@@ -52,5 +53,6 @@ rule simulate:
     resources:
         mem_mb=4000,
     shell:
-        NUMBA_ENV + "python -m wallfriction simulate --spec {params.spec:q} --packing {input.packing}"
-        " --checkpoint {params.checkpoint} -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
+        " --spec {params.spec:q} --packing {input.packing} --checkpoint {params.checkpoint}"
+        " -o {output} 2> {log}"

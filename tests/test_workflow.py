@@ -57,9 +57,29 @@ def _job_counts(stdout):
 def test_full_config_dry_run_has_sixteen_simulations_and_reductions():
     res = _snakemake("-n", "--forceall")
     assert res.returncode == 0, res.stderr
-    assert _job_counts(res.stdout) == {"compile_kernels": 1, "prepare": 1, "simulate": 16,
-                                       "reduce": 16, "combine": 1, "regimes": 1, "fit": 1, "all": 1,
-                                       "total": 38}
+    counts = _job_counts(res.stdout)
+    assert counts == {"compile_kernels": 1, "prepare": 1, "simulate": 16, "reduce": 16, "combine": 1,
+                      "regimes": 1, "fit": 1, "fig1": 1, "fig2": 1, "fig3": 1, "fig4": 1, "fig5": 1,
+                      "all": 1, "total": 43}
+
+
+@pytest.mark.parametrize("target,simulations", [("fig1", 4), ("fig2", 4), ("fig3", 2), ("fig4", 16),
+                                                ("fig5", 16)])
+def test_single_figure_targets_build_only_their_cases(target, simulations):
+    res = _snakemake(f"results/figures/{target}.pdf", "-n", "--forceall")
+    assert res.returncode == 0, res.stderr
+    assert _job_counts(res.stdout)["simulate"] == simulations
+
+
+def test_figure_three_uses_the_two_pdf_cases():
+    res = _snakemake("results/figures/fig3.pdf", "-n", "--forceall")
+    assert "V1_M0.2_mu0.1" in res.stdout and "V1_M0.2_mu0.3" in res.stdout
+    assert "V10_M0.2" not in res.stdout
+
+
+def test_lint_is_clean():
+    res = _snakemake("--lint")
+    assert res.returncode == 0, res.stdout[-2000:]
 
 
 def test_snakemake_refuses_a_bad_config(tmp_path):
@@ -144,3 +164,14 @@ def test_reduced_config_runs_end_to_end(tmp_path):
         assert "_FillValue" not in ds["z"].encoding
     assert (tmp_path / "results/regimes.csv").read_text().count("\n") == 4  # comment, header, 2
     assert '"law"' in (tmp_path / "results/scaling_fit.json").read_text()
+    for k in range(1, 6):
+        for ext in ("pdf", "png"):
+            assert (tmp_path / f"results/figures/fig{k}.{ext}").stat().st_size > 1000
+    # figures are deterministic: the same inputs give the same bytes
+    again = tmp_path / "again" / "fig2.pdf"
+    profiles = sorted(str(p) for p in (tmp_path / "results/profiles").glob("*.nc"))
+    subprocess.run(["python", "-m", "wallfriction", "figure", "2", "--profiles", *profiles,
+                    "-o", str(again)], check=True, cwd=tmp_path)
+    for ext in ("pdf", "png"):
+        first = (tmp_path / f"results/figures/fig2.{ext}").read_bytes()
+        assert first == again.with_suffix(f".{ext}").read_bytes()

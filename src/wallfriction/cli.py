@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 
@@ -226,8 +227,47 @@ def _fit(args) -> int:
     return 0
 
 
+def _figure(args) -> int:
+    import xarray as xr
+
+    from wallfriction.figures import figs
+
+    def per_case(paths):
+        out = []
+        for path in paths:
+            with xr.open_dataset(path, engine="netcdf4") as ds:
+                out.append(ds.load())
+        return out
+
+    from pathlib import Path
+
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    if args.number in (1, 2, 3):
+        cases = per_case(args.profiles)
+        if args.number == 1:
+            with xr.open_dataset(args.packing, engine="netcdf4") as p:
+                packing = {k: p[k].values for k in p.data_vars}
+            figs.fig1(cases, packing, args.output)
+        elif args.number == 2:
+            figs.fig2(cases, args.output)
+        else:
+            figs.fig3(cases, args.output)
+    else:
+        with xr.open_dataset(args.profiles[0], engine="netcdf4") as ds:
+            ds = ds.load()
+        if args.number == 4:
+            figs.fig4(ds, args.output)
+        else:
+            figs.fig5(ds, figs.load_fit(args.fit), args.output)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wallfriction", description=__doc__)
+    parser.add_argument("--threads", type=int, default=None,
+                        help="numba threads (sets NUMBA_NUM_THREADS; Snakemake passes the rule's)")
+    parser.add_argument("--numba-cache", default=None,
+                        help="numba cache folder (sets NUMBA_CACHE_DIR; default: numba's own)")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run-scene", help="run a scene file and write sampled states to NetCDF")
     p.add_argument("scene", help="scene YAML file (see `wallfriction scene-schema`)")
@@ -269,7 +309,20 @@ def main(argv=None) -> int:
     p.add_argument("profiles")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_fit)
+    p = sub.add_parser("figure", help="one of the paper's figures (PDF and PNG)")
+    p.add_argument("number", type=int, choices=range(1, 6))
+    p.add_argument("--profiles", nargs="+", required=True,
+                   help="per-case profiles (figures 1-3) or the combined profiles.nc (4, 5)")
+    p.add_argument("--packing", help="prepared packing (figure 1)")
+    p.add_argument("--fit", help="scaling_fit.json (figure 5)")
+    p.add_argument("-o", "--output", required=True, help="PDF path; the PNG is written beside it")
+    p.set_defaults(func=_figure)
     args = parser.parse_args(argv)
+    # Before numba is imported: it reads both variables once, at import.
+    if args.threads is not None:
+        os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
+    if args.numba_cache is not None:
+        os.environ["NUMBA_CACHE_DIR"] = args.numba_cache
     from wallfriction.engine import SceneError, SimulationError
 
     try:

@@ -52,6 +52,29 @@ def validate_config(config: dict) -> None:
     cases(config)
 
 
+def matching_cases(config: dict, **values) -> list[str]:
+    """Ids of the configured cases whose V, M (and mu_pw) equal the given values."""
+    out = []
+    for cid, c in cases(config).items():
+        if all(abs(c[k] - float(v)) < 1e-12 for k, v in values.items()):
+            out.append(cid)
+    return out
+
+
+def figure_cases(config: dict, number: int) -> list[str]:
+    """The cases a figure shows: 1 and 2 the velocity group (all its mu_pw), 3 the PDF cases,
+    4 and 5 every case."""
+    fig = config.get("figures", {})
+    if number in (1, 2):
+        return matching_cases(config, **fig.get("velocity_group", {"V": 10, "M": 0.2}))
+    if number == 3:
+        picked = []
+        for c in fig.get("pdf_cases", [{"V": 1, "M": 0.2, "mu_pw": 0.1}, {"V": 1, "M": 0.2, "mu_pw": 0.3}]):
+            picked += matching_cases(config, **c)
+        return picked
+    return list(cases(config))
+
+
 def case_spec(config: dict, cid: str) -> dict:
     """Everything the simulate step of one case reads (the config slice passed to the rule)."""
     c = cases(config)[cid]

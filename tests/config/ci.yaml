@@ -19,3 +19,11 @@ simulate:
   sample_displacement: 0.5
   progress_seconds: 10
   checkpoint_seconds: 60
+figures:
+  velocity_group: {V: 1, M: 0.2}
+  pdf_cases:
+    - {V: 1, M: 0.2, mu_pw: 0.1}
+    - {V: 1, M: 0.2, mu_pw: 0.3}
+reduce:
+  pdf_heights: [1.5, 3.0]
+  pdf_width: 2.0

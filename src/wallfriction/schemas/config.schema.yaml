@@ -64,6 +64,25 @@ properties:
       pdf_heights: {type: array, items: {type: number}, description: "centres of the force-orientation PDF slices"}
       pdf_width: {type: number, exclusiveMinimum: 0, default: 5.0}
       n_angles: {type: integer, minimum: 4, default: 36}
+  figures:
+    type: object
+    additionalProperties: false
+    description: which cases figures 1-3 show (figures 4 and 5 show every case)
+    properties:
+      velocity_group:
+        type: object
+        additionalProperties: false
+        required: [V, M]
+        description: "figures 1 and 2: the (V~, M~) group, all its mu_pw (paper: V~ = 10, M~ = 0.2)"
+        properties: {V: {type: number}, M: {type: number}}
+      pdf_cases:
+        type: array
+        description: "figure 3: the cases of the force-orientation PDFs (paper: V~ = 1, M~ = 0.2, mu_pw = 0.1 and 0.3)"
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties: {V: {type: number}, M: {type: number}, mu_pw: {type: number}}
   solver:
     type: object
     additionalProperties: false

@@ -1,0 +1,74 @@
+# One rule per figure of the paper; each needs only the cases it shows.
+
+rule fig1:
+    input:
+        profiles=figure_profiles(1),
+        packing=PACKING,
+    output:
+        pdf="results/figures/fig1.pdf",
+        png="results/figures/fig1.png",
+    log:
+        "results/logs/fig1.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction figure 1 --profiles {input.profiles} --packing {input.packing}"
+        " -o {output.pdf} 2> {log}"
+
+
+rule fig2:
+    input:
+        profiles=figure_profiles(2),
+    output:
+        pdf="results/figures/fig2.pdf",
+        png="results/figures/fig2.png",
+    log:
+        "results/logs/fig2.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction figure 2 --profiles {input.profiles} -o {output.pdf} 2> {log}"
+
+
+rule fig3:
+    input:
+        profiles=figure_profiles(3),
+    output:
+        pdf="results/figures/fig3.pdf",
+        png="results/figures/fig3.png",
+    log:
+        "results/logs/fig3.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction figure 3 --profiles {input.profiles} -o {output.pdf} 2> {log}"
+
+
+rule fig4:
+    input:
+        profiles=rules.combine.output,
+    output:
+        pdf="results/figures/fig4.pdf",
+        png="results/figures/fig4.png",
+    log:
+        "results/logs/fig4.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction figure 4 --profiles {input.profiles} -o {output.pdf} 2> {log}"
+
+
+rule fig5:
+    input:
+        profiles=rules.combine.output,
+        fit=rules.fit.output,
+    output:
+        pdf="results/figures/fig5.pdf",
+        png="results/figures/fig5.png",
+    log:
+        "results/logs/fig5.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction figure 5 --profiles {input.profiles} --fit {input.fit}"
+        " -o {output.pdf} 2> {log}"
