@@ -12,6 +12,9 @@ dependencies:
   - netcdf4>=1.6
   - matplotlib>=3.8
   - snakemake>=8.0
+  - pygments
+  - docutils
+  - jinja2
   - pyyaml>=6.0
   - jsonschema>=4.0
   - pip

@@ -5,7 +5,7 @@ rule regimes:
     input:
         rules.combine.output,
     output:
-        "results/regimes.csv",
+        report("results/regimes.csv", caption="report/regimes.rst", category="Analyses"),
     log:
         "results/logs/regimes.log",
     benchmark:
@@ -20,7 +20,7 @@ rule fit:
     input:
         rules.combine.output,
     output:
-        "results/scaling_fit.json",
+        report("results/scaling_fit.json", caption="report/fit.rst", category="Analyses"),
     log:
         "results/logs/fit.log",
     benchmark:

@@ -6,7 +6,7 @@ rule fig1:
         packing=PACKING,
     output:
         pdf="results/figures/fig1.pdf",
-        png="results/figures/fig1.png",
+        png=report("results/figures/fig1.png", caption="report/fig1.rst", category="Figures"),
     log:
         "results/logs/fig1.log",
     conda:
@@ -21,7 +21,7 @@ rule fig2:
         profiles=figure_profiles(2),
     output:
         pdf="results/figures/fig2.pdf",
-        png="results/figures/fig2.png",
+        png=report("results/figures/fig2.png", caption="report/fig2.rst", category="Figures"),
     log:
         "results/logs/fig2.log",
     conda:
@@ -35,7 +35,7 @@ rule fig3:
         profiles=figure_profiles(3),
     output:
         pdf="results/figures/fig3.pdf",
-        png="results/figures/fig3.png",
+        png=report("results/figures/fig3.png", caption="report/fig3.rst", category="Figures"),
     log:
         "results/logs/fig3.log",
     conda:
@@ -49,7 +49,7 @@ rule fig4:
         profiles=rules.combine.output,
     output:
         pdf="results/figures/fig4.pdf",
-        png="results/figures/fig4.png",
+        png=report("results/figures/fig4.png", caption="report/fig4.rst", category="Figures"),
     log:
         "results/logs/fig4.log",
     conda:
@@ -64,7 +64,7 @@ rule fig5:
         fit=rules.fit.output,
     output:
         pdf="results/figures/fig5.pdf",
-        png="results/figures/fig5.png",
+        png=report("results/figures/fig5.png", caption="report/fig5.rst", category="Figures"),
     log:
         "results/logs/fig5.log",
     conda:
