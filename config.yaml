@@ -50,3 +50,6 @@ figures:
   pdf_cases:
     - {V: 1, M: 0.2, mu_pw: 0.1}
     - {V: 1, M: 0.2, mu_pw: 0.3}
+fit:
+  wall_margin: 3.0
+  min_contacts: 5.0

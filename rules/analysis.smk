@@ -21,6 +21,8 @@ rule fit:
         rules.combine.output,
     output:
         report("results/scaling_fit.json", caption="report/fit.rst", category="Analyses"),
+    params:
+        spec=wf.as_json(config.get("fit", {})),
     log:
         "results/logs/fit.log",
     benchmark:
@@ -28,4 +30,4 @@ rule fit:
     conda:
         "../envs/wallfriction.yaml"
     shell:
-        "python -m wallfriction fit {input} -o {output} 2> {log}"
+        "python -m wallfriction fit {input} --spec {params.spec:q} -o {output} 2> {log}"

@@ -155,7 +155,7 @@ def test_reduced_config_runs_end_to_end(tmp_path):
     raw = sorted((tmp_path / "results/raw").glob("*.nc"))
     assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
     with xr.open_dataset(raw[0], engine="netcdf4") as ds:
-        assert ds.sizes["grain"] == 300 and ds.sizes["sample"] >= 8
+        assert ds.sizes["grain"] == 1000 and ds.sizes["sample"] >= 8
     with xr.open_dataset(tmp_path / "results/profiles.nc", engine="netcdf4") as ds:
         assert ds.sizes["case"] == 2 and list(ds["mu_pw"].values) == [0.1, 0.3]
         for name in list(ds.data_vars) + list(ds.coords):

@@ -194,6 +194,7 @@ def _fit(args) -> int:
     from wallfriction.io.atomic import atomic_path
     from wallfriction.io.provenance import versions
 
+    selection = dict(sf.SELECTION, **json.loads(args.spec))
     groups, rejected = [], 0
     with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
         for cid in ds["case"].values:
@@ -202,14 +203,14 @@ def _fit(args) -> int:
             y = (c["mu_w"] / c["mu_pw"]).values
             z = c["z"].values
             z_top = float(z[np.isfinite(c["vx"].values)].max()) if np.isfinite(c["vx"].values).any() else 0.0
-            ok, out_of_range = sf.select(z, z_top, x, y, c["n_side_contacts"].values)
+            ok, out_of_range = sf.select(z, z_top, x, y, c["n_side_contacts"].values, selection)
             rejected += int(out_of_range.sum())
             if ok.any():
                 groups.append((x[ok], y[ok]))
     x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
     y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
     result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
-              "selection": sf.SELECTION, "n_points": int(len(x)), "n_cases": len(groups),
+              "selection": selection, "n_points": int(len(x)), "n_cases": len(groups),
               "n_rejected_out_of_range": rejected, "paper": {"A": 1.2, "B": 1.7},
               "versions": versions()}
     if len(x) >= 3:
@@ -307,6 +308,7 @@ def main(argv=None) -> int:
     p.set_defaults(func=_regimes)
     p = sub.add_parser("fit", help="scaling fit of mu_w / mu_pw against v_x / sqrt(T_x) (JSON)")
     p.add_argument("profiles")
+    p.add_argument("--spec", default="{}", help="JSON: slice selection (wall_margin, min_contacts)")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_fit)
     p = sub.add_parser("figure", help="one of the paper's figures (PDF and PNG)")

@@ -1,6 +1,6 @@
-# Reduced config: the whole workflow in minutes. 300 grains (a bed of about 2 d), two cases,
+# Reduced config: the whole workflow in minutes. 1000 grains (a bed of about 6 d), two cases,
 # short windows. Lists replace lists when merged with config.yaml (Snakemake's --configfile).
-n_grains: 300
+n_grains: 1000
 seed: 1
 cases:
   - {V: 1, M: 0.2, mu_pw: 0.1}
@@ -25,5 +25,8 @@ figures:
     - {V: 1, M: 0.2, mu_pw: 0.1}
     - {V: 1, M: 0.2, mu_pw: 0.3}
 reduce:
-  pdf_heights: [1.5, 3.0]
+  pdf_heights: [1.5, 3.0, 4.5]
   pdf_width: 2.0
+fit:
+  wall_margin: 1.0
+  min_contacts: 2.0

@@ -82,7 +82,7 @@ def fig3(cases, out):
         ax = fig.add_subplot(1, len(cases), k + 1, projection="polar")
         regime = classify(d["z"].values, d["vx"].values / d.attrs["V"])[0]
         panels.orientation_pdf(ax, d, f"({'abcd'[k]}) {style.mu_label(d.attrs['mu_pw'])}, regime {regime}")
-        ax.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.15), frameon=False)
+        ax.legend(loc="upper left", bbox_to_anchor=(0.9, 1.1), frameon=False)
     style.save(fig, out)
 
 

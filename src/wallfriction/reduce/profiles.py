@@ -120,10 +120,12 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
         sums.add(b, "momentum", bin_sum(sl, w[:, None] * v[idx], ns))
         sums.add(b, "moment", bin_sum(sl, frac[:, None] * m[idx], ns))
         sums.add(b, "samples", np.ones(ns))
-        # tangential force of the wall on the grains, in the (x, z) plane
+        # tangential force of the wall on the grains, in the (x, z) plane; contacts without a
+        # tangential force have no orientation and are left out
         angle = np.arctan2(-force[:, 2], -force[:, 0])
+        has_tangent = np.hypot(force[:, 0], force[:, 2]) > 1e-9 * (fn + 1e-300)
         for h, zc in enumerate(pdf_heights):
-            inside = np.abs(point[:, 2] - zc) <= 0.5 * pdf_width
+            inside = (np.abs(point[:, 2] - zc) <= 0.5 * pdf_width) & has_tangent
             pdf_counts[b, h] += np.histogram(angle[inside], angle_edges)[0]
 
     tot = sums.total()

@@ -64,6 +64,13 @@ properties:
       pdf_heights: {type: array, items: {type: number}, description: "centres of the force-orientation PDF slices"}
       pdf_width: {type: number, exclusiveMinimum: 0, default: 5.0}
       n_angles: {type: integer, minimum: 4, default: 36}
+  fit:
+    type: object
+    additionalProperties: false
+    description: which slices enter the scaling fit
+    properties:
+      wall_margin: {type: number, minimum: 0, default: 3.0, description: "slices closer than this to a bumpy wall are left out"}
+      min_contacts: {type: number, minimum: 0, default: 5.0, description: "least sidewall contacts per sample in a slice"}
   figures:
     type: object
     additionalProperties: false
