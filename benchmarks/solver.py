@@ -126,12 +126,14 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cold-cap", type=int, default=10000)
+    ap.add_argument("--settle-steps", type=int, default=600,
+                    help="settling steps of 4e-3 after the coarse deposition (cached)")
     args = ap.parse_args(argv)
 
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
-    pos, radii, vel, omega = deposit(args.n, args.seed, log)
+    pos, radii, vel, omega = deposit(args.n, args.seed, log, settle_steps=args.settle_steps)
     h = 1e-3
     settings = SolverSettings(tol=1.666e-4, max_sweeps=args.cold_cap)
     sim = Simulation(box_scene(pos, radii, seed=args.seed), settings)
@@ -167,6 +169,8 @@ def main(argv=None):
 
     result = {
         "benchmark": "solver",
+        "settle_steps": args.settle_steps,
+        "kinetic_energy_per_grain": sim.kinetic_energy() / args.n,
         "n_grains": int(args.n),
         "n_contacts": int(rep.n_contacts),
         "n_loaded_contacts": int(rep.n_loaded),
