@@ -59,4 +59,4 @@ def legends(ax, ds):
           for M, V in groups]
     first = ax.legend(handles=h1, loc="upper left", frameon=False)
     ax.add_artist(first)
-    ax.legend(handles=h2, loc="lower right", frameon=False)
+    ax.legend(handles=h2, loc="center left", frameon=False)
