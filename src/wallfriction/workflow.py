@@ -41,14 +41,11 @@ def config_schema() -> dict:
 
 def validate_config(config: dict) -> None:
     """Raise ValueError naming the key path of the first problem."""
-    import jsonschema
+    from wallfriction.validation import first_schema_error
 
-    validator = jsonschema.Draft202012Validator(config_schema())
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
-    if errors:
-        err = errors[0]
-        path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        raise ValueError(f"config: {path}: {err.message}")
+    message = first_schema_error(config_schema(), config)
+    if message:
+        raise ValueError(f"config: {message}")
     cases(config)
 
 

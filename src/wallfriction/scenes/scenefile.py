@@ -11,12 +11,12 @@ import json
 from importlib import resources
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 import yaml
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, SceneError, SolverSettings
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
+from wallfriction.validation import first_schema_error
 
 
 def scene_schema() -> dict:
@@ -26,12 +26,9 @@ def scene_schema() -> dict:
 
 def validate_scene_dict(data, source: str = "scene") -> None:
     """Raise SceneError naming the key path of the first schema violation."""
-    validator = jsonschema.Draft202012Validator(scene_schema())
-    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
-    if errors:
-        err = errors[0]
-        path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        raise SceneError(f"{source}: {path}: {err.message}")
+    message = first_schema_error(scene_schema(), data)
+    if message:
+        raise SceneError(f"{source}: {message}")
 
 
 def load_scene(path) -> tuple[Scene, SolverSettings, dict, str]:
