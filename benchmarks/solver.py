@@ -30,7 +30,8 @@ import numba
 import numpy as np
 
 from wallfriction.engine import Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
-from wallfriction.scenes.builders import lattice_grains, sphere_layer
+from wallfriction.scenes.builders import sphere_layer
+from wallfriction.scenes.shear_cell import initial_grains
 
 LX, LY = 20.0, 10.0
 CACHE = Path(__file__).parent / ".cache"
@@ -52,16 +53,16 @@ def deposit(n, seed, log, settle_steps=600, settle_dt=4e-3):
 
     Two cached stages: a coarse, fast deposition (bed_coarse_*.npz), then ``settle_steps``
     steps of ``settle_dt`` at the benchmark's tolerance and 20 at its time step (bed_*.npz).
-    The coarse bed is not in equilibrium at the fine tolerance: started from it, the bed sags
-    with an acceleration growing with height (measured: 0.9 g at the top in the first 0.01),
-    whatever the sweep cap (2,000 or 20,000), so a settling time of the order of the free-fall
-    time of the bed is needed before warm starts can pay.
+    Beds of frictional spheres without rolling resistance come to rest slowly: a 600-grain bed
+    still had 4e-4 m g d of kinetic energy per grain after 10 time units, whatever the tolerance
+    (1.666e-4 or 1e-6) or theta (0.5 or 1), so the measured bed is not static (its kinetic
+    energy is in the JSON), and warm starts pay less than they would on a bed at rest.
     """
-    path = CACHE / f"bed_N{n}_seed{seed}.npz"
+    path = CACHE / f"bed2_N{n}_seed{seed}.npz"
     if path.exists():
         data = np.load(path)
         return data["positions"], data["radii"], data["velocities"], data["angular_velocities"]
-    coarse = CACHE / f"bed_coarse_N{n}_seed{seed}.npz"
+    coarse = CACHE / f"bed2_coarse_N{n}_seed{seed}.npz"
     CACHE.mkdir(exist_ok=True)
     if coarse.exists():
         data = np.load(coarse)
@@ -81,11 +82,8 @@ def deposit(n, seed, log, settle_steps=600, settle_dt=4e-3):
 
 
 def _coarse_deposit(n, seed, log):
-    nx, ny = 17, 8
-    nz = -(-n // (nx * ny))
-    pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], 1.12, 0.9, 1.1, jitter=0.01, seed=seed)
-    order = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # keep the lowest n
-    pos, radii = pos[order], radii[order]
+    grains = initial_grains(n, seed)  # the shear cell's loose start, layers shifted in x
+    pos, radii = grains.positions, grains.radii
     # theta = 1 so that landing grains stop at contact instead of overlapping by
     # (1 - theta) h v; a loose tolerance and cap, since only the final packing matters.
     sim = Simulation(box_scene(pos, radii, seed=seed),

@@ -30,7 +30,8 @@ from wallfriction.scenes.builders import lattice_grains, sphere_layer
 LX, LY = 20.0, 10.0
 WALL_DIAMETER = 1.0
 BOTTOM_Z = 0.5  # centres of the bottom wall's spheres
-_LATTICE_PITCH = 1.12  # >= 1.1 d + 2 jitter: no initial overlap
+_LATTICE_PITCH = 1.32  # >= 1.1 d + 2 jitter: no initial overlap
+_LATTICE_JITTER = 0.1
 
 
 def bumpy_layer(z: float, seed: int):
@@ -55,11 +56,21 @@ def cell_scene(grains: Grains, mu: float, mu_pw: float, bottom, top=None, V: flo
 
 
 def initial_grains(n: int, seed: int) -> Grains:
-    """n grains, diameters uniform on [0.9, 1.1] d, on a loose lattice above the bottom wall."""
-    nx, ny = 17, 8
+    """n grains, diameters uniform on [0.9, 1.1] d, on a loose lattice above the bottom wall.
+
+    Each horizontal layer of the lattice is shifted along x by a random amount (the box is
+    periodic in x), and every grain is jittered by up to 0.1 d: grains stacked in vertical
+    columns would land as metastable columns of spheres that buckle one after the other, and
+    the bed would take tens of time units to come to rest (measured: a 600-grain bed built on
+    an aligned lattice was still compacting after 10 time units).
+    """
+    nx, ny = 15, 7
     nz = -(-n // (nx * ny))
-    pos, radii = lattice_grains([0.6, 0.8, 1.7], [nx, ny, nz], _LATTICE_PITCH, 0.9, 1.1,
-                                jitter=0.01, seed=seed)
+    pos, radii = lattice_grains([0.7, 0.9, 1.8], [nx, ny, nz], _LATTICE_PITCH, 0.9, 1.1,
+                                jitter=_LATTICE_JITTER, seed=seed)
+    rng = np.random.default_rng(seed + 1000)
+    layer = np.round((pos[:, 2] - pos[:, 2].min()) / _LATTICE_PITCH).astype(int)
+    pos[:, 0] = (pos[:, 0] + rng.uniform(0.0, LX, layer.max() + 1)[layer]) % LX
     keep = np.lexsort((pos[:, 0], pos[:, 1], pos[:, 2]))[:n]  # the lowest n
     return Grains(pos[keep], radii[keep])
 
