@@ -142,6 +142,11 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
         assert np.all(fy[wall == 0] <= 1e-6) and np.all(fy[wall == 1] >= -1e-6)
         assert ds["position"].dtype == np.float32 and "case_spec" in ds.attrs
         assert "drift_top_height" in ds.attrs
+        # internal impulses cancel and the top wall follows its own impulses: both balances
+        # close to round-off; the contacts may only dissipate the bottom wall's power
+        assert ds.attrs["balance_momentum_x"] < 1e-9
+        assert ds.attrs["balance_top_wall_z"] < 1e-9
+        assert ds.attrs["balance_power"] > -0.01
         assert "_FillValue" not in ds["time"].encoding  # CF: no fill value on coordinates
 
 

@@ -88,7 +88,8 @@ def build_case(spec: CaseSpec, packing) -> Simulation:
 class Records:
     """Growing record buffers, convertible to and from flat arrays (for checkpoints)."""
 
-    PER_STEP = STEP_FIELDS + ("top_z", "top_vz", "bottom_fx", "bottom_fz")
+    PER_STEP = STEP_FIELDS + ("top_z", "top_vz", "bottom_fx", "bottom_fz", "top_fx", "top_fz",
+                              "side_fx", "side_fz", "momentum_x", "kinetic_energy", "potential_energy")
 
     def __init__(self):
         self.step = {k: [] for k in self.PER_STEP}
@@ -179,6 +180,13 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
         rec.step["top_vz"].append(float(sim.wall_v[1, 2]))
         rec.step["bottom_fx"].append(float(sim.wall_force[0, 0]))
         rec.step["bottom_fz"].append(float(sim.wall_force[0, 2]))
+        rec.step["top_fx"].append(float(sim.wall_force[1, 0]))
+        rec.step["top_fz"].append(float(sim.wall_force[1, 2]))
+        rec.step["side_fx"].append(float(sim.plane_force[:, 0].sum()))
+        rec.step["side_fz"].append(float(sim.plane_force[:, 2].sum()))
+        rec.step["momentum_x"].append(float(sim.mass @ sim.v[:, 0]))
+        rec.step["kinetic_energy"].append(sim.kinetic_energy())
+        rec.step["potential_energy"].append(potential_energy(sim))
         s = sim.steps_done
         if s > n_warm and (s - n_warm) % every == 0:
             _sample(sim, rec, spec.V)
@@ -203,11 +211,23 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     for k, v in drift(ds).items():
         ds.attrs[f"drift_{k}"] = v
     log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))
+    from wallfriction.analysis.balance import check_balances
+
+    for name, value, tol, ok in check_balances(ds, spec.V, sim.wall_mass[1], -sim.gravity[2]):
+        ds.attrs[f"balance_{name}"] = value
+        log(f"{spec.case}: balance {name} = {value:.3g} (tolerance {tol:g})"
+            + ("" if ok else "  <-- OFF"))
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
     if ckpt and ckpt.exists():
         ckpt.unlink()
     return out
+
+
+def potential_energy(sim: Simulation) -> float:
+    """Gravitational energy of the grains and of the top wall (wall 1), from z = 0."""
+    g = -sim.gravity[2]
+    return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
 def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records):
@@ -283,6 +303,21 @@ def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
                                {"units": "m g", "long_name": "force of the grains on the bottom wall, x"}),
             "bottom_force_z": (("step",), a["step_bottom_fz"],
                                {"units": "m g", "long_name": "force of the grains on the bottom wall, z"}),
+            "top_force_x": (("step",), a["step_top_fx"],
+                            {"units": "m g", "long_name": "force of the grains on the top wall, x"}),
+            "top_force_z": (("step",), a["step_top_fz"],
+                            {"units": "m g", "long_name": "force of the grains on the top wall, z"}),
+            "side_force_x": (("step",), a["step_side_fx"],
+                             {"units": "m g", "long_name": "force of the grains on both sidewalls, x"}),
+            "side_force_z": (("step",), a["step_side_fz"],
+                             {"units": "m g", "long_name": "force of the grains on both sidewalls, z"}),
+            "momentum_x": (("step",), a["step_momentum_x"],
+                           {"units": "m sqrt(g d)", "long_name": "total x momentum of the grains"}),
+            "kinetic_energy": (("step",), a["step_kinetic_energy"],
+                               {"units": "m g d", "long_name": "kinetic energy of grains and top wall"}),
+            "potential_energy": (("step",), a["step_potential_energy"],
+                                 {"units": "m g d", "long_name": "gravitational energy of grains "
+                                  "and top wall (top wall from its prepared height)"}),
         },
         coords={
             "time": (("sample",), a["sample_time"], {"units": "sqrt(d / g)", "long_name": "time"}),
