@@ -131,6 +131,25 @@ def test_killed_and_resumed_run_equals_uninterrupted(packing, tmp_path):
         _compare(a, b)
 
 
+def test_unstable_run_leaves_a_diagnostic_and_no_output(packing, tmp_path, monkeypatch):
+    from wallfriction.engine import Simulation, SimulationError
+    from wallfriction.simulate import run_case
+
+    step = Simulation.step
+
+    def failing(self, h, **kw):
+        if self.steps_done == 40:
+            raise SimulationError("non-finite velocities (injected)")
+        return step(self, h, **kw)
+
+    monkeypatch.setattr(Simulation, "step", failing)
+    with pytest.raises(SimulationError, match="injected.*failed.npz"):
+        run_case(_spec(), packing, tmp_path / "out.nc", log=lambda *_: None)
+    assert not (tmp_path / "out.nc").exists()
+    with np.load(tmp_path / "out.failed.npz") as d:
+        assert "injected" in str(d["error"]) and len(d["step_sweeps"]) == 40
+
+
 def test_records_are_complete_and_consistent(packing, tmp_path):
     from wallfriction.simulate import run_case
 

@@ -17,6 +17,8 @@ Long runs: a progress line every ``progress_seconds``; a checkpoint (simulation 
 records so far) every ``checkpoint_seconds``, written atomically; a run started with an existing
 checkpoint of the same case resumes from it and ends with the same file as an uninterrupted run
 (same thread count). The output appears only once complete; the checkpoint is then removed.
+A run that goes unstable (NaN) stops with SimulationError and leaves ``{out}.failed.npz`` (the
+state, the records so far and the error) instead of an output.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from wallfriction.engine import Grains, Simulation, SolverSettings
+from wallfriction.engine import Grains, Simulation, SimulationError, SolverSettings
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.scenes import shear_cell
@@ -173,7 +175,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     last_log = last_ckpt = t_start
     steps_at_start = sim.steps_done
     while sim.steps_done < total:
-        rep = sim.step(h)
+        try:
+            rep = sim.step(h)
+        except SimulationError as err:
+            diag = out.with_name(out.stem + ".failed.npz")
+            _write_checkpoint(diag, spec, sim, rec, error=str(err))
+            raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
         for k in STEP_FIELDS:
             rec.step[k].append(float(getattr(rep, k)))
         rec.step["top_z"].append(float(sim.wall_disp[1, 2]))
@@ -230,8 +237,10 @@ def potential_energy(sim: Simulation) -> float:
     return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
-def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records):
+def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, error: str = ""):
     arrays = {f"state_{k}": v for k, v in sim.state_dict().items()}
+    if error:
+        arrays["error"] = np.array(error)
     arrays.update(rec.to_arrays())
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
