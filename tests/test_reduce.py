@@ -130,4 +130,5 @@ def test_fit_recovers_known_parameters_within_its_interval():
     ci = scaling_fit.bootstrap(groups, n_boot=200)
     assert ci["A_ci95"][0] <= 1.2 <= ci["A_ci95"][1] and ci["B_ci95"][0] <= 1.7 <= ci["B_ci95"][1]
     assert ci["A_ci95"][0] <= A <= ci["A_ci95"][1] and ci["B_ci95"][0] <= B <= ci["B_ci95"][1]
+    # 240 residuals of sd 0.02: their rms has a relative sd of about 1/sqrt(480) = 4.6 %
     assert rms == pytest.approx(0.02, rel=0.2)

@@ -156,9 +156,10 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
     path = run_case(_spec(), packing, tmp_path / "r.nc", log=lambda *_: None)
     with xr.open_dataset(path, engine="netcdf4") as ds:
         assert int(ds["side_count"].sum()) == ds.sizes["side_contact"]
-        # forces on the sidewalls push outwards: -y on the wall at y = 0, +y at y = l_y
+        # forces on the sidewalls push outwards, exactly: normal impulses are >= 0 and the
+        # planes' normals are +-y, so F_y <= 0 on the wall at y = 0 and >= 0 at y = l_y
         fy, wall = ds["side_force"].values[:, 1], ds["side_wall"].values
-        assert np.all(fy[wall == 0] <= 1e-6) and np.all(fy[wall == 1] >= -1e-6)
+        assert np.all(fy[wall == 0] <= 0.0) and np.all(fy[wall == 1] >= 0.0)
         assert ds["position"].dtype == np.float32 and "case_spec" in ds.attrs
         assert "drift_top_height" in ds.attrs
         # internal impulses cancel and the top wall follows its own impulses: both balances
