@@ -34,12 +34,10 @@ import numpy as np
 import xarray as xr
 
 from wallfriction.engine import Grains, Simulation, SimulationError, SolverSettings
+from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.scenes import shear_cell
-
-STEP_FIELDS = ("sweeps", "quad", "converged", "residual", "max_overlap", "mean_overlap",
-               "n_contacts", "impulse_work")
 
 
 @dataclass
@@ -90,7 +88,7 @@ def build_case(spec: CaseSpec, packing) -> Simulation:
 class Records:
     """Growing record buffers, convertible to and from flat arrays (for checkpoints)."""
 
-    PER_STEP = STEP_FIELDS + ("top_z", "top_vz", "bottom_fx", "bottom_fz", "top_fx", "top_fz",
+    PER_STEP = tuple(STEP_FIELDS) + ("top_z", "top_vz", "bottom_fx", "bottom_fz", "top_fx", "top_fz",
                               "side_fx", "side_fz", "momentum_x", "kinetic_energy", "potential_energy")
 
     def __init__(self):
@@ -334,10 +332,8 @@ def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
             "moment": (("moment",), ["xx", "yy", "zz", "xz"], {"long_name": "tensor component"}),
         },
     )
-    units = {"sweeps": "1", "quad": "1", "converged": "1", "residual": "1", "max_overlap": "d",
-             "mean_overlap": "d", "n_contacts": "1", "impulse_work": "m g d"}
-    for k in STEP_FIELDS:
-        ds[k] = (("step",), a[f"step_{k}"], {"units": units[k], "long_name": f"solver: {k}"})
+    for k, (unit, long_name) in STEP_FIELDS.items():
+        ds[k] = (("step",), a[f"step_{k}"], {"units": unit, "long_name": f"solver: {long_name}"})
     ds["V"] = ((), spec.V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
     ds["M"] = ((), spec.M, {"units": "1", "long_name": "top wall mass / (N m)"})
     ds["mu_pw"] = ((), spec.mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})

@@ -81,6 +81,19 @@ class StepReport:
     seconds: dict = field(default_factory=dict)
 
 
+# The StepReport fields recorded per step in output files, with (units, long_name).
+STEP_FIELDS = {
+    "sweeps": ("1", "NLGS sweeps"),
+    "quad": ("1", "Quad convergence measure at exit"),
+    "converged": ("1", "1 if quad < tol"),
+    "residual": ("1", "natural-map residual, relative"),
+    "max_overlap": ("d", "largest overlap of a loaded contact"),
+    "mean_overlap": ("d", "mean overlap of loaded contacts"),
+    "n_contacts": ("1", "active contacts"),
+    "impulse_work": ("m g d", "kinetic energy change due to contact impulses"),
+}
+
+
 class Simulation:
     """A scene integrated in time. State arrays are public and may be read between steps.
 

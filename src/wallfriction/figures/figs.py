@@ -98,14 +98,9 @@ def fig4(ds, out):
     ax.set_xlabel(r"$d\,|\partial v_x/\partial z|\ /\sqrt{gd}$")
     ax.set_ylabel(r"$\sqrt{T_x}/\sqrt{gd}$")
     panels.legends(ax, ds)
-    inset = ax.inset_axes([0.62, 0.1, 0.35, 0.35])
-    panels.scatter_groups(inset, ds, lambda d: d["inertial_number"].values,
-                          lambda d: np.sqrt(d["Tx"].values) / np.abs(d["gamma_dot_side"].values))
-    inset.set_xscale("log")
-    inset.set_yscale("log")
-    inset.set_xlabel(r"$I$", fontsize=6)
-    inset.set_ylabel(r"$\sqrt{T_x}/(\dot\gamma d)$", fontsize=6)
-    inset.tick_params(labelsize=5)
+    panels.loglog_inset(ax, ds, [0.62, 0.1, 0.35, 0.35], lambda d: d["inertial_number"].values,
+                        lambda d: np.sqrt(d["Tx"].values) / np.abs(d["gamma_dot_side"].values),
+                        r"$I$", r"$\sqrt{T_x}/(\dot\gamma d)$")
     style.save(fig, out)
 
 
@@ -130,13 +125,8 @@ def fig5(ds, fit, out):
     ax.set_ylabel(r"$\mu_w/\mu_{pw}$")
     ax.set_ylim(0, 1.1)
     ax.legend(loc="upper left", frameon=False)
-    inset = ax.inset_axes([0.6, 0.12, 0.37, 0.37])
-    panels.scatter_groups(inset, ds, x, lambda d: y(d) / (1 - y(d)))
-    inset.set_xscale("log")
-    inset.set_yscale("log")
-    inset.set_xlabel(r"$v_x/\sqrt{T_x}$", fontsize=6)
-    inset.set_ylabel(r"$\frac{\mu_w/\mu_{pw}}{1-\mu_w/\mu_{pw}}$", fontsize=6)
-    inset.tick_params(labelsize=5)
+    panels.loglog_inset(ax, ds, [0.6, 0.12, 0.37, 0.37], x, lambda d: y(d) / (1 - y(d)),
+                        r"$v_x/\sqrt{T_x}$", r"$\frac{\mu_w/\mu_{pw}}{1-\mu_w/\mu_{pw}}$")
     style.save(fig, out)
 
 

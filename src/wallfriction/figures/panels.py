@@ -60,3 +60,15 @@ def legends(ax, ds):
     first = ax.legend(handles=h1, loc="upper left", frameon=False)
     ax.add_artist(first)
     ax.legend(handles=h2, loc="center left", frameon=False)
+
+
+def loglog_inset(ax, ds, bounds, x, y, xlabel, ylabel):
+    """A small log-log inset of ``scatter_groups`` points at ``bounds`` (axes fraction)."""
+    inset = ax.inset_axes(bounds)
+    scatter_groups(inset, ds, x, y)
+    inset.set_xscale("log")
+    inset.set_yscale("log")
+    inset.set_xlabel(xlabel, fontsize=6)
+    inset.set_ylabel(ylabel, fontsize=6)
+    inset.tick_params(labelsize=5)
+    return inset

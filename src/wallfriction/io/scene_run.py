@@ -12,11 +12,9 @@ import numpy as np
 import xarray as xr
 
 from wallfriction.engine import Simulation
+from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
-
-STEP_FIELDS = ("sweeps", "quad", "converged", "residual", "max_overlap", "mean_overlap",
-               "n_contacts", "impulse_work")
 
 
 def run_scene(sim: Simulation, steps: int, dt: float, sample_every: int, out, log=print,
@@ -90,15 +88,7 @@ def _dataset(sim, samples, stats, dt) -> xr.Dataset:
                           {"units": "sqrt(d / g)", "long_name": "time at the end of the step"}),
         },
     )
-    meta = {
-        "sweeps": ("1", "NLGS sweeps"), "quad": ("1", "Quad convergence measure at exit"),
-        "converged": ("1", "1 if quad < tol"), "residual": ("1", "natural-map residual, relative"),
-        "max_overlap": ("d", "largest overlap of a loaded contact"),
-        "mean_overlap": ("d", "mean overlap of loaded contacts"),
-        "n_contacts": ("1", "active contacts"),
-        "impulse_work": ("m g d", "kinetic energy change due to contact impulses"),
-    }
-    for k, (u, name) in meta.items():
+    for k, (u, name) in STEP_FIELDS.items():
         dtype = np.int32 if k in ("sweeps", "converged", "n_contacts") else np.float64
         ds[k] = (("step",), stats[k].astype(dtype), {"units": u, "long_name": name})
     return ds
