@@ -80,12 +80,13 @@ def skew(n):
     return np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
 
 
-def dense_gauss_seidel(sim, sweeps=1):
+def dense_gauss_seidel(sim, sweeps=1, order=None):
     """Assemble H, M^-1 and W = H M^-1 H^T densely for the simulation's current contacts and
     run ``sweeps`` Gauss-Seidel sweeps from the same warm start, each local problem solved by
     the fixed point. Must be called after ``_prepare_for_reference(sim)``.
 
     Degrees of freedom: per grain (v, w); per wall (v). Returns the impulses (nc, 3), global.
+    ``order``: the contacts' visiting order in a sweep (default 0, 1, ..., nc - 1).
     """
     cs = sim.cs
     n = cs.n
@@ -130,7 +131,7 @@ def dense_gauss_seidel(sim, sweeps=1):
         P[3 * k : 3 * k + 3] = frame(cs.normal[k]) @ cs.impulse[k]
     u_free = H @ V + const - W @ P
     for _ in range(sweeps):
-        for k in range(n):
+        for k in range(n) if order is None else order:
             rows = slice(3 * k, 3 * k + 3)
             Wkk = W[rows, rows]
             u = u_free[rows] + W[rows] @ P

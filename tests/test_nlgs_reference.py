@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import naive
-from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation
+from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
 from wallfriction.scenes.builders import lattice_grains
 
 
@@ -26,8 +26,9 @@ def _cluster_scene(friction=0.4):
 
 @pytest.mark.parametrize("friction", [0.0, 0.4])
 @pytest.mark.parametrize("sweeps", [1, 3])
-def test_sweeps_equal_dense_gauss_seidel(friction, sweeps):
-    sim = Simulation(_cluster_scene(friction))
+@pytest.mark.parametrize("slabs", [1, 2, 3])
+def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs):
+    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs))
     sim.settings.alert = 0.1
     sim.step(1e-3)  # a first step gives warm-start impulses
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
@@ -35,7 +36,12 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps):
     cs = sim.cs
     kinds = (cs.n_gg, cs.n_static - cs.n_gg, cs.n - cs.n_static)
     assert min(kinds) > 0, f"scene must exercise every contact kind, got {kinds}"
-    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps)
+    order = sim.sweep_order()
+    assert sorted(order) == list(range(cs.n)), "a sweep visits every contact once"
+    if slabs > 1:
+        interface = cs.n_gg - sim.slab_bounds[slabs]
+        assert 0 < interface < cs.n_gg, "the cluster must have slab and interface contacts"
+    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order)
     sim.solve(tol=0.0, max_sweeps=sweeps)
     got = sim.cs.impulse[: cs.n]
     # same algorithm, same order: equal up to the fixed point's round-off

@@ -255,3 +255,81 @@ def _store(n_gg, n, src, P, P_gg, P_gw, P_gp, n_gp_active_end):
             P_gp[s, :] = P[k, :]
         else:
             P_gw[s, :] = P[k, :]
+
+
+@kernel
+def _domain_of(x, origin, length, n_dom):
+    d = int(math.floor((x - origin) / length * n_dom))
+    return min(max(d, 0), n_dom - 1)
+
+
+@kernel
+def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, bias, x, radius,
+                       origin, length, n_dom, split_interfaces, bounds):
+    """Order the contacts for a sweep split into ``n_dom`` slabs along x (in place).
+
+    A grain belongs to the slab holding its centre. Grain-grain contacts are ordered
+    [slab 0 | ... | slab n_dom - 1 | boundary 0 | ... | boundary n_dom - 1]: an interface
+    contact (joining grains of two slabs) goes with the slab boundary nearest to its contact
+    point, boundary b lying at origin + b length / n_dom (x periodic: boundary 0 is also the
+    far end). Plane and prescribed-wall contacts (one grain each) are ordered by slab within
+    their own ranges, so the kind ranges are unchanged. Contacts of different slabs share no
+    moving body, nor do contacts of different boundaries when a slab is wider than two grain
+    diameters (``split_interfaces``; otherwise every interface contact is put at boundary 0).
+    The order within a class is kept (a stable counting sort): the result depends on the
+    slab count, never on the threads.
+
+    ``bounds`` (length 4 n_dom + 3) receives the class starts, each range followed by its end:
+    grain-grain classes at [0, 2 n_dom], planes at [2 n_dom + 1, 3 n_dom + 1], prescribed walls
+    at [3 n_dom + 2, 4 n_dom + 2].
+    """
+    key = np.empty(n_static, np.int64)
+    for k in range(n_gg):
+        i = ci[k]
+        a = _domain_of(x[i, 0], origin, length, n_dom)
+        b = _domain_of(x[cj[k], 0], origin, length, n_dom)
+        if a == b:
+            key[k] = a
+        elif split_interfaces:
+            xc = x[i, 0] - radius[i] * normal[k, 0]
+            t = (xc - origin) / length * n_dom
+            key[k] = n_dom + int(math.floor(t + 0.5)) % n_dom
+        else:
+            key[k] = n_dom
+    for k in range(n_gg, n_static):
+        key[k] = _domain_of(x[ci[k], 0], origin, length, n_dom)
+    ranges = ((0, n_gg, 0, 2 * n_dom), (n_gg, n_planes_end, 2 * n_dom + 1, n_dom),
+              (n_planes_end, n_static, 3 * n_dom + 2, n_dom))
+    for r in ranges:
+        lo, hi, b0, nc = r
+        count = np.zeros(nc + 1, np.int64)
+        for k in range(lo, hi):
+            count[key[k] + 1] += 1
+        for c in range(nc):
+            count[c + 1] += count[c]
+        for c in range(nc + 1):
+            bounds[b0 + c] = lo + count[c]
+        m = hi - lo
+        if m == 0:
+            continue
+        perm = np.empty(m, np.int64)
+        for k in range(lo, hi):
+            c = key[k]
+            perm[count[c]] = k
+            count[c] += 1
+        t_ci = ci[lo:hi].copy()
+        t_cj = cj[lo:hi].copy()
+        t_src = src[lo:hi].copy()
+        t_n = normal[lo:hi].copy()
+        t_gap = gap[lo:hi].copy()
+        t_b = bias[lo:hi].copy()
+        for q in range(m):
+            p = perm[q] - lo
+            ci[lo + q] = t_ci[p]
+            cj[lo + q] = t_cj[p]
+            src[lo + q] = t_src[p]
+            normal[lo + q, 0] = t_n[p, 0]
+            normal[lo + q, 1] = t_n[p, 1]
+            normal[lo + q, 2] = t_n[p, 2]
+            gap[lo + q] = t_gap[p]
+            bias[lo + q] = t_b[p]

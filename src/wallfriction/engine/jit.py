@@ -17,3 +17,8 @@ def kernel(fn):
     """Compile ``fn`` as a serial numba kernel with the project's options."""
     return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy")(fn)
 
+
+def parallel_kernel(fn):
+    """Compile ``fn`` with ``prange`` loops on numba's thread pool (NUMBA_NUM_THREADS)."""
+    return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
+                parallel=True)(fn)

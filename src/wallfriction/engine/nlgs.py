@@ -17,7 +17,10 @@ and W dP_k the change of its local velocity; the solve stops when quad < tol.
 
 import math
 
-from wallfriction.engine.jit import kernel
+import numpy as np
+from numba import prange
+
+from wallfriction.engine.jit import kernel, parallel_kernel
 from wallfriction.engine.local_coulomb import coulomb_diag_vec, coulomb_general, project_cone
 
 
@@ -243,6 +246,70 @@ def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P
         if quad < tol:
             break
     return sweeps, quad
+
+
+@parallel_kernel
+def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
+                inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps,
+                history, bounds, n_dom):
+    """:func:`solve` with each sweep split into slabs along x (see contacts._partition_domains).
+
+    A sweep visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs
+    at once on the thread pool; (2) the interface contacts, the slab boundaries at once; (3)
+    serially, the free-wall contacts (the top wall touches every slab). Classes swept at once
+    share no moving body, so the result is the same for any thread count; it differs from
+    :func:`solve` only by the visiting order.
+    """
+    quad = 0.0
+    sweeps = 0
+    sums = np.zeros((2 * n_dom, 2))
+    p0 = 2 * n_dom + 1
+    q0 = 3 * n_dom + 2
+    while sweeps < max_sweeps:
+        for d in prange(n_dom):
+            a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                               mu, P, v, w, radius, inv_m, rot, rotation)
+            a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], ci, cj, normal, bias, wn, wt,
+                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation)
+            a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], ci, cj, normal, bias, wn, wt,
+                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation)
+            sums[d, 0] = a1 + a2 + a3
+            sums[d, 1] = b1 + b2 + b3
+        for d in prange(n_dom):
+            c = n_dom + d
+            a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                               mu, P, v, w, radius, inv_m, rot, rotation)
+            sums[c, 0] = a4
+            sums[c, 1] = b4
+        sum_dv, sum_wp = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m,
+                                     rot, wall_v, wall_invm, frame, W, Winv, rotation)
+        for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
+            sum_dv += sums[c, 0]
+            sum_wp += sums[c, 1]
+        sweeps += 1
+        quad = math.sqrt(sum_dv / sum_wp) if sum_wp > 0.0 else 0.0
+        if history.shape[0] >= sweeps:
+            history[sweeps - 1] = quad
+        if not math.isfinite(quad):
+            break
+        if quad < tol:
+            break
+    return sweeps, quad
+
+
+def sweep_order(n_gg, n_static, n, bounds, n_dom):
+    """The contact visiting order of one :func:`solve_slabs` sweep (for tests)."""
+    if n_dom <= 1:
+        return np.arange(n)
+    p0, q0 = 2 * n_dom + 1, 3 * n_dom + 2
+    parts = []
+    for d in range(n_dom):
+        parts.append(np.arange(bounds[d], bounds[d + 1]))
+        parts.append(np.arange(bounds[p0 + d], bounds[p0 + d + 1]))
+        parts.append(np.arange(bounds[q0 + d], bounds[q0 + d + 1]))
+    parts.append(np.arange(bounds[n_dom], n_gg))
+    parts.append(np.arange(n_static, n))
+    return np.concatenate(parts)
 
 
 @kernel

@@ -41,6 +41,9 @@ class SolverSettings:
     alert : contacts with a gap below this distance enter the solver; raised automatically
         to 2 h v_max so that no closing contact is missed.
     skin : extra distance of the Verlet candidate lists.
+    slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
+        threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
+        1 gives the plain serial order.
     """
 
     tol: float = 1.666e-4
@@ -49,6 +52,7 @@ class SolverSettings:
     warm_start: bool = True
     alert: float = 0.02
     skin: float = 0.25
+    slabs: int = 2
 
     def __post_init__(self):
         checks = [
@@ -57,11 +61,13 @@ class SolverSettings:
             ("theta", 0.5 <= self.theta <= 1.0),
             ("alert", self.alert >= 0.0),
             ("skin", self.skin > 0.0),
+            ("slabs", int(self.slabs) >= 1),
         ]
         for name, ok in checks:
             if not ok:
                 raise ValueError(f"solver setting {name} = {getattr(self, name)!r} is out of range")
         self.max_sweeps = int(self.max_sweeps)
+        self.slabs = int(self.slabs)
 
 
 @dataclass
@@ -173,6 +179,7 @@ class Simulation:
         self.history = np.zeros(0)
         self.n_rebuilds = 0
         self.last_dt = 0.0
+        self.slab_bounds = np.zeros(4 * self.settings.slabs + 3, np.int64)
 
     # -- stages ---------------------------------------------------------------------------
     def _place_spheres(self):
@@ -256,6 +263,7 @@ class Simulation:
             self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.box,
             alert, h, st.theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
         )
+        self._partition()
         t2 = clock()
 
         ctx = {"h": h, "rebuilt": rebuilt, "v_begin": self.v.copy(),
@@ -283,15 +291,60 @@ class Simulation:
         ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
         return ctx
 
+    def _partition(self):
+        """Order the gathered contacts by slab along x (SolverSettings.slabs), and number the
+        grains slab by slab for the solve (``_slab_perm``), so that threads sweeping different
+        slabs never write to the same cache line (with the grains' own numbering, false
+        sharing held two threads to 1.2x of one)."""
+        n_dom = self.settings.slabs
+        self.slab_bounds = np.zeros(4 * n_dom + 3, np.int64)
+        if n_dom <= 1 or self.n_grains == 0:
+            return
+        if self.box[0] > 0.0:
+            origin, length = 0.0, float(self.box[0])
+        else:
+            lo, hi = float(self.x[:, 0].min()), float(self.x[:, 0].max())
+            origin, length = lo, max(hi - lo, 1e-12) * (1.0 + 1e-12)
+        cs = self.cs
+        # interface contacts of two boundaries share no grain when a slab spans 2 diameters
+        split = length / n_dom > 4.0 * float(self.radius.max())
+        contacts._partition_domains(
+            cs.n_gg, self.n_planes_end, cs.n_static, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
+            self.x, self.radius, origin, length, n_dom, split, self.slab_bounds,
+        )
+        slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1)
+        self._slab_perm = np.argsort(slab, kind="stable")
+        self._slab_rank = np.empty_like(self._slab_perm)
+        self._slab_rank[self._slab_perm] = np.arange(self.n_grains)
+
+    def sweep_order(self) -> np.ndarray:
+        """The order in which a sweep visits the prepared contacts."""
+        cs = self.cs
+        return nlgs.sweep_order(cs.n_gg, cs.n_static, cs.n, self.slab_bounds, self.settings.slabs)
+
     def solve(self, tol: float, max_sweeps: int, history=None):
         """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
         cs = self.cs
-        return nlgs.solve(
+        args = (
             cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn,
             cs.inv_wt, cs.mu, cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
             self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, float(tol),
             int(max_sweeps), np.zeros(0) if history is None else history,
         )
+        if self.settings.slabs <= 1:
+            return nlgs.solve(*args)
+        # the same arithmetic on the grains numbered slab by slab (see _partition)
+        perm, rank, n = self._slab_perm, self._slab_rank, cs.n
+        ci = rank[cs.ci[:n]]
+        cj = cs.cj[:n].copy()
+        cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
+        v, w = self.v[perm], self.w[perm]
+        args = args[:3] + (ci, cj) + args[5:13] + (v, w, self.radius[perm], self.inv_m[perm],
+                                                   self.rot[perm]) + args[18:]
+        out = nlgs.solve_slabs(*args, self.slab_bounds, self.settings.slabs)
+        self.v[perm] = v
+        self.w[perm] = w
+        return out
 
     def finish(self, ctx: dict, sweeps: int, quad: float) -> StepReport:
         """Stages after the solve: checks, diagnostics, impulse storage, positions."""
