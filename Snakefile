@@ -11,6 +11,7 @@ include: "rules/simulate.smk"
 include: "rules/reduce.smk"
 include: "rules/analysis.smk"
 include: "rules/figures.smk"
+include: "rules/studies.smk"
 
 
 rule all:

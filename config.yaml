@@ -53,3 +53,35 @@ figures:
 fit:
   wall_margin: 3.0
   min_contacts: 5.0
+# Numerical studies, run by hand: `snakemake -j2 accuracy` and `snakemake -j2 stability`
+# (README, "Run time against error" and "Stability"). Reduced sizes, so that a tightly
+# converged reference is affordable.
+accuracy:
+  n_grains: 500
+  seeds: [1, 2]
+  cases:
+    - {V: 1, M: 0.2, mu_pw: 0.3}
+    - {V: 10, M: 0.2, mu_pw: 0.1}
+  warmup_displacement: 1.0
+  production_displacement: 4.0
+  sample_displacement: 0.1
+  reference: {displacement_per_step: 1.0e-3, tol: 3.0e-5, max_sweeps: 20000}
+  vary:
+    displacement_per_step: [5.0e-3, 1.0e-2]
+    tol: [1.0e-3, 3.0e-3]
+    max_sweeps: [100, 300]
+    production_displacement: [1.0, 2.0]
+  reduce: {width: 1.0, n_blocks: 8, pdf_heights: [1.5], pdf_width: 1.0}
+stability:
+  n_grains: 300
+  seed: 1
+  steps: 300
+  base: {V: 1, M: 0.2, mu_pw: 0.3, mu: 0.5, displacement_per_step: 2.0e-3, overlap: 0.0}
+  vary:
+    displacement_per_step: [1.0e-2, 3.0e-2, 0.1, 0.3]
+    V: [0.01, 0.1, 10, 30]
+    M: [2, 20]
+    mu_pw: [0, 1]
+    mu: [0, 1]
+    overlap: [0.02, 0.1]
+  cross_M: [2, 20]

@@ -6,13 +6,19 @@ from wallfriction import workflow as wf  # noqa: E402
 
 wf.validate_config(config)
 CASES = wf.cases(config)
-PACKING = f"results/prepared/N{config['n_grains']}_seed{config['seed']}.nc"
+PACKING = wf.packing_path(config["n_grains"], config["seed"])
+ACCURACY_RUNS = wf.accuracy_runs(config)
+STABILITY_POINTS = wf.stability_points(config)
 # Every rule that runs kernels passes `--numba-cache .numba_cache` (project-local, filled once
 # by `compile_kernels`) and `--threads {threads}` (Snakemake does not set NUMBA_NUM_THREADS).
 
 
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
+    n=r"\d+",
+    seed=r"\d+",
+    run="|".join(re.escape(r) for r in ACCURACY_RUNS) or "no-accuracy-runs",
+    point="|".join(re.escape(p) for p in STABILITY_POINTS) or "no-stability-points",
 
 
 def figure_profiles(number):

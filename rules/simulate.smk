@@ -17,13 +17,13 @@ rule prepare:
     input:
         rules.compile_kernels.output,
     output:
-        PACKING,
+        "results/prepared/N{n}_seed{seed}.nc",
     params:
-        spec=lambda w: wf.as_json(wf.packing_spec(config)),
+        spec=lambda w: wf.as_json(wf.packing_spec_for(config, w.n, w.seed)),
     log:
-        f"results/logs/prepare_N{config['n_grains']}_seed{config['seed']}.log",
+        "results/logs/prepare_N{n}_seed{seed}.log",
     benchmark:
-        f"results/benchmarks/prepare_N{config['n_grains']}_seed{config['seed']}.tsv"
+        "results/benchmarks/prepare_N{n}_seed{seed}.tsv"
     conda:
         "../envs/wallfriction.yaml"
     threads: 1

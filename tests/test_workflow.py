@@ -90,13 +90,6 @@ def test_snakemake_refuses_a_bad_config(tmp_path):
     assert "cases.0.mu_pw" in res.stderr + res.stdout
 
 
-@pytest.fixture(scope="module")
-def packing():
-    from wallfriction.scenes.shear_cell import prepare_packing
-
-    return prepare_packing(150, 3, settle_time=0.5, fine_steps=5)
-
-
 def _spec(**kw):
     from wallfriction.simulate import CaseSpec
 

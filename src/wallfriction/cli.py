@@ -263,6 +263,62 @@ def _figure(args) -> int:
     return 0
 
 
+def _accuracy(args) -> int:
+    from pathlib import Path
+
+    from wallfriction import workflow as wf
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.studies import accuracy
+
+    runs = wf.accuracy_runs(json.loads(args.config))
+    raw = {k: Path(args.raw_dir) / f"{k}.nc" for k in runs}
+    prof = {k: Path(args.profile_dir) / f"{k}.nc" for k in runs}
+    rows = accuracy.evaluate(runs, raw, prof)
+    with atomic_path(args.output) as tmp:
+        accuracy.write_csv(rows, tmp)
+    with atomic_path(args.summary) as tmp:
+        accuracy.write_summary(rows, tmp)
+    accuracy.pareto_plot(rows, args.plot)
+    for case, best in accuracy.recommend(rows).items():
+        _log(f"{case}: cheapest within the noise floor: {best}")
+    return 0
+
+
+def _stability_point(args) -> int:
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.studies.stability import run_point
+
+    point = json.loads(args.spec)
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    metrics = run_point(point["spec"], packing, point["overlap"], log=_log)
+    out = {**point["settings"], "changed": point["changed"], "steps": point["steps"], **metrics,
+           "provenance": provenance_attrs(packing=str(args.packing))}
+    with atomic_path(args.output) as tmp:
+        tmp.write_text(json.dumps(out, indent=1))
+    _log(f"{point['spec']['case']}: {metrics}")
+    return 0
+
+
+def _stability(args) -> int:
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.studies import stability
+
+    rows = []
+    for p in args.points:
+        with open(p) as f:
+            d = json.load(f)
+        d.pop("provenance", None)
+        rows.append(d)
+    with atomic_path(args.output) as tmp:
+        stability.write_csv(rows, tmp)
+    stability.plot(rows, args.plot)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wallfriction", description=__doc__)
     parser.add_argument("--threads", type=int, default=None,
@@ -319,6 +375,25 @@ def main(argv=None) -> int:
     p.add_argument("--fit", help="scaling_fit.json (figure 5)")
     p.add_argument("-o", "--output", required=True, help="PDF path; the PNG is written beside it")
     p.set_defaults(func=_figure)
+    p = sub.add_parser("accuracy", help="run time against error: errors, noise floor, cost (CSV, plot)")
+    p.add_argument("--config", required=True,
+                   help="JSON: the accuracy, simulate, solver and grain_friction config sections")
+    p.add_argument("--raw-dir", required=True)
+    p.add_argument("--profile-dir", required=True)
+    p.add_argument("-o", "--output", required=True, help="CSV, one row per run")
+    p.add_argument("--summary", required=True, help="JSON: the cheapest run within the noise floor")
+    p.add_argument("--plot", required=True, help="PDF of cost against error (PNG beside it)")
+    p.set_defaults(func=_accuracy)
+    p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")
+    p.add_argument("--spec", required=True, help="JSON: spec, settings, overlap, changed, steps")
+    p.add_argument("--packing", required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_stability_point)
+    p = sub.add_parser("stability", help="the stability map from its points (CSV, plot)")
+    p.add_argument("points", nargs="+")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--plot", required=True)
+    p.set_defaults(func=_stability)
     args = parser.parse_args(argv)
     # Before numba is imported: it reads both variables once, at import.
     if args.threads is not None:

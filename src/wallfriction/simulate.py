@@ -170,6 +170,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                 log(f"{spec.case}: ignoring checkpoint {ckpt} (other settings)")
     h = spec.dt
     t_start = time.perf_counter()
+    cpu_start = time.process_time()
     last_log = last_ckpt = t_start
     steps_at_start = sim.steps_done
     while sim.steps_done < total:
@@ -211,6 +212,9 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                 _write_checkpoint(ckpt, spec, sim, rec)
             return None
     ds = _dataset(spec, sim, rec, n_warm, every)
+    # cost of this process's part of the run (a resumed run counts only the steps after resuming)
+    ds.attrs.update(cpu_seconds=time.process_time() - cpu_start,
+                    wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
     ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
                                      **(provenance or {})))
     for k, v in drift(ds).items():

@@ -86,3 +86,110 @@ def packing_spec(config: dict) -> dict:
 
 def as_json(d: dict) -> str:
     return json.dumps(d, sort_keys=True)
+
+
+def packing_spec_for(config: dict, n: int, seed: int) -> dict:
+    """The preparation of a packing of ``n`` grains with ``seed`` (the studies use their own)."""
+    return {**packing_spec(config), "n": int(n), "seed": int(seed)}
+
+
+def packing_path(n: int, seed: int) -> str:
+    return f"results/prepared/N{int(n)}_seed{int(seed)}.nc"
+
+
+# -- run time against error ------------------------------------------------------------------
+# Variant ids name the one setting that differs from the defaults, e.g. 'tol0.001'.
+ACCURACY_FACTORS = {"displacement_per_step": "dps", "tol": "tol", "max_sweeps": "cap",
+                    "production_displacement": "avg"}
+
+
+def accuracy_runs(config: dict) -> dict:
+    """'<case>/<variant>' -> {'spec': simulate spec, 'packing': path, 'factor', 'value', 'seed'}.
+
+    Variants: 'reference' (tight settings, seed 1), 'reference_seed2' (the same on the second
+    seed's packing: the statistical noise floor), 'default' (config.yaml's simulate and solver
+    settings) and one run per listed value of each factor, the others at their defaults. Every
+    run has the study's own warm-up, window and sampling.
+    """
+    acc = config.get("accuracy")
+    if not acc:
+        return {}
+    seeds = acc.get("seeds", [1, 2])
+    window = {k: acc[k] for k in ("warmup_displacement", "production_displacement", "sample_displacement")}
+    base = {**config["simulate"], **config["solver"], **window, "mu": config["grain_friction"],
+            "progress_seconds": 60, "checkpoint_seconds": 600}
+    out = {}
+    for c in acc["cases"]:
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
+
+        def add(variant, settings, factor, value, seed, cid=cid, triple=triple):
+            key = f"{cid}/{variant}"
+            spec = {**base, **settings, **triple, "case": key}
+            # the time step follows the displacement per step: no cap below it
+            spec["dt_max"] = max(spec["dt_max"], spec["displacement_per_step"] / triple["V"])
+            out[key] = {"spec": spec, "packing": packing_path(acc["n_grains"], seed), "factor": factor,
+                        "value": value, "seed": seed, "case": cid, "variant": variant}
+
+        ref = acc["reference"]
+        add("reference", ref, "reference", None, seeds[0])
+        add(f"reference_seed{seeds[1]}", ref, "noise", None, seeds[1])
+        add("default", {}, "default", None, seeds[0])
+        for factor, values in acc.get("vary", {}).items():
+            for value in values:
+                add(f"{ACCURACY_FACTORS[factor]}{fmt(value)}", {factor: value}, factor, value, seeds[0])
+    return out
+
+
+# -- stability map ---------------------------------------------------------------------------
+STABILITY_FACTORS = {"displacement_per_step": "dps", "V": "V", "M": "M", "mu_pw": "mupw", "mu": "mu",
+                     "overlap": "ov"}
+
+
+def stability_points(config: dict) -> dict:
+    """Point id -> settings of one short run of the stability map.
+
+    One factor at a time around ``base`` (the time step, i.e. the displacement per step, V~,
+    M~, mu_pw, mu and an initial overlap of the grains), plus the time step crossed with M~.
+    Each point runs ``steps`` steps from the study's packing.
+    """
+    st = config.get("stability")
+    if not st:
+        return {}
+    base = {"V": 1.0, "M": 0.2, "mu_pw": 0.3, "mu": config["grain_friction"],
+            "displacement_per_step": config["simulate"]["displacement_per_step"], "overlap": 0.0,
+            **st.get("base", {})}
+    out = {}
+
+    def add(changes):
+        p = {**base, **changes}
+        pid = "_".join(f"{STABILITY_FACTORS[k]}{fmt(p[k])}" for k in STABILITY_FACTORS)
+        out.setdefault(pid, {**p, "changed": ",".join(sorted(changes)) or "base"})
+
+    add({})
+    for factor, values in st.get("vary", {}).items():
+        for value in values:
+            add({factor: value})
+    for dps in st.get("vary", {}).get("displacement_per_step", []):
+        for M in st.get("cross_M", []):
+            add({"displacement_per_step": dps, "M": M})
+    return out
+
+
+def stability_spec(config: dict, pid: str) -> dict:
+    """The simulate spec and the overlap of one stability point."""
+    p = stability_points(config)[pid]
+    st = config["stability"]
+    # the production rule dt = min(dps / V, dt_max), except on the time-step axis
+    dt = p["displacement_per_step"] / p["V"]
+    if "displacement_per_step" not in p["changed"]:
+        dt = min(dt, config["simulate"]["dt_max"])
+    steps = int(st["steps"])
+    spec = {"case": pid, "V": p["V"], "M": p["M"], "mu_pw": p["mu_pw"], "mu": p["mu"],
+            "displacement_per_step": dt * p["V"], "dt_max": dt,
+            "warmup_displacement": 0.0, "production_displacement": steps * dt * p["V"],
+            "sample_displacement": steps * dt * p["V"], **config["solver"],
+            "progress_seconds": 600, "checkpoint_seconds": 1e9}
+    settings = {k: p[k] for k in STABILITY_FACTORS}
+    return {"spec": spec, "overlap": p["overlap"], "changed": p["changed"], "steps": steps,
+            "settings": settings}

@@ -30,3 +30,27 @@ reduce:
 fit:
   wall_margin: 1.0
   min_contacts: 2.0
+# The studies at toy sizes: `snakemake accuracy stability` runs in CI in about a minute.
+accuracy:
+  n_grains: 150
+  seeds: [1, 2]
+  cases:
+    - {V: 1, M: 0.2, mu_pw: 0.3}
+  warmup_displacement: 0.2
+  production_displacement: 0.8
+  sample_displacement: 0.1
+  reference: {displacement_per_step: 2.5e-3, tol: 5.0e-5, max_sweeps: 5000}
+  vary:
+    displacement_per_step: [1.0e-2]
+    tol: [1.0e-3]
+  reduce: {width: 1.0, n_blocks: 4, pdf_heights: [1.0], pdf_width: 1.0}
+stability:
+  n_grains: 150
+  seed: 1
+  steps: 30
+  base: {V: 1, M: 0.2, mu_pw: 0.3, mu: 0.5, displacement_per_step: 5.0e-3, overlap: 0.0}
+  vary:
+    displacement_per_step: [5.0e-2]
+    M: [20]
+    overlap: [0.05]
+  cross_M: []

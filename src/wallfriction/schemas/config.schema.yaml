@@ -98,3 +98,81 @@ properties:
       tol: {type: number, exclusiveMinimum: 0, description: "Quad tolerance (LMGC90 default 1.666e-4)"}
       max_sweeps: {type: integer, minimum: 1}
       theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}
+  accuracy:
+    type: object
+    additionalProperties: false
+    description: run time against error (`snakemake accuracy`); one factor varied at a time
+    required: [n_grains, cases, warmup_displacement, production_displacement, sample_displacement, reference]
+    properties:
+      n_grains: {type: integer, minimum: 10, description: "grains of the study's packings"}
+      seeds:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: integer, minimum: 0}
+        description: "packing seeds: the first for every run, the second for the noise floor"
+      cases:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties: {V: {type: number, exclusiveMinimum: 0}, M: {type: number, exclusiveMinimum: 0},
+                       mu_pw: {type: number, minimum: 0}}
+      warmup_displacement: {type: number, minimum: 0}
+      production_displacement: {type: number, exclusiveMinimum: 0}
+      sample_displacement: {type: number, exclusiveMinimum: 0}
+      reference:
+        type: object
+        additionalProperties: false
+        description: "the tight settings of the reference runs"
+        properties:
+          displacement_per_step: {type: number, exclusiveMinimum: 0}
+          tol: {type: number, exclusiveMinimum: 0}
+          max_sweeps: {type: integer, minimum: 1}
+      vary:
+        type: object
+        additionalProperties: false
+        description: "values tried for each factor, the others at config.yaml's defaults"
+        properties:
+          displacement_per_step: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          tol: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          max_sweeps: {type: array, items: {type: integer, minimum: 1}}
+          production_displacement: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      reduce:
+        type: object
+        description: "reduce settings of the study's runs (keys as in `reduce`)"
+  stability:
+    type: object
+    additionalProperties: false
+    description: the stability map (`snakemake stability`); short runs, one factor at a time
+    required: [n_grains, steps]
+    properties:
+      n_grains: {type: integer, minimum: 10}
+      seed: {type: integer, minimum: 0, default: 1}
+      steps: {type: integer, minimum: 2, description: "steps per point"}
+      base:
+        type: object
+        additionalProperties: false
+        properties:
+          V: {type: number, exclusiveMinimum: 0}
+          M: {type: number, exclusiveMinimum: 0}
+          mu_pw: {type: number, minimum: 0}
+          mu: {type: number, minimum: 0}
+          displacement_per_step: {type: number, exclusiveMinimum: 0}
+          overlap: {type: number, minimum: 0, description: "initial overlap: grain diameters grown by this (d)"}
+      vary:
+        type: object
+        additionalProperties: false
+        properties:
+          V: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          M: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          mu_pw: {type: array, items: {type: number, minimum: 0}}
+          mu: {type: array, items: {type: number, minimum: 0}}
+          displacement_per_step: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          overlap: {type: array, items: {type: number, minimum: 0}}
+      cross_M:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        description: "M~ values crossed with every time step of vary.displacement_per_step"

@@ -1,0 +1,150 @@
+"""Run time against error: each setting's profiles against a tightly converged reference.
+
+Observables (the paper's): at the sidewall v_x / V, mu_w / mu_pw and sqrt(T_x) / V; in the
+bulk mu_xz. For each, the error of a run is the root mean square over the slices both runs
+have of (run - reference); the noise floor is the same measure between the reference and the
+reference on another seed's packing (a statistically independent run of the same case). A
+setting is within the noise floor when every observable's error is at most its noise floor:
+a run and the reference differ by their own statistics too, so nothing can do better than
+about that. Cost: CPU seconds per unit (d) of bottom-wall displacement, from the run itself.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import xarray as xr
+
+OBSERVABLES = ("vx", "mu_w", "sqrt_Tx", "mu_xz")
+LABELS = {"vx": "v_x / V", "mu_w": "mu_w / mu_pw", "sqrt_Tx": "sqrt(T_x) / V", "mu_xz": "mu_xz"}
+
+
+def observables(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
+    """The compared profiles of one run, as DataArrays along z."""
+    out = {"vx": prof["vx"] / V, "sqrt_Tx": np.sqrt(prof["Tx"].clip(min=0.0)) / V,
+           "mu_xz": prof["mu_xz"]}
+    out["mu_w"] = prof["mu_w"] / mu_pw if mu_pw > 0 else prof["mu_w"]
+    return out
+
+
+def rms_difference(a: xr.DataArray, b: xr.DataArray) -> float:
+    z = np.intersect1d(a["z"].values, b["z"].values)
+    d = a.sel(z=z).values - b.sel(z=z).values
+    d = d[np.isfinite(d)]
+    return float(np.sqrt(np.mean(d**2))) if d.size else math.nan
+
+
+def run_cost(raw: xr.Dataset) -> dict:
+    """CPU seconds per d of displacement and solver statistics of one raw file."""
+    steps = int(raw.attrs["steps_timed"])
+    V = float(raw["V"])
+    disp = steps * float(raw.attrs["dt"]) * V
+    return {
+        "cpu_s_per_d": float(raw.attrs["cpu_seconds"]) / disp if disp > 0 else math.nan,
+        "sweeps_median": float(np.median(raw["sweeps"].values)),
+        "nonconverged_share": float(1.0 - raw["converged"].values.mean()),
+        "residual_median": float(np.median(raw["residual"].values)),
+        "max_overlap": float(raw["max_overlap"].values.max()),
+        "top_z_change": float(raw["top_z"].values[-1] - raw["top_z"].values[0]),
+    }
+
+
+def evaluate(runs: dict, raw_paths: dict, profile_paths: dict) -> list[dict]:
+    """One row per run: its errors, the noise floor, cost and solver statistics.
+
+    ``runs`` is workflow.accuracy_runs(config); the path dicts share its keys.
+    """
+    rows = []
+    by_case: dict[str, dict] = {}
+    for key, r in runs.items():
+        by_case.setdefault(r["case"], {})[r["factor"] if r["factor"] in ("reference", "noise") else key] = key
+    for case, keys in by_case.items():
+        ref_key, noise_key = keys["reference"], keys["noise"]
+        spec = runs[ref_key]["spec"]
+        V, mu_pw = spec["V"], spec["mu_pw"]
+        with xr.open_dataset(profile_paths[ref_key]) as p:
+            ref = {k: v.load() for k, v in observables(p, V, mu_pw).items()}
+        with xr.open_dataset(profile_paths[noise_key]) as p:
+            noise_obs = observables(p, V, mu_pw)
+            noise = {k: rms_difference(noise_obs[k], ref[k]) for k in OBSERVABLES}
+        for key, r in runs.items():
+            if r["case"] != case:
+                continue
+            with xr.open_dataset(profile_paths[key]) as p:
+                obs = observables(p, V, mu_pw)
+                err = {k: rms_difference(obs[k], ref[k]) for k in OBSERVABLES}
+            with xr.open_dataset(raw_paths[key]) as raw:
+                cost = run_cost(raw)
+            ratios = [err[k] / noise[k] for k in OBSERVABLES if noise[k] > 0]
+            worst = max(ratios) if ratios else math.nan
+            row = {"case": case, "variant": r["variant"], "factor": r["factor"],
+                   "value": "" if r["value"] is None else r["value"], "seed": r["seed"],
+                   "displacement_per_step": r["spec"]["displacement_per_step"], "tol": r["spec"]["tol"],
+                   "max_sweeps": r["spec"]["max_sweeps"],
+                   "production_displacement": r["spec"]["production_displacement"], **cost}
+            for k in OBSERVABLES:
+                row[f"err_{k}"] = err[k]
+                row[f"noise_{k}"] = noise[k]
+            row["worst_error_over_noise"] = worst
+            row["within_noise"] = bool(worst <= 1.0) if r["factor"] != "reference" else True
+            rows.append(row)
+    return rows
+
+
+def recommend(rows: list[dict]) -> dict:
+    """Per case, the cheapest run (reference and noise runs excluded) within the noise floor."""
+    out = {}
+    for case in dict.fromkeys(r["case"] for r in rows):
+        ok = [r for r in rows if r["case"] == case and r["within_noise"]
+              and r["factor"] not in ("reference", "noise")]
+        best = min(ok, key=lambda r: r["cpu_s_per_d"]) if ok else None
+        out[case] = {"variant": best["variant"], "cpu_s_per_d": best["cpu_s_per_d"],
+                     "worst_error_over_noise": best["worst_error_over_noise"]} if best else None
+    return out
+
+
+def write_csv(rows: list[dict], path) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def pareto_plot(rows: list[dict], path) -> None:
+    """Cost against error (worst observable, in noise floors), one panel per case."""
+    from wallfriction.figures import style
+
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    fig, axes = style.figure(len(cases), width=3.6, height=3.2)
+    axes = np.atleast_1d(axes)
+    for ax, case in zip(axes, cases, strict=True):
+        rs = [r for r in rows if r["case"] == case and r["factor"] != "reference"]
+        x = np.array([r["worst_error_over_noise"] for r in rs])
+        y = np.array([r["cpu_s_per_d"] for r in rs])
+        ax.scatter(x, y, s=14, c=["#1b9e77" if r["within_noise"] else "#d95f02" for r in rs])
+        for r, xi, yi in zip(rs, x, y, strict=True):
+            ax.annotate(r["variant"], (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        order = np.argsort(y)
+        front, best = [], np.inf
+        for i in order:  # cheapest first: a point is on the front if it is more accurate
+            if x[i] < best:
+                front.append(i)
+                best = x[i]
+        ax.plot(x[front], y[front], "k-", lw=0.8, label="Pareto front")
+        ax.axvline(1.0, color="0.5", ls="--", lw=0.8, label="noise floor")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("worst error / noise floor")
+        ax.set_ylabel("CPU s per d of displacement")
+        ax.set_title(case, fontsize=8)
+        ax.legend(loc="upper right")
+    style.save(fig, str(path))
+
+
+def write_summary(rows: list[dict], path) -> None:
+    with open(path, "w") as f:
+        json.dump({"recommended": recommend(rows)}, f, indent=1)
