@@ -57,20 +57,20 @@ fit:
 # (README, "Run time against error" and "Stability"). Reduced sizes, so that a tightly
 # converged reference is affordable.
 accuracy:
-  n_grains: 500
+  n_grains: 1000
   seeds: [1, 2]
   cases:
     - {V: 1, M: 0.2, mu_pw: 0.3}
     - {V: 10, M: 0.2, mu_pw: 0.1}
-  warmup_displacement: 1.0
-  production_displacement: 4.0
-  sample_displacement: 0.1
-  reference: {displacement_per_step: 1.0e-3, tol: 3.0e-5, max_sweeps: 20000}
+  warmup_displacement: 2.0
+  production_displacement: 8.0
+  sample_displacement: 0.2
+  reference: {displacement_per_step: 1.0e-3, tol: 5.0e-5, max_sweeps: 20000}
   vary:
     displacement_per_step: [5.0e-3, 1.0e-2]
     tol: [1.0e-3, 3.0e-3]
     max_sweeps: [100, 300]
-    production_displacement: [1.0, 2.0]
+    production_displacement: [2.0, 4.0]
   reduce: {width: 1.0, n_blocks: 8, pdf_heights: [1.5], pdf_width: 1.0}
 stability:
   n_grains: 300

@@ -39,7 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import anderson, coarse, sor  # noqa: E402
+from variants import anderson, coarse  # noqa: E402
 from wallfriction.engine import Simulation, SolverSettings, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
@@ -92,8 +92,8 @@ def _solver_args(sim):
 def variant_table(sim):
     return {
         "nlgs_serial": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h),
-        "sor_1.4": lambda a, tol, cap, h: sor.solve_sor(*a, tol, cap, h, 1.4),
-        "anderson_5": lambda a, tol, cap, h: anderson.solve_anderson(*a, tol, cap, h, 5, 2.0, 1),
+        "sor_1.4": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h, 1.4),
+        "anderson_5_every3": lambda a, tol, cap, h: anderson.solve_anderson(*a, tol, cap, h, 5, 2.0, 3),
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
     }
 

@@ -80,13 +80,15 @@ def skew(n):
     return np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
 
 
-def dense_gauss_seidel(sim, sweeps=1, order=None):
+def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0):
     """Assemble H, M^-1 and W = H M^-1 H^T densely for the simulation's current contacts and
     run ``sweeps`` Gauss-Seidel sweeps from the same warm start, each local problem solved by
     the fixed point. Must be called after ``_prepare_for_reference(sim)``.
 
     Degrees of freedom: per grain (v, w); per wall (v). Returns the impulses (nc, 3), global.
     ``order``: the contacts' visiting order in a sweep (default 0, 1, ..., nc - 1).
+    ``omega``: over-relaxation of the diagonal-W contacts (free-wall contacts are not relaxed):
+    P + omega (P_local - P), then back into the cone (``relaxed_clip``).
     """
     cs = sim.cs
     n = cs.n
@@ -138,8 +140,24 @@ def dense_gauss_seidel(sim, sweeps=1, order=None):
             q = u - Wkk @ P[rows]
             q[0] += cs.bias[k]
             mu = cs.mu[k] if sim.rotation else 0.0
-            P[rows] = coulomb_fixed_point(Wkk, q, mu)
+            p_loc = coulomb_fixed_point(Wkk, q, mu)
+            if omega != 1.0 and k < cs.n_static:
+                p_loc = relaxed_clip(P[rows] + omega * (p_loc - P[rows]), mu)
+            P[rows] = p_loc
     out = np.zeros((n, 3))
     for k in range(n):
         out[k] = frame(cs.normal[k]).T @ P[3 * k : 3 * k + 3]
     return out
+
+
+
+def relaxed_clip(p, mu):
+    """Back into the cone after over-relaxation, as the kernel does it (not the nearest point):
+    p = 0 if p_n <= 0, else the tangential part scaled down to |p_t| <= mu p_n."""
+    pn, pt = p[0], p[1:]
+    if pn <= 0.0:
+        return np.zeros(3)
+    t = np.linalg.norm(pt)
+    if t > mu * pn:
+        pt = pt * (mu * pn / t)
+    return np.concatenate([[pn], pt])

@@ -26,9 +26,9 @@ def _cluster_scene(friction=0.4):
 
 @pytest.mark.parametrize("friction", [0.0, 0.4])
 @pytest.mark.parametrize("sweeps", [1, 3])
-@pytest.mark.parametrize("slabs", [1, 2, 3])
-def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs):
-    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs))
+@pytest.mark.parametrize("slabs,omega", [(1, 1.0), (2, 1.0), (3, 1.0), (1, 1.4), (2, 1.4)])
+def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
+    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs, omega=omega))
     sim.settings.alert = 0.1
     sim.step(1e-3)  # a first step gives warm-start impulses
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
@@ -41,7 +41,7 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs):
     if slabs > 1:
         interface = cs.n_gg - sim.slab_bounds[slabs]
         assert 0 < interface < cs.n_gg, "the cluster must have slab and interface contacts"
-    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order)
+    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order, omega=omega)
     sim.solve(tol=0.0, max_sweeps=sweeps)
     got = sim.cs.impulse[: cs.n]
     # same algorithm, same order: equal up to the fixed point's round-off

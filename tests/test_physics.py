@@ -121,3 +121,17 @@ def test_contact_impulses_never_add_energy():
         rep = sim.step(H)
         assert rep.converged
         assert rep.impulse_work <= 1e-9 * max(ke, 1e-12)
+
+
+def test_quad_measure_when_every_contact_opens():
+    """All impulses vanishing while the last changes do not (grains leaving contact) must not
+    read as a breakdown: before the floor, sum |W P|^2 ~ 1e-320 against changes ~1e-10 gave inf
+    (found in a collisional V~ = 10 reference run at step 7530)."""
+    from wallfriction.engine.nlgs import QUAD_FLOOR, quad_measure
+
+    assert math.isfinite(quad_measure(1e-10, 1e-320, 5))
+    assert quad_measure(0.0, 0.0, 3) == 0.0
+    # the floor is invisible for impulses of any physical size: relative change 2e-3
+    assert quad_measure(4e-6 * 10, 1.0 * 10, 10) == pytest.approx(2e-3, rel=1e-12)
+    # vanishing impulses: converged when the changes are below tol times the floor
+    assert quad_measure(7 * (1e-4 * QUAD_FLOOR) ** 2, 0.0, 7) == pytest.approx(1e-4)

@@ -99,7 +99,8 @@ def test_accuracy_errors_noise_floor_and_choice(tmp_path):
     for variant, off in offsets.items():
         for k in accuracy.OBSERVABLES:
             assert rows[variant][f"err_{k}"] == pytest.approx(off, abs=1e-12)
-            assert rows[variant][f"noise_{k}"] == pytest.approx(0.02, abs=1e-12)
+            assert rows[variant][f"noise_seed_{k}"] == pytest.approx(0.02, abs=1e-12)
+            assert rows[variant][f"noise_blocks_{k}"] == 0.0  # the synthetic profiles carry no errors
         # 500 steps of 2e-3 at V = 1: 1 d of displacement
         assert rows[variant]["cpu_s_per_d"] == pytest.approx(costs[variant])
     assert rows["dps0.01"]["within_noise"] is False and rows["tol0.001"]["within_noise"] is True
@@ -141,3 +142,12 @@ def test_initial_overlap_is_measured(packing):
     # grains grown by 0.1 d in diameter overlap their settled neighbours by up to about 0.1 d,
     # and the scheme never pushes an overlap back (no position correction)
     assert out["max_overlap"] > 0.05 and out["unstable"] and "overlap" in out["why"]
+
+
+def test_expected_scatter_adds_block_errors_in_quadrature():
+    from wallfriction.studies.accuracy import expected_scatter
+
+    z = np.arange(4.0)
+    a = xr.DataArray(np.full(4, 0.03), coords={"z": z}, dims="z")
+    b = xr.DataArray([0.04, 0.04, 0.04, np.nan], coords={"z": z}, dims="z")
+    assert expected_scatter(a, b) == pytest.approx(0.05)  # sqrt(0.03^2 + 0.04^2), nan slice left out

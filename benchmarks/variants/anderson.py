@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static
+from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, quad_measure
 
 
 @kernel
@@ -90,14 +90,14 @@ def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
         x[r] = Pf[r]
     while sweeps < max_sweeps:
         a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                           radius, inv_m, rot, rotation)
+                           radius, inv_m, rot, rotation, None)
         a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                               v, w, radius, inv_m, rot, static_v, rotation)
+                               v, w, radius, inv_m, rot, static_v, rotation, None)
         a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
                              wall_v, wall_invm, frame, W, Winv, rotation)
         sweeps += 1
         sum_wp = b1 + b2 + b3
-        quad = math.sqrt((a1 + a2 + a3) / sum_wp) if sum_wp > 0.0 else 0.0
+        quad = quad_measure(a1 + a2 + a3, sum_wp, n)
         if history.shape[0] >= sweeps:
             history[sweeps - 1] = quad
         if not math.isfinite(quad) or quad < tol or sweeps >= max_sweeps:

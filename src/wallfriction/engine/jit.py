@@ -22,3 +22,10 @@ def parallel_kernel(fn):
     """Compile ``fn`` with ``prange`` loops on numba's thread pool (NUMBA_NUM_THREADS)."""
     return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
                 parallel=True)(fn)
+
+
+def inline_kernel(fn):
+    """A small kernel inlined into its callers at numba IR level: hot-loop helpers whose call
+    (with a dozen array arguments) would otherwise cost more than their arithmetic."""
+    return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
+                inline="always")(fn)

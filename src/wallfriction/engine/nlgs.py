@@ -12,7 +12,11 @@ Convergence measure, equivalent to LMGC90's "Quad" norm (QuadDV <= 1 with its ``
     quad = sqrt( sum_k |W dP_k|^2 / sum_k |W P_k|^2 )
 
 evaluated inline over a sweep, where dP_k is the change of contact k's impulse in that sweep
-and W dP_k the change of its local velocity; the solve stops when quad < tol.
+and W dP_k the change of its local velocity; the solve stops when quad < tol. The denominator
+has a floor of n QUAD_FLOOR^2: when every contact opens (grains in free flight, as in a
+collisional bed at V~ = 10) sum |W P|^2 can be a denormal while the last changes are not, and
+the plain ratio overflowed to inf (a spurious breakdown). With the floor, a step whose
+impulses all vanish converges when their changes fall below tol QUAD_FLOOR.
 """
 
 import math
@@ -23,10 +27,19 @@ from numba import prange
 from wallfriction.engine.jit import kernel, parallel_kernel
 from wallfriction.engine.local_coulomb import coulomb_diag_vec, coulomb_general, project_cone
 
+QUAD_FLOOR = 1e-10  # velocity units: far below any physical velocity, in reduced units or SI
+
+
+@kernel
+def quad_measure(sum_dv, sum_wp, n):
+    """sqrt(sum |W dP|^2 / sum |W P|^2), with the denominator floored (see the module doc)."""
+    den = sum_wp + n * QUAD_FLOOR * QUAD_FLOOR
+    return math.sqrt(sum_dv / den) if den > 0.0 else 0.0  # no contacts: nothing to converge
+
 
 @kernel
 def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
-              rot, rotation):
+              rot, rotation, omega):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -46,7 +59,7 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, 
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                                               rotation)
+                                               rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -74,10 +87,14 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, 
 
 
 @kernel
-def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P, rotation):
+def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P, rotation, omega):
     """Local solve of a diagonal-W contact in global components; writes P[k].
 
-    Returns the impulse change and this contact's terms of the Quad measure.
+    ``omega`` is None (plain Gauss-Seidel) or a float: the new impulse is then
+    P + omega (P_local - P), put back into the Coulomb cone (over-relaxation; a fixed point is
+    unchanged, since P_local = P there). None is a type of its own for numba, so the plain
+    kernel is compiled without the relaxation: a runtime test here made every sweep 40 %
+    slower. Returns the impulse change and this contact's terms of the Quad measure.
     """
     px, py, pz = P[k, 0], P[k, 1], P[k, 2]
     pn = px * nx + py * ny + pz * nz
@@ -104,6 +121,9 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
     nPx = an * nx + bx
     nPy = an * ny + by
     nPz = an * nz + bz
+    if omega is not None:
+        nPx, nPy, nPz, an, bx, by, bz = _relax(px, py, pz, nPx, nPy, nPz, nx, ny, nz,
+                                               mu[k] if rotation else 0.0, omega)
     dx = nPx - px
     dy = nPy - py
     dz = nPz - pz
@@ -118,8 +138,27 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
 
 
 @kernel
+def _relax(px, py, pz, qx, qy, qz, nx, ny, nz, mu, omega):
+    """P + omega (Q - P), then p = 0 if p_n <= 0, else p_t scaled down to |p_t| <= mu p_n.
+    Returns (P, P_n, P_t)."""
+    rx = px + omega * (qx - px)
+    ry = py + omega * (qy - py)
+    rz = pz + omega * (qz - pz)
+    rn = rx * nx + ry * ny + rz * nz
+    if rn <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    tx, ty, tz = rx - rn * nx, ry - rn * ny, rz - rn * nz
+    tt = math.sqrt(tx * tx + ty * ty + tz * tz)
+    lim = mu * rn
+    if tt > lim:
+        sc = lim / tt if tt > 0.0 else 0.0
+        tx, ty, tz = sc * tx, sc * ty, sc * tz
+    return rn * nx + tx, rn * ny + ty, rn * nz + tz, rn, tx, ty, tz
+
+
+@kernel
 def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
-                  inv_m, rot, static_v, rotation):
+                  inv_m, rot, static_v, rotation, omega):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -138,7 +177,7 @@ def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu,
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                                               rotation)
+                                               rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -221,8 +260,10 @@ def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, r
 
 @kernel
 def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
-          rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history):
+          rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history,
+          omega=None):
     """NLGS sweeps until quad < tol or ``max_sweeps``. Returns (sweeps, quad).
+    ``omega``: None, or the over-relaxation factor (see _update_diag).
 
     ``history`` (length >= max_sweeps, or empty) receives quad after every sweep.
     """
@@ -230,15 +271,15 @@ def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P
     sweeps = 0
     while sweeps < max_sweeps:
         a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                           radius, inv_m, rot, rotation)
+                           radius, inv_m, rot, rotation, omega)
         a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                               v, w, radius, inv_m, rot, static_v, rotation)
+                               v, w, radius, inv_m, rot, static_v, rotation, omega)
         a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
                              wall_v, wall_invm, frame, W, Winv, rotation)
         sweeps += 1
         sum_dv = a1 + a2 + a3
         sum_wp = b1 + b2 + b3
-        quad = math.sqrt(sum_dv / sum_wp) if sum_wp > 0.0 else 0.0
+        quad = quad_measure(sum_dv, sum_wp, n)
         if history.shape[0] >= sweeps:
             history[sweeps - 1] = quad
         if not math.isfinite(quad):
@@ -251,7 +292,7 @@ def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P
 @parallel_kernel
 def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
                 inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps,
-                history, bounds, n_dom):
+                history, bounds, n_dom, omega=None):
     """:func:`solve` with each sweep split into slabs along x (see contacts._partition_domains).
 
     A sweep visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs
@@ -268,17 +309,19 @@ def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
     while sweeps < max_sweeps:
         for d in prange(n_dom):
             a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                               mu, P, v, w, radius, inv_m, rot, rotation)
+                               mu, P, v, w, radius, inv_m, rot, rotation, omega)
             a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], ci, cj, normal, bias, wn, wt,
-                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation)
+                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
+                                   omega)
             a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], ci, cj, normal, bias, wn, wt,
-                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation)
+                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
+                                   omega)
             sums[d, 0] = a1 + a2 + a3
             sums[d, 1] = b1 + b2 + b3
         for d in prange(n_dom):
             c = n_dom + d
             a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                               mu, P, v, w, radius, inv_m, rot, rotation)
+                               mu, P, v, w, radius, inv_m, rot, rotation, omega)
             sums[c, 0] = a4
             sums[c, 1] = b4
         sum_dv, sum_wp = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m,
@@ -287,7 +330,7 @@ def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
             sum_dv += sums[c, 0]
             sum_wp += sums[c, 1]
         sweeps += 1
-        quad = math.sqrt(sum_dv / sum_wp) if sum_wp > 0.0 else 0.0
+        quad = quad_measure(sum_dv, sum_wp, n)
         if history.shape[0] >= sweeps:
             history[sweeps - 1] = quad
         if not math.isfinite(quad):

@@ -41,6 +41,8 @@ class SolverSettings:
     alert : contacts with a gap below this distance enter the solver; raised automatically
         to 2 h v_max so that no closing contact is missed.
     skin : extra distance of the Verlet candidate lists.
+    omega : relaxation of each local solve, P + omega (P_local - P) projected onto the cone
+        (1: plain Gauss-Seidel; over-relaxation keeps the fixed point, hence the exact law).
     slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
         threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
         1 gives the plain serial order.
@@ -53,6 +55,7 @@ class SolverSettings:
     alert: float = 0.02
     skin: float = 0.25
     slabs: int = 2
+    omega: float = 1.0
 
     def __post_init__(self):
         checks = [
@@ -62,6 +65,7 @@ class SolverSettings:
             ("alert", self.alert >= 0.0),
             ("skin", self.skin > 0.0),
             ("slabs", int(self.slabs) >= 1),
+            ("omega", 0.0 < self.omega < 2.0),
         ]
         for name, ok in checks:
             if not ok:
@@ -331,8 +335,10 @@ class Simulation:
             self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, float(tol),
             int(max_sweeps), np.zeros(0) if history is None else history,
         )
+        # None compiles the plain sweep (nlgs._update_diag)
+        omega = None if self.settings.omega == 1.0 else float(self.settings.omega)
         if self.settings.slabs <= 1:
-            return nlgs.solve(*args)
+            return nlgs.solve(*args, omega)
         # the same arithmetic on the grains numbered slab by slab (see _partition)
         perm, rank, n = self._slab_perm, self._slab_rank, cs.n
         ci = rank[cs.ci[:n]]
@@ -341,7 +347,7 @@ class Simulation:
         v, w = self.v[perm], self.w[perm]
         args = args[:3] + (ci, cj) + args[5:13] + (v, w, self.radius[perm], self.inv_m[perm],
                                                    self.rot[perm]) + args[18:]
-        out = nlgs.solve_slabs(*args, self.slab_bounds, self.settings.slabs)
+        out = nlgs.solve_slabs(*args, self.slab_bounds, self.settings.slabs, omega)
         self.v[perm] = v
         self.w[perm] = w
         return out

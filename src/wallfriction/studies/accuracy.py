@@ -2,11 +2,15 @@
 
 Observables (the paper's): at the sidewall v_x / V, mu_w / mu_pw and sqrt(T_x) / V; in the
 bulk mu_xz. For each, the error of a run is the root mean square over the slices both runs
-have of (run - reference); the noise floor is the same measure between the reference and the
-reference on another seed's packing (a statistically independent run of the same case). A
-setting is within the noise floor when every observable's error is at most its noise floor:
-a run and the reference differ by their own statistics too, so nothing can do better than
-about that. Cost: CPU seconds per unit (d) of bottom-wall displacement, from the run itself.
+have of (run - reference). A run and the reference differ by their statistics too, so no
+setting can do better than their statistical scatter, the noise floor, estimated two ways:
+the same measure between the reference and the reference on another seed's packing (a
+statistically independent run of the same case), and the scatter the block standard errors
+of the two runs predict, sqrt(mean over slices of (se_run^2 + se_ref^2)) (which follows each
+run's own window: a shorter average has a higher floor). A single second-seed run is itself
+one draw of the noise, so the floor of a run is the larger of the two estimates; a setting is
+within the noise floor when every observable's error is at most its floor. Cost: CPU seconds
+per unit (d) of bottom-wall displacement, from the run itself.
 """
 
 from __future__ import annotations
@@ -24,10 +28,32 @@ LABELS = {"vx": "v_x / V", "mu_w": "mu_w / mu_pw", "sqrt_Tx": "sqrt(T_x) / V", "
 
 def observables(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
     """The compared profiles of one run, as DataArrays along z."""
-    out = {"vx": prof["vx"] / V, "sqrt_Tx": np.sqrt(prof["Tx"].clip(min=0.0)) / V,
-           "mu_xz": prof["mu_xz"]}
-    out["mu_w"] = prof["mu_w"] / mu_pw if mu_pw > 0 else prof["mu_w"]
+    return {k: v for k, (v, _) in observables_with_errors(prof, V, mu_pw).items()}
+
+
+def observables_with_errors(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
+    """(profile, block standard error) of each observable along z."""
+    scale_w = mu_pw if mu_pw > 0 else 1.0
+    sqrt_t = np.sqrt(prof["Tx"].clip(min=0.0))
+    out = {"vx": (prof["vx"] / V, _err(prof, "vx") / V),
+           # d sqrt(T) = dT / (2 sqrt(T))
+           "sqrt_Tx": (sqrt_t / V, _err(prof, "Tx") / (2.0 * sqrt_t.where(sqrt_t > 0)) / V),
+           "mu_xz": (prof["mu_xz"], _err(prof, "mu_xz")),
+           "mu_w": (prof["mu_w"] / scale_w, _err(prof, "mu_w") / scale_w)}
     return out
+
+
+def _err(prof, name):
+    key = f"{name}_err"
+    return prof[key] if key in prof else xr.zeros_like(prof[name])
+
+
+def expected_scatter(se_a: xr.DataArray, se_b: xr.DataArray) -> float:
+    """The rms difference two runs' block errors predict: sqrt(mean_z(se_a^2 + se_b^2))."""
+    z = np.intersect1d(se_a["z"].values, se_b["z"].values)
+    v = se_a.sel(z=z).values ** 2 + se_b.sel(z=z).values ** 2
+    v = v[np.isfinite(v)]
+    return float(np.sqrt(np.mean(v))) if v.size else math.nan
 
 
 def rms_difference(a: xr.DataArray, b: xr.DataArray) -> float:
@@ -66,19 +92,21 @@ def evaluate(runs: dict, raw_paths: dict, profile_paths: dict) -> list[dict]:
         spec = runs[ref_key]["spec"]
         V, mu_pw = spec["V"], spec["mu_pw"]
         with xr.open_dataset(profile_paths[ref_key]) as p:
-            ref = {k: v.load() for k, v in observables(p, V, mu_pw).items()}
+            ref = {k: (v.load(), e.load()) for k, (v, e) in observables_with_errors(p, V, mu_pw).items()}
         with xr.open_dataset(profile_paths[noise_key]) as p:
             noise_obs = observables(p, V, mu_pw)
-            noise = {k: rms_difference(noise_obs[k], ref[k]) for k in OBSERVABLES}
+            noise = {k: rms_difference(noise_obs[k], ref[k][0]) for k in OBSERVABLES}
         for key, r in runs.items():
             if r["case"] != case:
                 continue
             with xr.open_dataset(profile_paths[key]) as p:
-                obs = observables(p, V, mu_pw)
-                err = {k: rms_difference(obs[k], ref[k]) for k in OBSERVABLES}
+                obs = observables_with_errors(p, V, mu_pw)
+                err = {k: rms_difference(obs[k][0], ref[k][0]) for k in OBSERVABLES}
+                stat = {k: expected_scatter(obs[k][1], ref[k][1]) for k in OBSERVABLES}
             with xr.open_dataset(raw_paths[key]) as raw:
                 cost = run_cost(raw)
-            ratios = [err[k] / noise[k] for k in OBSERVABLES if noise[k] > 0]
+            floor = {k: np.nanmax([noise[k], stat[k]]) for k in OBSERVABLES}
+            ratios = [err[k] / floor[k] for k in OBSERVABLES if floor[k] > 0]
             worst = max(ratios) if ratios else math.nan
             row = {"case": case, "variant": r["variant"], "factor": r["factor"],
                    "value": "" if r["value"] is None else r["value"], "seed": r["seed"],
@@ -87,7 +115,8 @@ def evaluate(runs: dict, raw_paths: dict, profile_paths: dict) -> list[dict]:
                    "production_displacement": r["spec"]["production_displacement"], **cost}
             for k in OBSERVABLES:
                 row[f"err_{k}"] = err[k]
-                row[f"noise_{k}"] = noise[k]
+                row[f"noise_seed_{k}"] = noise[k]
+                row[f"noise_blocks_{k}"] = stat[k]
             row["worst_error_over_noise"] = worst
             row["within_noise"] = bool(worst <= 1.0) if r["factor"] != "reference" else True
             rows.append(row)
@@ -115,7 +144,7 @@ def write_csv(rows: list[dict], path) -> None:
 
 
 def pareto_plot(rows: list[dict], path) -> None:
-    """Cost against error (worst observable, in noise floors), one panel per case."""
+    """Cost against error (worst observable, in units of its noise floor), one panel per case."""
     from wallfriction.figures import style
 
     cases = list(dict.fromkeys(r["case"] for r in rows))

@@ -110,14 +110,19 @@ def plot(rows: list[dict], path) -> None:
         rs = sorted((r for r in rows if r["changed"] in (f, "base")), key=lambda r: r[f])
         x = np.array([r[f] for r in rs], float)
         ax.plot(x, [r["max_overlap"] for r in rs], "o-", ms=3, label="max overlap (d)")
-        ax.plot(x, [r["nonconverged_share"] for r in rs], "s--", ms=3, label="share capped")
         bad = [i for i, r in enumerate(rs) if r["unstable"]]
-        ax.plot(x[bad], [max(rs[i]["max_overlap"], 1e-6) for i in bad], "rx", ms=7, label="unstable")
+        ax.plot(x[bad], [rs[i]["max_overlap"] for i in bad], "rx", ms=7, label="unstable")
+        ax.axhline(MAX_OVERLAP, color="0.6", ls=":", lw=0.8)
         ax.set_xlabel(f)
         ax.set_yscale("log")
         if f in ("displacement_per_step", "V", "M"):
             ax.set_xscale("log")
-    axes[0].legend(fontsize=6)
+        capped = ax.twinx()  # the share of steps at the sweep cap, on its own linear axis
+        capped.plot(x, [r["nonconverged_share"] for r in rs], "s--", ms=3, color="#d95f02")
+        capped.set_ylim(-0.02, 1.02)
+        capped.tick_params(labelsize=6)
+    axes[0].legend(fontsize=6, loc="upper left")
+    axes[0].set_ylabel("max overlap (d); dashed: share of steps capped")
     ax = axes[-1]
     cross = [r for r in rows if r["changed"] in ("M,displacement_per_step", "displacement_per_step", "M",
                                                   "base")]
