@@ -5,6 +5,8 @@
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
+# numba threads per simulate job: 1 for -j2 over many cases, 2 to run one case on both cores
+threads_per_simulation: 1
 cases:
   - {V: 0.1, M: 0.2, mu_pw: 0.05}
   - {V: 0.1, M: 0.2, mu_pw: 0.1}

@@ -49,7 +49,8 @@ rule simulate:
         "results/benchmarks/simulate_{case}.tsv"
     conda:
         "../envs/wallfriction.yaml"
-    threads: 1
+    # the slab-parallel sweep: 1.8x on two threads at N = 10000 (README, "Solver convergence")
+    threads: config.get("threads_per_simulation", 1)
     resources:
         mem_mb=4000,
     shell:

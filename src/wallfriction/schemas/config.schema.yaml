@@ -16,6 +16,13 @@ properties:
     type: integer
     minimum: 0
     description: seed of the prepared packing (grain sizes, lattice jitter, bumpy walls)
+  threads_per_simulation:
+    type: integer
+    minimum: 1
+    default: 1
+    description: >
+      numba threads of each simulate job (the slab-parallel sweep: 1.8x on two threads at
+      N = 10000, nothing at N = 2000); with -j2 and several cases, 1 keeps both cores busy
   grain_friction:
     type: number
     minimum: 0
