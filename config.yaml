@@ -1,7 +1,8 @@
 # The paper's 16 cases at N = 10000: (M~, V~) in {(0.2, 0.1), (0.2, 1), (0.2, 10), (2, 1)}
 # times mu_pw in {0.05, 0.1, 0.2, 0.3}. Keys are documented in
-# src/wallfriction/schemas/config.schema.yaml. Provisional numerical defaults: the accuracy
-# benchmark (issue on run time against error) will set them.
+# src/wallfriction/schemas/config.schema.yaml. The numerical defaults (displacement per step,
+# tol, sweep cap) are the setting closest to the noise floor in both cases of the accuracy
+# study (`snakemake accuracy`; README, "Run time against error").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5

@@ -151,3 +151,19 @@ def test_expected_scatter_adds_block_errors_in_quadrature():
     a = xr.DataArray(np.full(4, 0.03), coords={"z": z}, dims="z")
     b = xr.DataArray([0.04, 0.04, 0.04, np.nan], coords={"z": z}, dims="z")
     assert expected_scatter(a, b) == pytest.approx(0.05)  # sqrt(0.03^2 + 0.04^2), nan slice left out
+
+
+def test_overall_choice_is_the_closest_when_none_is_within():
+    from wallfriction.studies.accuracy import recommend_overall
+
+    def row(case, variant, worst, cost):
+        return {"case": case, "variant": variant, "factor": "tol", "worst_error_over_noise": worst,
+                "cpu_s_per_d": cost}
+
+    rows = [row("a", "default", 1.1, 8.0), row("b", "default", 0.6, 1.0),
+            row("a", "tol0.001", 0.9, 4.0), row("b", "tol0.001", 1.4, 0.5)]
+    best = recommend_overall(rows)
+    assert best["variant"] == "default" and best["within_noise"] is False
+    rows[0]["worst_error_over_noise"] = 0.9
+    best = recommend_overall(rows)
+    assert best["variant"] == "default" and best["within_noise"] is True

@@ -174,6 +174,28 @@ def pareto_plot(rows: list[dict], path) -> None:
     style.save(fig, str(path))
 
 
+def recommend_overall(rows: list[dict]) -> dict:
+    """One setting for every case: the cheapest whose worst error over all cases is within the
+    noise floor; if none is, the one closest to it (smallest worst ratio), flagged."""
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    variants = [v for v in dict.fromkeys(r["variant"] for r in rows)
+                if not any(r["variant"] == v and r["factor"] in ("reference", "noise") for r in rows)]
+    table = []
+    for v in variants:
+        rs = [r for r in rows if r["variant"] == v]
+        if len(rs) != len(cases):
+            continue
+        worst = max(r["worst_error_over_noise"] for r in rs)
+        cost = sum(r["cpu_s_per_d"] for r in rs)
+        table.append({"variant": v, "worst_error_over_noise": worst, "cpu_s_per_d_all_cases": cost})
+    ok = [t for t in table if t["worst_error_over_noise"] <= 1.0]
+    if ok:
+        return {**min(ok, key=lambda t: t["cpu_s_per_d_all_cases"]), "within_noise": True}
+    if not table:
+        return {}
+    return {**min(table, key=lambda t: t["worst_error_over_noise"]), "within_noise": False}
+
+
 def write_summary(rows: list[dict], path) -> None:
     with open(path, "w") as f:
-        json.dump({"recommended": recommend(rows)}, f, indent=1)
+        json.dump({"recommended": recommend(rows), "all_cases": recommend_overall(rows)}, f, indent=1)
