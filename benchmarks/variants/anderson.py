@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, quad_measure
+from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, apply_impulses, quad_measure
 
 
 @kernel
@@ -79,6 +79,7 @@ def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
     gram = np.zeros((m, m))
     Pf = P.reshape(-1)  # P is C-contiguous (cap, 3): its first 3 n entries are the contacts'
     x = np.empty(r3)
+    dP = np.zeros((n, 3))
     f_prev = np.zeros(r3)
     g_prev = np.zeros(r3)
     cnt = 0
@@ -170,33 +171,10 @@ def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
                 if tt > lim:
                     sc = lim / tt if tt > 0.0 else 0.0
                     q0, q1, q2 = qn * nx + sc * tx, qn * ny + sc * ty, qn * nz + sc * tz
-            dx, dy, dz = q0 - P[k, 0], q1 - P[k, 1], q2 - P[k, 2]
+            dP[k, 0], dP[k, 1], dP[k, 2] = q0 - P[k, 0], q1 - P[k, 1], q2 - P[k, 2]
             P[k, 0], P[k, 1], P[k, 2] = q0, q1, q2
             x[r], x[r + 1], x[r + 2] = q0, q1, q2
-            if dx == 0.0 and dy == 0.0 and dz == 0.0:
-                continue
-            i = ci[k]
-            j = cj[k]
-            v[i, 0] += dx * inv_m[i]
-            v[i, 1] += dy * inv_m[i]
-            v[i, 2] += dz * inv_m[i]
-            cx = ny * dz - nz * dy
-            cy = nz * dx - nx * dz
-            cz = nx * dy - ny * dx
-            if rotation:
-                w[i, 0] -= rot[i] * cx
-                w[i, 1] -= rot[i] * cy
-                w[i, 2] -= rot[i] * cz
-            if k < n_gg:
-                v[j, 0] -= dx * inv_m[j]
-                v[j, 1] -= dy * inv_m[j]
-                v[j, 2] -= dz * inv_m[j]
-                if rotation:
-                    w[j, 0] -= rot[j] * cx
-                    w[j, 1] -= rot[j] * cy
-                    w[j, 2] -= rot[j] * cz
-            elif k >= n_static:
-                wall_v[j, 0] -= dx * wall_invm[j, 0]
-                wall_v[j, 1] -= dy * wall_invm[j, 1]
-                wall_v[j, 2] -= dz * wall_invm[j, 2]
+        # the bodies follow the impulse change: v += M^-1 H dP
+        apply_impulses(n_gg, n_static, n, ci, cj, normal, dP, v, w, inv_m, rot, wall_v, wall_invm,
+                       rotation)
     return sweeps, quad
