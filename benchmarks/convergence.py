@@ -16,9 +16,9 @@ cell is sheared at V~ = 1, M~ = 0.2, mu_pw = 0.3 with the default settings for
 4. when LAMMPS is installed (pip install "lammps[mpi]"), the same cell in soft-sphere DEM
    (benchmarks/lammps_cell.py) in the same run.
 
-Variants (benchmarks/variants): plain NLGS in the serial order; the default slab order;
-over-relaxation (omega = 1.4); Anderson acceleration (depth 5); a two-level correction of
-the vertical column mode (hat functions every 2 d, every 5 sweeps).
+Variants: plain NLGS in the serial order; over-relaxation (omega = 1.4); Anderson acceleration
+(engine/anderson.py, depth 5, mixing every 3 sweeps); a two-level correction of the vertical
+column mode (benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -39,13 +39,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import anderson, coarse  # noqa: E402
-from wallfriction.engine import Simulation, SolverSettings, nlgs  # noqa: E402
+from variants import coarse  # noqa: E402
+from wallfriction.engine import Simulation, SolverSettings, anderson, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
 CACHE = Path(__file__).parent / ".cache"
 TOL = 1.666e-4
 TOL_MIN = 1e-5
+NO_SLABS = np.zeros(7, np.int64)
 
 
 def log(msg):
@@ -93,7 +94,8 @@ def variant_table(sim):
     return {
         "nlgs_serial": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h),
         "sor_1.4": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h, 1.4),
-        "anderson_5_every3": lambda a, tol, cap, h: anderson.solve_anderson(*a, tol, cap, h, 5, 2.0, 3),
+        "anderson_5_every3": lambda a, tol, cap, h: anderson.solve_anderson(
+            *a, tol, cap, h, NO_SLABS, 1, None, 5, 2.0, 3),
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
     }
 

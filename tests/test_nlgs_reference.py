@@ -46,3 +46,19 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
     got = sim.cs.impulse[: cs.n]
     # same algorithm, same order: equal up to the fixed point's round-off
     assert np.allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("slabs", [1, 2])
+def test_anderson_reaches_the_same_solution(slabs):
+    """Anderson mixing only changes the path: on the frictionless cluster (a unique solution:
+    W is positive definite on the loaded contacts) the tightly converged velocities agree with
+    plain NLGS to the tolerance times the velocity scale."""
+    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000))
+    mixed = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
+                                                           anderson_depth=5, anderson_every=2))
+    for sim in (plain, mixed):
+        sim.settings.alert = 0.1
+        rep = sim.step(1e-3)
+        assert rep.converged
+    scale = np.abs(plain.v).max()
+    assert np.allclose(mixed.v, plain.v, rtol=0, atol=1e-9 * scale)

@@ -259,6 +259,19 @@ def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, r
 
 
 @kernel
+def sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
+                 inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, omega):
+    """One sweep in the contact order. Returns the sums of the Quad measure."""
+    a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
+                       radius, inv_m, rot, rotation, omega)
+    a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
+                           v, w, radius, inv_m, rot, static_v, rotation, omega)
+    a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
+                         wall_v, wall_invm, frame, W, Winv, rotation)
+    return a1 + a2 + a3, b1 + b2 + b3
+
+
+@kernel
 def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
           rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history,
           omega=None):
@@ -270,72 +283,79 @@ def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P
     quad = 0.0
     sweeps = 0
     while sweeps < max_sweeps:
-        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                           radius, inv_m, rot, rotation, omega)
-        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                               v, w, radius, inv_m, rot, static_v, rotation, omega)
-        a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
-                             wall_v, wall_invm, frame, W, Winv, rotation)
+        sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                                      mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
+                                      frame, W, Winv, rotation, omega)
         sweeps += 1
-        sum_dv = a1 + a2 + a3
-        sum_wp = b1 + b2 + b3
         quad = quad_measure(sum_dv, sum_wp, n)
-        if history.shape[0] >= sweeps:
-            history[sweeps - 1] = quad
-        if not math.isfinite(quad):
-            break
-        if quad < tol:
+        if _stop(history, sweeps, quad, tol):
             break
     return sweeps, quad
 
 
+@kernel
+def _stop(history, sweeps, quad, tol):
+    """Record quad after sweep ``sweeps``; True when the solve must stop (converged or NaN)."""
+    if history.shape[0] >= sweeps:
+        history[sweeps - 1] = quad
+    return (not math.isfinite(quad)) or quad < tol
+
+
 @parallel_kernel
+def sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
+                inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, omega, bounds, n_dom,
+                sums):
+    """One sweep split into slabs along x (see contacts._partition_domains).
+
+    It visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs at
+    once on the thread pool; (2) the interface contacts, the slab boundaries at once; (3)
+    serially, the free-wall contacts (the top wall touches every slab). Classes swept at once
+    share no moving body, so the result is the same for any thread count; it differs from
+    :func:`sweep_serial` only by the visiting order. ``sums`` is (2 n_dom, 2) scratch.
+    Returns the sums of the Quad measure.
+    """
+    p0 = 2 * n_dom + 1
+    q0 = 3 * n_dom + 2
+    for d in prange(n_dom):
+        a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                           mu, P, v, w, radius, inv_m, rot, rotation, omega)
+        a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], ci, cj, normal, bias, wn, wt,
+                               inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
+                               omega)
+        a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], ci, cj, normal, bias, wn, wt,
+                               inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
+                               omega)
+        sums[d, 0] = a1 + a2 + a3
+        sums[d, 1] = b1 + b2 + b3
+    for d in prange(n_dom):
+        c = n_dom + d
+        a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                           mu, P, v, w, radius, inv_m, rot, rotation, omega)
+        sums[c, 0] = a4
+        sums[c, 1] = b4
+    sum_dv, sum_wp = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m,
+                                 rot, wall_v, wall_invm, frame, W, Winv, rotation)
+    for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
+        sum_dv += sums[c, 0]
+        sum_wp += sums[c, 1]
+    return sum_dv, sum_wp
+
+
+@kernel
 def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
                 inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps,
                 history, bounds, n_dom, omega=None):
-    """:func:`solve` with each sweep split into slabs along x (see contacts._partition_domains).
-
-    A sweep visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs
-    at once on the thread pool; (2) the interface contacts, the slab boundaries at once; (3)
-    serially, the free-wall contacts (the top wall touches every slab). Classes swept at once
-    share no moving body, so the result is the same for any thread count; it differs from
-    :func:`solve` only by the visiting order.
-    """
+    """:func:`solve` with the sweeps of :func:`sweep_slabs`. Returns (sweeps, quad)."""
     quad = 0.0
     sweeps = 0
     sums = np.zeros((2 * n_dom, 2))
-    p0 = 2 * n_dom + 1
-    q0 = 3 * n_dom + 2
     while sweeps < max_sweeps:
-        for d in prange(n_dom):
-            a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                               mu, P, v, w, radius, inv_m, rot, rotation, omega)
-            a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], ci, cj, normal, bias, wn, wt,
-                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
-                                   omega)
-            a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], ci, cj, normal, bias, wn, wt,
-                                   inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
-                                   omega)
-            sums[d, 0] = a1 + a2 + a3
-            sums[d, 1] = b1 + b2 + b3
-        for d in prange(n_dom):
-            c = n_dom + d
-            a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                               mu, P, v, w, radius, inv_m, rot, rotation, omega)
-            sums[c, 0] = a4
-            sums[c, 1] = b4
-        sum_dv, sum_wp = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m,
-                                     rot, wall_v, wall_invm, frame, W, Winv, rotation)
-        for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
-            sum_dv += sums[c, 0]
-            sum_wp += sums[c, 1]
+        sum_dv, sum_wp = sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                                     mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
+                                     frame, W, Winv, rotation, omega, bounds, n_dom, sums)
         sweeps += 1
         quad = quad_measure(sum_dv, sum_wp, n)
-        if history.shape[0] >= sweeps:
-            history[sweeps - 1] = quad
-        if not math.isfinite(quad):
-            break
-        if quad < tol:
+        if _stop(history, sweeps, quad, tol):
             break
     return sweeps, quad
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wallfriction.engine import cells, contacts, nlgs
+from wallfriction.engine import anderson, cells, contacts, nlgs
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.scene import Scene
 
@@ -43,6 +43,9 @@ class SolverSettings:
     skin : extra distance of the Verlet candidate lists.
     omega : relaxation of each local solve, P + omega (P_local - P) projected onto the cone
         (1: plain Gauss-Seidel; over-relaxation keeps the fixed point, hence the exact law).
+    anderson_depth : 0 (off), or the depth of Anderson mixing of the sweep map, applied every
+        ``anderson_every`` sweeps (engine/anderson.py: faster in beds of about 10 layers, no
+        gain in the 48 d paper cell; it falls back to plain sweeps when it stalls).
     slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
         threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
         1 gives the plain serial order.
@@ -56,6 +59,8 @@ class SolverSettings:
     skin: float = 0.25
     slabs: int = 2
     omega: float = 1.0
+    anderson_depth: int = 0
+    anderson_every: int = 3
 
     def __post_init__(self):
         checks = [
@@ -66,6 +71,8 @@ class SolverSettings:
             ("skin", self.skin > 0.0),
             ("slabs", int(self.slabs) >= 1),
             ("omega", 0.0 < self.omega < 2.0),
+            ("anderson_depth", 0 <= int(self.anderson_depth) <= 50),
+            ("anderson_every", int(self.anderson_every) >= 1),
         ]
         for name, ok in checks:
             if not ok:
@@ -336,9 +343,19 @@ class Simulation:
             int(max_sweeps), np.zeros(0) if history is None else history,
         )
         # None compiles the plain sweep (nlgs._update_diag)
-        omega = None if self.settings.omega == 1.0 else float(self.settings.omega)
-        if self.settings.slabs <= 1:
+        st = self.settings
+        omega = None if st.omega == 1.0 else float(st.omega)
+
+        def run(args, bounds, n_dom):
+            if st.anderson_depth > 0:
+                return anderson.solve_anderson(*args, bounds, n_dom, omega, int(st.anderson_depth), 2.0,
+                                               int(st.anderson_every))
+            if n_dom > 1:
+                return nlgs.solve_slabs(*args, bounds, n_dom, omega)
             return nlgs.solve(*args, omega)
+
+        if st.slabs <= 1:
+            return run(args, self.slab_bounds, 1)
         # the same arithmetic on the grains numbered slab by slab (see _partition)
         perm, rank, n = self._slab_perm, self._slab_rank, cs.n
         ci = rank[cs.ci[:n]]
@@ -347,7 +364,7 @@ class Simulation:
         v, w = self.v[perm], self.w[perm]
         args = args[:3] + (ci, cj) + args[5:13] + (v, w, self.radius[perm], self.inv_m[perm],
                                                    self.rot[perm]) + args[18:]
-        out = nlgs.solve_slabs(*args, self.slab_bounds, self.settings.slabs, omega)
+        out = run(args, self.slab_bounds, st.slabs)
         self.v[perm] = v
         self.w[perm] = w
         return out

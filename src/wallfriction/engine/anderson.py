@@ -14,9 +14,13 @@ sweep, and the stopping test is the same Quad measure of that sweep's impulse ch
 converged answer means the same as for plain NLGS. Inner products are weighted by W_nn, the
 same weighting as the Quad measure.
 
-Safeguard: when a mixed iterate's sweep residual exceeds ``restart_factor`` times the best
+Safeguards: when a mixed iterate's sweep residual exceeds ``restart_factor`` times the best
 residual of the current history, the history is cleared and the plain sweep output is taken
-(active-set changes make the old differences useless).
+(active-set changes make the old differences useless); when the best Quad has not dropped by
+10 % in ``STALL_SWEEPS`` sweeps, mixing stops and plain sweeps finish the solve. Measured
+(benchmarks/convergence.py): 0.58x the time of plain NLGS at N = 2000 (10 d bed), no gain at
+N = 10000 (48 d), where a third of the loaded contacts slide and mixing stalls; hence opt-in
+(SolverSettings.anderson_depth).
 """
 
 import math
@@ -24,7 +28,9 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, apply_impulses, quad_measure
+from wallfriction.engine.nlgs import _stop, apply_impulses, quad_measure, sweep_serial, sweep_slabs
+
+STALL_SWEEPS = 30
 
 
 @kernel
@@ -62,9 +68,9 @@ def _lstsq_small(A, b, m):
 @kernel
 def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
                    radius, inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol,
-                   max_sweeps, history, depth, restart_factor, every):
+                   max_sweeps, history, bounds, n_dom, omega, depth, restart_factor, every):
     """NLGS sweeps with Anderson mixing of depth ``depth`` applied to the map of ``every``
-    sweeps. Returns (sweeps, quad).
+    sweeps; each sweep is :func:`nlgs.sweep_slabs` when ``n_dom`` > 1. Returns (sweeps, quad).
 
     Two fused passes per sweep besides the sweep itself: (A) the weighted residual, the new
     difference columns and their inner products; (B) the mixed iterate, its projection and the
@@ -85,24 +91,33 @@ def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
     cnt = 0
     head = 0
     best = np.inf
+    best_quad = np.inf
+    improved_at = 0
+    mixing = True
+    sums = np.zeros((2 * max(n_dom, 1), 2))
     quad = 0.0
     sweeps = 0
     for r in range(r3):
         x[r] = Pf[r]
     while sweeps < max_sweeps:
-        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                           radius, inv_m, rot, rotation, None)
-        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                               v, w, radius, inv_m, rot, static_v, rotation, None)
-        a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
-                             wall_v, wall_invm, frame, W, Winv, rotation)
+        if n_dom > 1:
+            sum_dv, sum_wp = sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn,
+                                         inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, wall_v,
+                                         wall_invm, frame, W, Winv, rotation, omega, bounds, n_dom, sums)
+        else:
+            sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn,
+                                          inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, wall_v,
+                                          wall_invm, frame, W, Winv, rotation, omega)
         sweeps += 1
-        sum_wp = b1 + b2 + b3
-        quad = quad_measure(a1 + a2 + a3, sum_wp, n)
-        if history.shape[0] >= sweeps:
-            history[sweeps - 1] = quad
-        if not math.isfinite(quad) or quad < tol or sweeps >= max_sweeps:
+        quad = quad_measure(sum_dv, sum_wp, n)
+        if _stop(history, sweeps, quad, tol) or sweeps >= max_sweeps:
             break
+        if quad < 0.9 * best_quad:
+            best_quad = quad
+            improved_at = sweeps
+        if not mixing or sweeps - improved_at > STALL_SWEEPS:
+            mixing = False  # stalled: plain sweeps from here on
+            continue
         if sweeps % every != 0:
             continue
         # (A) residual norm first (restart test), then columns and products
