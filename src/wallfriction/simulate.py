@@ -57,6 +57,9 @@ class CaseSpec:
     tol: float = 1.666e-4
     max_sweeps: int = 1000
     theta: float = 0.5
+    omega: float = 1.0
+    anderson_depth: int = 0
+    slabs: int = 2
 
     @property
     def dt(self) -> float:
@@ -82,7 +85,9 @@ def build_case(spec: CaseSpec, packing) -> Simulation:
         grains, spec.mu, spec.mu_pw, (packing["bottom_positions"], packing["bottom_radii"]),
         (packing["top_positions"], packing["top_radii"]), V=spec.V, top_mass=top_mass,
     )
-    return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta))
+    return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta,
+                                            omega=spec.omega, anderson_depth=spec.anderson_depth,
+                                            slabs=spec.slabs))
 
 
 class Records:

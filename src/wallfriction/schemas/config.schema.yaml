@@ -105,6 +105,9 @@ properties:
       tol: {type: number, exclusiveMinimum: 0, description: "Quad tolerance (LMGC90 default 1.666e-4)"}
       max_sweeps: {type: integer, minimum: 1}
       theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}
+      omega: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 1.0, description: "over-relaxation of the local solves (1: plain NLGS)"}
+      anderson_depth: {type: integer, minimum: 0, maximum: 50, default: 0, description: "Anderson mixing depth (0: off)"}
+      slabs: {type: integer, minimum: 1, default: 2, description: "x slabs of the parallel sweep; results depend on this, not on threads"}
   accuracy:
     type: object
     additionalProperties: false
