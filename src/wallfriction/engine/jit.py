@@ -3,14 +3,36 @@
 ``fastmath`` keeps NaN and inf semantics (no ``nnan``/``ninf``), so that NaN detection works.
 Caching is on unless ``WALLFRICTION_NUMBA_CACHE=0``; point ``NUMBA_CACHE_DIR`` at a
 project-local folder when several processes may compile at once.
+
+numba's cache checks a kernel's own source file, not the kernels it calls: after an edit of a
+callee, a cached caller can run stale machine code (it crashed with a segmentation fault here).
+So when a cache folder is set, the kernels are cached in a subfolder named after a hash of the
+package's sources: any edit of the package starts a fresh cache.
 """
 
+import hashlib
 import os
+from pathlib import Path
 
+import numba
 from numba import njit
 
 FASTMATH_FLAGS = {"nsz", "arcp", "contract", "afn"}
 CACHE = os.environ.get("WALLFRICTION_NUMBA_CACHE", "1") != "0"
+
+
+def source_digest() -> str:
+    """Hash of every Python source of the wallfriction package."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha1()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:12]
+
+
+if numba.config.CACHE_DIR and not os.path.basename(str(numba.config.CACHE_DIR)).startswith("src-"):
+    numba.config.CACHE_DIR = os.path.join(numba.config.CACHE_DIR, f"src-{source_digest()}")
 
 
 def kernel(fn):
@@ -22,10 +44,3 @@ def parallel_kernel(fn):
     """Compile ``fn`` with ``prange`` loops on numba's thread pool (NUMBA_NUM_THREADS)."""
     return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
                 parallel=True)(fn)
-
-
-def inline_kernel(fn):
-    """A small kernel inlined into its callers at numba IR level: hot-loop helpers whose call
-    (with a dozen array arguments) would otherwise cost more than their arithmetic."""
-    return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
-                inline="always")(fn)
