@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, quad_measure
+from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, clip_to_cone, quad_measure
 
 SLOTS = 4  # hats a grain can touch: its contacts span 2 r <= spacing in z, so at most 3
 
@@ -160,18 +160,8 @@ def coarse_correct(n_gg, n_static, n, ci, cj, normal, bias, mu, P, v, w, x, radi
         dl = (1.0 - frac) * lam[lo] + frac * lam[lo + 1]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
-        pn = px * nx + py * ny + pz * nz
-        qx, qy, qz = px + dl * nx, py + dl * ny, pz + dl * nz
-        qn = pn + dl
-        if qn <= 0.0:
-            qx, qy, qz = 0.0, 0.0, 0.0
-        else:
-            tx, ty, tz = qx - qn * nx, qy - qn * ny, qz - qn * nz
-            tt = math.sqrt(tx * tx + ty * ty + tz * tz)
-            lim = mu[k] * qn if rotation else 0.0
-            if tt > lim:
-                sc = lim / tt if tt > 0.0 else 0.0
-                qx, qy, qz = qn * nx + sc * tx, qn * ny + sc * ty, qn * nz + sc * tz
+        qx, qy, qz, _, _, _, _ = clip_to_cone(px + dl * nx, py + dl * ny, pz + dl * nz, nx, ny, nz,
+                                              mu[k] if rotation else 0.0)
         dx, dy, dz = qx - px, qy - py, qz - pz
         P[k, 0], P[k, 1], P[k, 2] = qx, qy, qz
         mi = inv_m[i]

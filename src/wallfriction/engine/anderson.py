@@ -28,7 +28,14 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _stop, apply_impulses, quad_measure, sweep_serial, sweep_slabs
+from wallfriction.engine.nlgs import (
+    _stop,
+    apply_impulses,
+    clip_to_cone,
+    quad_measure,
+    sweep_serial,
+    sweep_slabs,
+)
 
 STALL_SWEEPS = 30
 
@@ -175,17 +182,8 @@ def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
                 s1 += gj * dG[r + 1, j]
                 s2 += gj * dG[r + 2, j]
             q0, q1, q2 = Pf[r] - s0, Pf[r + 1] - s1, Pf[r + 2] - s2
-            nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-            qn = q0 * nx + q1 * ny + q2 * nz
-            if qn <= 0.0:
-                q0, q1, q2 = 0.0, 0.0, 0.0
-            else:
-                tx, ty, tz = q0 - qn * nx, q1 - qn * ny, q2 - qn * nz
-                tt = math.sqrt(tx * tx + ty * ty + tz * tz)
-                lim = mu[k] * qn if rotation else 0.0
-                if tt > lim:
-                    sc = lim / tt if tt > 0.0 else 0.0
-                    q0, q1, q2 = qn * nx + sc * tx, qn * ny + sc * ty, qn * nz + sc * tz
+            q0, q1, q2, _, _, _, _ = clip_to_cone(q0, q1, q2, normal[k, 0], normal[k, 1], normal[k, 2],
+                                                  mu[k] if rotation else 0.0)
             dP[k, 0], dP[k, 1], dP[k, 2] = q0 - P[k, 0], q1 - P[k, 1], q2 - P[k, 2]
             P[k, 0], P[k, 1], P[k, 2] = q0, q1, q2
             x[r], x[r + 1], x[r + 2] = q0, q1, q2

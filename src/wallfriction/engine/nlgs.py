@@ -139,11 +139,15 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
 
 @kernel
 def _relax(px, py, pz, qx, qy, qz, nx, ny, nz, mu, omega):
-    """P + omega (Q - P), then p = 0 if p_n <= 0, else p_t scaled down to |p_t| <= mu p_n.
-    Returns (P, P_n, P_t)."""
-    rx = px + omega * (qx - px)
-    ry = py + omega * (qy - py)
-    rz = pz + omega * (qz - pz)
+    """P + omega (Q - P), back into the cone (:func:`clip_to_cone`). Returns (P, P_n, P_t)."""
+    return clip_to_cone(px + omega * (qx - px), py + omega * (qy - py), pz + omega * (qz - pz),
+                        nx, ny, nz, mu)
+
+
+@kernel
+def clip_to_cone(rx, ry, rz, nx, ny, nz, mu):
+    """An impulse put back into its Coulomb cone after an extrapolation: 0 if p_n <= 0, else
+    p_t scaled down to |p_t| <= mu p_n (not the nearest point). Returns (P, P_n, P_t)."""
     rn = rx * nx + ry * ny + rz * nz
     if rn <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
