@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _sweep_free, _sweep_gg, _sweep_static, clip_to_cone, quad_measure
+from wallfriction.engine.nlgs import _stop, clip_to_cone, quad_measure, sweep_serial
 
 SLOTS = 4  # hats a grain can touch: its contacts span 2 r <= spacing in z, so at most 3
 
@@ -220,17 +220,11 @@ def solve_two_level(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv
             coarse_correct(n_gg, n_static, n, ci, cj, normal, bias, mu, P, v, w, x, radius, inv_m, rot,
                            static_v, wall_v, wall_invm, rotation, zmin, spacing, n_nodes, fb, fw,
                            active, lo_k, frac_k, base)
-        a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                           radius, inv_m, rot, rotation, None)
-        a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                               v, w, radius, inv_m, rot, static_v, rotation, None)
-        a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
-                             wall_v, wall_invm, frame, W, Winv, rotation)
+        sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
+                                      mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
+                                      frame, W, Winv, rotation, None)
         sweeps += 1
-        sum_wp = b1 + b2 + b3
-        quad = quad_measure(a1 + a2 + a3, sum_wp, n)
-        if history.shape[0] >= sweeps:
-            history[sweeps - 1] = quad
-        if not math.isfinite(quad) or quad < tol:
+        quad = quad_measure(sum_dv, sum_wp, n)
+        if _stop(history, sweeps, quad, tol):
             break
     return sweeps, quad

@@ -258,17 +258,11 @@ def _store(n_gg, n, src, P, P_gg, P_gw, P_gp, n_gp_active_end):
 
 
 @kernel
-def _domain_of(x, origin, length, n_dom):
-    d = int(math.floor((x - origin) / length * n_dom))
-    return min(max(d, 0), n_dom - 1)
-
-
-@kernel
-def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, bias, x, radius,
+def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, bias, slab, x, radius,
                        origin, length, n_dom, split_interfaces, bounds):
     """Order the contacts for a sweep split into ``n_dom`` slabs along x (in place).
 
-    A grain belongs to the slab holding its centre. Grain-grain contacts are ordered
+    A grain belongs to the slab holding its centre (``slab``, per grain). Grain-grain contacts are ordered
     [slab 0 | ... | slab n_dom - 1 | boundary 0 | ... | boundary n_dom - 1]: an interface
     contact (joining grains of two slabs) goes with the slab boundary nearest to its contact
     point, boundary b lying at origin + b length / n_dom (x periodic: boundary 0 is also the
@@ -286,8 +280,8 @@ def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, b
     key = np.empty(n_static, np.int64)
     for k in range(n_gg):
         i = ci[k]
-        a = _domain_of(x[i, 0], origin, length, n_dom)
-        b = _domain_of(x[cj[k], 0], origin, length, n_dom)
+        a = slab[i]
+        b = slab[cj[k]]
         if a == b:
             key[k] = a
         elif split_interfaces:
@@ -297,7 +291,7 @@ def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, b
         else:
             key[k] = n_dom
     for k in range(n_gg, n_static):
-        key[k] = _domain_of(x[ci[k], 0], origin, length, n_dom)
+        key[k] = slab[ci[k]]
     ranges = ((0, n_gg, 0, 2 * n_dom), (n_gg, n_planes_end, 2 * n_dom + 1, n_dom),
               (n_planes_end, n_static, 3 * n_dom + 2, n_dom))
     for r in ranges:

@@ -317,13 +317,13 @@ class Simulation:
             lo, hi = float(self.x[:, 0].min()), float(self.x[:, 0].max())
             origin, length = lo, max(hi - lo, 1e-12) * (1.0 + 1e-12)
         cs = self.cs
+        slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1).astype(np.int64)
         # interface contacts of two boundaries share no grain when a slab spans 2 diameters
         split = length / n_dom > 4.0 * float(self.radius.max())
         contacts._partition_domains(
             cs.n_gg, self.n_planes_end, cs.n_static, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
-            self.x, self.radius, origin, length, n_dom, split, self.slab_bounds,
+            slab, self.x, self.radius, origin, length, n_dom, split, self.slab_bounds,
         )
-        slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1)
         self._slab_perm = np.argsort(slab, kind="stable")
         self._slab_rank = np.empty_like(self._slab_perm)
         self._slab_rank[self._slab_perm] = np.arange(self.n_grains)
@@ -336,37 +336,35 @@ class Simulation:
     def solve(self, tol: float, max_sweeps: int, history=None):
         """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
         cs = self.cs
-        args = (
-            cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn,
-            cs.inv_wt, cs.mu, cs.impulse, self.v, self.w, self.radius, self.inv_m, self.rot, self.static_v,
-            self.wall_v, self.wall_invm, cs.frame, cs.W, cs.Winv, self.rotation, float(tol),
-            int(max_sweeps), np.zeros(0) if history is None else history,
-        )
-        # None compiles the plain sweep (nlgs._update_diag)
         st = self.settings
-        omega = None if st.omega == 1.0 else float(st.omega)
-
-        def run(args, bounds, n_dom):
-            if st.anderson_depth > 0:
-                return anderson.solve_anderson(*args, bounds, n_dom, omega, int(st.anderson_depth), 2.0,
-                                               int(st.anderson_every))
-            if n_dom > 1:
-                return nlgs.solve_slabs(*args, bounds, n_dom, omega)
-            return nlgs.solve(*args, omega)
-
-        if st.slabs <= 1:
-            return run(args, self.slab_bounds, 1)
-        # the same arithmetic on the grains numbered slab by slab (see _partition)
-        perm, rank, n = self._slab_perm, self._slab_rank, cs.n
-        ci = rank[cs.ci[:n]]
-        cj = cs.cj[:n].copy()
-        cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
-        v, w = self.v[perm], self.w[perm]
-        args = args[:3] + (ci, cj) + args[5:13] + (v, w, self.radius[perm], self.inv_m[perm],
-                                                   self.rot[perm]) + args[18:]
-        out = run(args, self.slab_bounds, st.slabs)
-        self.v[perm] = v
-        self.w[perm] = w
+        n = cs.n
+        ci, cj = cs.ci, cs.cj
+        v, w, radius, inv_m, rot = self.v, self.w, self.radius, self.inv_m, self.rot
+        slabbed = st.slabs > 1
+        if slabbed:  # the same arithmetic on the grains numbered slab by slab (see _partition)
+            perm, rank = self._slab_perm, self._slab_rank
+            ci = rank[cs.ci[:n]]
+            cj = cs.cj[:n].copy()
+            cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
+            v, w, radius, inv_m, rot = v[perm], w[perm], radius[perm], inv_m[perm], rot[perm]
+        args = (
+            cs.n_gg, cs.n_static, n, ci, cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
+            cs.mu, cs.impulse, v, w, radius, inv_m, rot, self.static_v, self.wall_v, self.wall_invm,
+            cs.frame, cs.W, cs.Winv, self.rotation, float(tol), int(max_sweeps),
+            np.zeros(0) if history is None else history,
+        )
+        omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
+        n_dom = st.slabs if slabbed else 1
+        if st.anderson_depth > 0:
+            out = anderson.solve_anderson(*args, self.slab_bounds, n_dom, omega, int(st.anderson_depth),
+                                          2.0, int(st.anderson_every))
+        elif slabbed:
+            out = nlgs.solve_slabs(*args, self.slab_bounds, n_dom, omega)
+        else:
+            out = nlgs.solve(*args, omega)
+        if slabbed:
+            self.v[perm] = v
+            self.w[perm] = w
         return out
 
     def finish(self, ctx: dict, sweeps: int, quad: float) -> StepReport:
