@@ -43,6 +43,7 @@ solver:
   tol: 1.666e-4
   max_sweeps: 1000
   theta: 0.5
+  momentum: 0.9  # heavy ball on the sweeps, 0 = plain NLGS (README "Solver convergence")
 reduce:
   width: 2.0
   n_blocks: 10
@@ -74,6 +75,7 @@ accuracy:
     tol: [1.0e-3, 3.0e-3]
     max_sweeps: [100, 300]
     production_displacement: [2.0, 4.0]
+    momentum: [0.0]
   reduce: {width: 1.0, n_blocks: 8, pdf_heights: [1.5], pdf_width: 1.0}
 stability:
   n_grains: 300

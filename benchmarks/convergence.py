@@ -40,7 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from variants import coarse  # noqa: E402
-from wallfriction.engine import Simulation, SolverSettings, anderson, nlgs  # noqa: E402
+from wallfriction.engine import Simulation, SolverSettings, anderson, momentum, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
 CACHE = Path(__file__).parent / ".cache"
@@ -96,6 +96,8 @@ def variant_table(sim):
         "sor_1.4": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h, 1.4),
         "anderson_5_every3": lambda a, tol, cap, h: anderson.solve_anderson(
             *a, tol, cap, h, NO_SLABS, 1, None, 5, 2.0, 3),
+        "momentum_0.9": lambda a, tol, cap, h: momentum.solve_momentum(
+            *a, tol, cap, h, NO_SLABS, 1, None, 0.9),
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
     }
 

@@ -80,7 +80,7 @@ def skew(n):
     return np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
 
 
-def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0):
+def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads=None):
     """Assemble H, M^-1 and W = H M^-1 H^T densely for the simulation's current contacts and
     run ``sweeps`` Gauss-Seidel sweeps from the same warm start, each local problem solved by
     the fixed point. Must be called after ``_prepare_for_reference(sim)``.
@@ -89,6 +89,10 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0):
     ``order``: the contacts' visiting order in a sweep (default 0, 1, ..., nc - 1).
     ``omega``: over-relaxation of the diagonal-W contacts (free-wall contacts are not relaxed):
     P + omega (P_local - P), then back into the cone (``relaxed_clip``).
+    ``momentum``: heavy-ball factor beta: after a sweep (not the last) whose Quad measure
+    sqrt(sum_k |W_kk dP_k|^2 / sum_k |W_kk P_k|^2) did not rise, P <- P + beta (P - P_prev),
+    with P_prev the previous sweep's output (the warm start before the first); after a rise,
+    no push. ``quads``: a list that receives the Quad measure of every sweep.
     """
     cs = sim.cs
     n = cs.n
@@ -132,7 +136,10 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0):
     for k in range(n):
         P[3 * k : 3 * k + 3] = frame(cs.normal[k]) @ cs.impulse[k]
     u_free = H @ V + const - W @ P
-    for _ in range(sweeps):
+    P_prev = P.copy()
+    last = np.inf
+    for sweep in range(sweeps):
+        P_start = P.copy()
         for k in range(n) if order is None else order:
             rows = slice(3 * k, 3 * k + 3)
             Wkk = W[rows, rows]
@@ -144,6 +151,20 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0):
             if omega != 1.0 and k < cs.n_static:
                 p_loc = relaxed_clip(P[rows] + omega * (p_loc - P[rows]), mu)
             P[rows] = p_loc
+        dv2 = wp2 = 0.0
+        for k in range(n):
+            Wkk = W[3 * k : 3 * k + 3, 3 * k : 3 * k + 3]
+            dv2 += np.sum((Wkk @ (P - P_start)[3 * k : 3 * k + 3]) ** 2)
+            wp2 += np.sum((Wkk @ P[3 * k : 3 * k + 3]) ** 2)
+        quad = np.sqrt(dv2 / (wp2 + n * 1e-20))
+        if quads is not None:
+            quads.append(quad)
+        if momentum > 0.0 and sweep < sweeps - 1:
+            if quad > last:
+                P_prev = P.copy()
+            else:
+                P, P_prev = P + momentum * (P - P_prev), P.copy()
+        last = quad
     out = np.zeros((n, 3))
     for k in range(n):
         out[k] = frame(cs.normal[k]).T @ P[3 * k : 3 * k + 3]

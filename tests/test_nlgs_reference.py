@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import naive
-from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
+from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings, nlgs
 from wallfriction.scenes.builders import lattice_grains
 
 
@@ -28,7 +28,7 @@ def _cluster_scene(friction=0.4):
 @pytest.mark.parametrize("sweeps", [1, 3])
 @pytest.mark.parametrize("slabs,omega", [(1, 1.0), (2, 1.0), (3, 1.0), (1, 1.4), (2, 1.4)])
 def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
-    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs, omega=omega))
+    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs, omega=omega, momentum=0.0))
     sim.settings.alert = 0.1
     sim.step(1e-3)  # a first step gives warm-start impulses
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
@@ -49,13 +49,60 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
 
 
 @pytest.mark.parametrize("slabs", [1, 2])
+def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
+    """Momentum extrapolates P, v, w and the free wall's velocity together (engine/momentum.py):
+    the result must equal a dense heavy ball on P alone, whose velocities are implied by P, with
+    the same restart decisions (both pushes and restarts must occur in these sweeps; the
+    frictional cluster has them, the frictionless one converges in two sweeps)."""
+    sim = Simulation(_cluster_scene(0.4), SolverSettings(slabs=slabs, momentum=0.7))
+    sim.settings.alert = 0.1
+    sim.step(1e-3)
+    sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
+    sim.prepare(1e-3)
+    cs = sim.cs
+    start = (cs.impulse[: cs.n].copy(), sim.v.copy(), sim.w.copy(), sim.wall_v.copy())
+    sweeps = 12
+    quads = []
+    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=sim.sweep_order(), momentum=0.7, quads=quads)
+    history = np.zeros(sweeps)
+    sim.solve(tol=0.0, max_sweeps=sweeps, history=history)
+    rises = np.diff(history[:-1]) > 0
+    assert rises.any() and not rises.all(), f"need pushes and restarts, Quad went {history}"
+    assert np.allclose(history, quads, rtol=1e-8)
+    got = cs.impulse[: cs.n]
+    assert np.allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+    # the extrapolated velocities are those the impulses imply: start + M^-1 H (P - P_start)
+    v, w, wall_v = start[1].copy(), start[2].copy(), start[3].copy()
+    nlgs.apply_impulses(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, got - start[0], v, w,
+                        sim.inv_m, sim.rot, wall_v, sim.wall_invm, sim.rotation)
+    for mine, implied in ((sim.v, v), (sim.w, w), (sim.wall_v, wall_v)):
+        assert np.allclose(mine, implied, rtol=0, atol=1e-12 * np.abs(implied).max())
+
+
+@pytest.mark.parametrize("slabs", [1, 2])
+def test_momentum_reaches_the_same_solution(slabs):
+    """As for Anderson below: the path changes, the tightly converged answer does not."""
+    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
+                                                           momentum=0.0))
+    pushed = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
+                                                            momentum=0.9))
+    for sim in (plain, pushed):
+        sim.settings.alert = 0.1
+        rep = sim.step(1e-3)
+        assert rep.converged
+    scale = np.abs(plain.v).max()
+    assert np.allclose(pushed.v, plain.v, rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("slabs", [1, 2])
 def test_anderson_reaches_the_same_solution(slabs):
     """Anderson mixing only changes the path: on the frictionless cluster (a unique solution:
     W is positive definite on the loaded contacts) the tightly converged velocities agree with
     plain NLGS to the tolerance times the velocity scale."""
-    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000))
+    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
+                                                           momentum=0.0))
     mixed = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
-                                                           anderson_depth=5, anderson_every=2))
+                                                           anderson_depth=5, anderson_every=2, momentum=0.0))
     for sim in (plain, mixed):
         sim.settings.alert = 0.1
         rep = sim.step(1e-3)

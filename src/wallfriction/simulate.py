@@ -59,6 +59,7 @@ class CaseSpec:
     theta: float = 0.5
     omega: float = 1.0
     anderson_depth: int = 0
+    momentum: float = 0.9
     slabs: int = 2
 
     @property
@@ -87,7 +88,7 @@ def build_case(spec: CaseSpec, packing) -> Simulation:
     )
     return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta,
                                             omega=spec.omega, anderson_depth=spec.anderson_depth,
-                                            slabs=spec.slabs))
+                                            momentum=spec.momentum, slabs=spec.slabs))
 
 
 class Records:

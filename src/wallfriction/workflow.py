@@ -100,7 +100,7 @@ def packing_path(n: int, seed: int) -> str:
 # -- run time against error ------------------------------------------------------------------
 # Variant ids name the one setting that differs from the defaults, e.g. 'tol0.001'.
 ACCURACY_FACTORS = {"displacement_per_step": "dps", "tol": "tol", "max_sweeps": "cap",
-                    "production_displacement": "avg"}
+                    "production_displacement": "avg", "momentum": "mom"}
 
 
 def accuracy_runs(config: dict) -> dict:

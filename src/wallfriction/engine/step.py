@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wallfriction.engine import anderson, cells, contacts, nlgs
+from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.scene import Scene
 
@@ -46,6 +46,10 @@ class SolverSettings:
     anderson_depth : 0 (off), or the depth of Anderson mixing of the sweep map, applied every
         ``anderson_every`` sweeps (engine/anderson.py: faster in beds of about 10 layers, no
         gain in the 48 d paper cell; it falls back to plain sweeps when it stalls).
+    momentum : the heavy-ball factor beta applied after each sweep whose Quad measure fell,
+        restarted when it rises (engine/momentum.py; 0: plain NLGS). The default 0.9 needs
+        2-4x fewer sweeps in the sheared cell (README "Solver convergence"). Set it to 0 to
+        use Anderson mixing or over-relaxation instead.
     slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
         threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
         1 gives the plain serial order.
@@ -61,6 +65,7 @@ class SolverSettings:
     omega: float = 1.0
     anderson_depth: int = 0
     anderson_every: int = 3
+    momentum: float = 0.9
 
     def __post_init__(self):
         checks = [
@@ -73,10 +78,15 @@ class SolverSettings:
             ("omega", 0.0 < self.omega < 2.0),
             ("anderson_depth", 0 <= int(self.anderson_depth) <= 50),
             ("anderson_every", int(self.anderson_every) >= 1),
+            ("momentum", 0.0 <= self.momentum < 1.0),
         ]
         for name, ok in checks:
             if not ok:
                 raise ValueError(f"solver setting {name} = {getattr(self, name)!r} is out of range")
+        if self.momentum > 0.0 and (self.anderson_depth > 0 or self.omega != 1.0):
+            raise ValueError("solver setting momentum > 0 cannot be combined with anderson_depth > 0 "
+                             "or omega != 1 (measured: the combination with omega diverges); "
+                             "set momentum to 0 to use them")
         self.max_sweeps = int(self.max_sweeps)
         self.slabs = int(self.slabs)
 
@@ -358,6 +368,8 @@ class Simulation:
         if st.anderson_depth > 0:
             out = anderson.solve_anderson(*args, self.slab_bounds, n_dom, omega, int(st.anderson_depth),
                                           2.0, int(st.anderson_every))
+        elif st.momentum > 0.0:
+            out = momentum.solve_momentum(*args, self.slab_bounds, n_dom, omega, float(st.momentum))
         elif slabbed:
             out = nlgs.solve_slabs(*args, self.slab_bounds, n_dom, omega)
         else:

@@ -107,6 +107,7 @@ properties:
       theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}
       omega: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 1.0, description: "over-relaxation of the local solves (1: plain NLGS)"}
       anderson_depth: {type: integer, minimum: 0, maximum: 50, default: 0, description: "Anderson mixing depth (0: off)"}
+      momentum: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.9, description: "heavy-ball factor after each sweep whose Quad fell, restarted when it rises (0: off); not with omega != 1 or anderson_depth > 0"}
       slabs: {type: integer, minimum: 1, default: 2, description: "x slabs of the parallel sweep; results depend on this, not on threads"}
   accuracy:
     type: object
@@ -150,6 +151,7 @@ properties:
           tol: {type: array, items: {type: number, exclusiveMinimum: 0}}
           max_sweeps: {type: array, items: {type: integer, minimum: 1}}
           production_displacement: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          momentum: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}}
       reduce:
         type: object
         description: "reduce settings of the study's runs (keys as in `reduce`)"
