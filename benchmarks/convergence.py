@@ -17,8 +17,10 @@ cell is sheared at V~ = 1, M~ = 0.2, mu_pw = 0.3 with the default settings for
    (benchmarks/lammps_cell.py) in the same run.
 
 Variants: plain NLGS in the serial order; over-relaxation (omega = 1.4); Anderson acceleration
-(engine/anderson.py, depth 5, mixing every 3 sweeps); a two-level correction of the vertical
-column mode (benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps).
+(engine/anderson.py, depth 5, mixing every 3 sweeps); heavy-ball momentum (engine/momentum.py,
+beta 0.9, the default); a two-level correction of the vertical column mode
+(benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps); plain NLGS in other
+visiting orders (benchmarks/variants/ordering.py: by height, symmetric, random).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -39,7 +41,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import coarse  # noqa: E402
+from variants import coarse, ordering  # noqa: E402
 from wallfriction.engine import Simulation, SolverSettings, anderson, momentum, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
@@ -99,6 +101,8 @@ def variant_table(sim):
         "momentum_0.9": lambda a, tol, cap, h: momentum.solve_momentum(
             *a, tol, cap, h, NO_SLABS, 1, None, 0.9),
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
+        **{f"nlgs_{o}": (lambda a, tol, cap, h, o=o: ordering.solve_ordered(a, tol, cap, h, sim.x, o))
+           for o in ("z_up", "symmetric", "random")},
     }
 
 
@@ -151,8 +155,12 @@ def frozen_step_study(sim, spec, cap: int) -> dict:
     return out
 
 
-def production(sim, spec, steps: int, threads: int, slabs: int) -> dict:
+def production(sim, spec, steps: int, threads: int, slabs: int, momentum: float | None = None) -> dict:
+    """``steps`` steps with the case's solver settings (``momentum`` overrides the default)."""
     state = sim.state_dict()
+    default_momentum = sim.settings.momentum
+    if momentum is not None:
+        sim.settings.momentum = momentum
     sim.settings.slabs = slabs
     numba.set_num_threads(threads)
     sim.step(spec.dt)  # compile, settle the order
@@ -163,32 +171,42 @@ def production(sim, spec, steps: int, threads: int, slabs: int) -> dict:
         ms.append(1e3 * (time.perf_counter() - t))
         sweeps.append(rep.sweeps)
     sim.load_state_dict(state)
+    sim.settings.momentum = default_momentum
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return {"sweeps": sweeps, "step_ms": ms, "sweeps_median": statistics.median(sweeps),
             "step_ms_median": statistics.median(ms)}
 
 
 def height_scaling(ns, steps: int = 6) -> dict:
-    """Warm sweeps on the static beds of benchmarks/solver.py (its cache)."""
+    """Warm sweeps on the static beds of benchmarks/solver.py (its cache), with the default
+    solver and with plain NLGS (momentum 0)."""
     from solver import box_scene
 
-    heights, sweeps = [], []
+    heights, sweeps, plain = [], [], []
     for n in ns:
         path = CACHE / f"bed2_N{n}_seed1.npz"
         if not path.exists():
             log(f"  no {path.name}: run `python benchmarks/solver.py --n {n}` first; skipped")
             continue
-        with np.load(path) as d:
-            sim = Simulation(box_scene(d["positions"], d["radii"]), SolverSettings(max_sweeps=10000))
-            sim.v[:], sim.w[:] = d["velocities"], d["angular_velocities"]
-        for _ in range(3):
-            sim.step(1e-3)
-        s = [sim.step(1e-3).sweeps for _ in range(steps)]
+        for beta, out in ((None, sweeps), (0.0, plain)):
+            with np.load(path) as d:
+                settings = SolverSettings(max_sweeps=10000)
+                if beta is not None:
+                    settings.momentum = beta
+                sim = Simulation(box_scene(d["positions"], d["radii"]), settings)
+                sim.v[:], sim.w[:] = d["velocities"], d["angular_velocities"]
+            for _ in range(3):
+                sim.step(1e-3)
+            out.append(statistics.median(sim.step(1e-3).sweeps for _ in range(steps)))
         heights.append(float(sim.x[:, 2].max()))
-        sweeps.append(statistics.median(s))
-        log(f"  static bed N = {n}: height {heights[-1]:.1f} d, warm sweeps {sweeps[-1]}")
-    exponent = float(np.polyfit(np.log(heights), np.log(sweeps), 1)[0]) if len(heights) > 1 else math.nan
-    return {"bed_heights": heights, "warm_sweeps": sweeps, "exponent": exponent}
+        log(f"  static bed N = {n}: height {heights[-1]:.1f} d, warm sweeps {sweeps[-1]} "
+            f"(plain NLGS {plain[-1]})")
+
+    def exponent(s):
+        return float(np.polyfit(np.log(heights), np.log(s), 1)[0]) if len(heights) > 1 else math.nan
+
+    return {"bed_heights": heights, "warm_sweeps": sweeps, "exponent": exponent(sweeps),
+            "warm_sweeps_plain_nlgs": plain, "exponent_plain_nlgs": exponent(plain)}
 
 
 def plot(results: dict, path: Path) -> None:
@@ -196,6 +214,7 @@ def plot(results: dict, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     ns = [k for k in results["cells"]]
     fig, axes = plt.subplots(1, 2 * len(ns) + 1, figsize=(3.3 * (2 * len(ns) + 1), 3.0),
@@ -217,8 +236,13 @@ def plot(results: dict, path: Path) -> None:
     ax = axes[-1]
     ax.loglog(hs["bed_heights"], hs["warm_sweeps"], "o-",
               label=f"static beds, exponent {hs['exponent']:.2f}")
-    sh = [(results["cells"][n]["bed_height"], results["cells"][n]["sweeps_per_step_median"]) for n in ns]
-    ax.loglog(*zip(*sh, strict=True), "s--", label="sheared cells")
+    ax.loglog(hs["bed_heights"], hs["warm_sweeps_plain_nlgs"], "o:",
+              label=f"static beds, plain NLGS, exponent {hs['exponent_plain_nlgs']:.2f}")
+    cells = results["cells"]
+    for key, ls, lab in (("sweeps_per_step_median", "s--", "sheared cells"),
+                         ("sweeps_per_step_median_plain_nlgs", "s:", "sheared cells, plain NLGS (cap 1000)")):
+        ax.loglog([cells[n]["bed_height"] for n in ns], [cells[n][key] for n in ns], ls, label=lab)
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("bed height (d)")
     ax.set_ylabel("warm sweeps per step")
     ax.legend(fontsize=6)
@@ -253,6 +277,7 @@ def main(argv=None):
         serial = production(sim, spec, args.steps, 1, 1)
         one = production(sim, spec, args.steps, 1, 2)
         two = production(sim, spec, args.steps, min(2, numba.config.NUMBA_NUM_THREADS), 2)
+        plain = production(sim, spec, args.steps, min(2, numba.config.NUMBA_NUM_THREADS), 2, momentum=0.0)
         cell.update({
             "threads": min(2, numba.config.NUMBA_NUM_THREADS),
             "n_contacts": int(sim.cs.n),
@@ -268,6 +293,11 @@ def main(argv=None):
             "ms_per_sweep_2threads": statistics.median(
                 m / s for m, s in zip(two["step_ms"], two["sweeps"], strict=True)),
             "slab_extra_sweeps": sum(one["sweeps"]) / max(sum(serial["sweeps"]), 1) - 1.0,
+            "momentum": sim.settings.momentum,
+            "sweeps_per_step_median_plain_nlgs": plain["sweeps_median"],
+            "step_ms_median_plain_nlgs": plain["step_ms_median"],
+            "capped_steps_plain_nlgs": sum(s >= sim.settings.max_sweeps for s in plain["sweeps"]),
+            "capped_steps": sum(s >= sim.settings.max_sweeps for s in two["sweeps"]),
         })
         cell["sweep_speedup"] = cell["ms_per_sweep_1thread"] / cell["ms_per_sweep_2threads"]
         if lammps_ok:
@@ -282,8 +312,12 @@ def main(argv=None):
     big = results["cells"][str(max(args.n))]
     summary = {k: big[k] for k in ("n_grains", "threads", "sweeps_per_step_median", "step_ms_median",
                                    "seconds_per_time_unit", "lammps_seconds_per_time_unit",
-                                   "parallel_speedup", "sweep_speedup", "slab_extra_sweeps")}
+                                   "parallel_speedup", "sweep_speedup", "slab_extra_sweeps", "momentum",
+                                   "sweeps_per_step_median_plain_nlgs", "step_ms_median_plain_nlgs",
+                                   "capped_steps", "capped_steps_plain_nlgs")}
+    summary["speedup_vs_lammps"] = big.get("speedup_vs_lammps")
     summary["height_exponent_static_beds"] = results["height_scaling"]["exponent"]
+    summary["height_exponent_static_beds_plain_nlgs"] = results["height_scaling"]["exponent_plain_nlgs"]
     summary["winner_ms_to_tol_warm"] = min(
         ((k, v["ms_to_tol"]) for k, v in big["variants"].items() if k.endswith("warm") and v["ms_to_tol"]),
         key=lambda kv: kv[1], default=(None, None))[0]
