@@ -109,3 +109,14 @@ def test_anderson_reaches_the_same_solution(slabs):
         assert rep.converged
     scale = np.abs(plain.v).max()
     assert np.allclose(mixed.v, plain.v, rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("changes, word", [({"momentum": 1.0}, "momentum"), ({"omega": 1.4}, "omega"),
+                                           ({"anderson_depth": 5}, "anderson_depth")])
+def test_solver_settings_reject_bad_or_conflicting_options(changes, word):
+    """momentum must be in [0, 1), and it does not mix with over-relaxation or Anderson
+    mixing (the default momentum 0.9 must be set to 0 to use them): a clear error, at once."""
+    with pytest.raises(ValueError, match=word):
+        SolverSettings(**changes)
+    if word != "momentum":
+        SolverSettings(**changes, momentum=0.0)  # accepted with momentum off

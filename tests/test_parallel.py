@@ -21,18 +21,19 @@ def _periodic_bed(seed=2):
     return Scene(grains, periodic={"x": 11.2}, planes=planes, walls=[top], grain_friction=0.5)
 
 
-def _run(threads, slabs, steps=40):
+def _run(threads, slabs, momentum, steps=40):
     numba.set_num_threads(threads)
-    sim = Simulation(_periodic_bed(), SolverSettings(slabs=slabs, max_sweeps=200))
+    sim = Simulation(_periodic_bed(), SolverSettings(slabs=slabs, max_sweeps=200, momentum=momentum))
     reports = [sim.step(2e-3) for _ in range(steps)]
     return sim, reports
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
-def test_results_do_not_depend_on_threads():
+@pytest.mark.parametrize("momentum", [0.0, 0.9])  # plain NLGS, and the default (parallel push)
+def test_results_do_not_depend_on_threads(momentum):
     try:
-        one, rep1 = _run(1, 2)
-        two, rep2 = _run(2, 2)
+        one, rep1 = _run(1, 2, momentum)
+        two, rep2 = _run(2, 2, momentum)
     finally:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     bounds = two.slab_bounds
