@@ -135,3 +135,24 @@ def test_quad_measure_when_every_contact_opens():
     assert quad_measure(4e-6 * 10, 1.0 * 10, 10) == pytest.approx(2e-3, rel=1e-12)
     # vanishing impulses: converged when the changes are below tol times the floor
     assert quad_measure(7 * (1e-4 * QUAD_FLOOR) ** 2, 0.0, 7) == pytest.approx(1e-4)
+
+
+def test_natural_map_residual_when_every_impulse_vanishes():
+    """The relative residual has the Quad floor too (in impulse units, rho QUAD_FLOOR): one
+    plane contact closing at 1e-8 with a denormal impulse gave 1e-8 / 1e-160 before; now the
+    closed form |r| / (rho QUAD_FLOOR) = (rho 1e-8) / (rho 1e-10) = 100, and for an impulse of
+    physical size the floor changes nothing."""
+    from wallfriction.engine.nlgs import diagnose
+
+    def residual(pz):
+        one = np.zeros((1, 3))
+        idx = np.zeros(1, np.int64)
+        normal, impulse = np.array([[0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, pz]])
+        v = np.array([[0.0, 0.0, -1e-8]])  # closing on the plane (static velocity 0)
+        return diagnose(0, 1, 1, idx, idx, normal, np.zeros(1), np.zeros(1), np.array([2.0]),
+                        np.array([0.3]), impulse, v, one.copy(), np.array([0.5]), one.copy(), one.copy(),
+                        True)[0]
+
+    assert residual(1e-160) == pytest.approx(100.0, rel=1e-9)
+    # rho = 1 / W_nn = 0.5: r_n = -0.5e-8 against |P| = 1
+    assert residual(1.0) == pytest.approx(0.5e-8, rel=1e-9)

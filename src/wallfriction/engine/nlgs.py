@@ -420,8 +420,10 @@ def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radi
     """Signorini-Coulomb residual and overlaps after the solve.
 
     Returns (residual, max_overlap, mean_overlap, n_loaded): residual is
-    sqrt(sum |r_k|^2 / sum |P_k|^2) with r_k the natural map (rho_k = 1 / W_nn); overlaps are
-    over the contacts that carry a normal impulse.
+    sqrt(sum |r_k|^2 / sum (|P_k|^2 + (rho_k QUAD_FLOOR)^2)) with r_k the natural map
+    (rho_k = 1 / W_nn); overlaps are over the contacts that carry a normal impulse. The floor
+    is the Quad measure's (module doc) in impulse units: without it, a collisional step whose
+    impulses were all denormal reported residuals of 1e47 (stability map, V~ = 10 and 30).
     """
     sum_r = 0.0
     sum_p = 0.0
@@ -473,12 +475,12 @@ def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radi
         sx, sy, sz = ax * scale, ay * scale, az * scale
         r2 = (pn - cn) ** 2 + (tpx - sx) ** 2 + (tpy - sy) ** 2 + (tpz - sz) ** 2
         sum_r += r2
-        sum_p += px * px + py * py + pz * pz
+        sum_p += px * px + py * py + pz * pz + (rho * QUAD_FLOOR) ** 2
         if pn > 0.0:
             ov = max(0.0, -gap[k])
             max_ov = max(max_ov, ov)
             sum_ov += ov
             loaded += 1
-    residual = math.sqrt(sum_r / sum_p) if sum_p > 0.0 else math.sqrt(sum_r)
+    residual = math.sqrt(sum_r / sum_p) if sum_p > 0.0 else 0.0  # no contacts: nothing to violate
     mean_ov = sum_ov / loaded if loaded > 0 else 0.0
     return residual, max_ov, mean_ov, loaded
