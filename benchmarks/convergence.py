@@ -19,8 +19,10 @@ cell is sheared at V~ = 1, M~ = 0.2, mu_pw = 0.3 with the default settings for
 Variants: plain NLGS in the serial order; over-relaxation (omega = 1.4); Anderson acceleration
 (engine/anderson.py, depth 5, mixing every 3 sweeps); heavy-ball momentum (engine/momentum.py,
 beta 0.9, the default); a two-level correction of the vertical column mode
-(benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps); plain NLGS in other
-visiting orders (benchmarks/variants/ordering.py: by height, symmetric, random).
+(benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps); an active-set
+conjugate-gradient correction every 10 sweeps, 30 CG iterations (benchmarks/variants/active_cg.py);
+plain NLGS in other visiting orders (benchmarks/variants/ordering.py: by height, symmetric,
+random).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -41,7 +43,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import coarse, ordering  # noqa: E402
+from variants import active_cg, coarse, ordering  # noqa: E402
 from wallfriction.engine import Simulation, SolverSettings, anderson, momentum, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
@@ -101,6 +103,8 @@ def variant_table(sim):
         "momentum_0.9": lambda a, tol, cap, h: momentum.solve_momentum(
             *a, tol, cap, h, NO_SLABS, 1, None, 0.9),
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
+        "active_cg_10x30": lambda a, tol, cap, h: active_cg.solve_active_cg(
+            *a, tol, cap, h, 10, 30, 1e-6)[:2],
         **{f"nlgs_{o}": (lambda a, tol, cap, h, o=o: ordering.solve_ordered(a, tol, cap, h, sim.x, o))
            for o in ("z_up", "symmetric", "random")},
     }
