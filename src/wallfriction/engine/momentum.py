@@ -5,19 +5,19 @@ fell, the iterate is pushed on along its last change, P <- G(P) + beta (G(P) - P
 body velocities with it: v = v_free + M^-1 H P is affine in P, so the same extrapolation of v,
 w and the free walls' velocities keeps them consistent with P without recomputing them. After
 a sweep whose Quad measure rose, the momentum is dropped (restart) and the next sweep starts
-from the plain sweep output. The slow modes of a tall sheared bed (layers sliding and rolling
-on each other; see the README "Solver convergence") are smooth and move the same way sweep after
-sweep, which is what momentum accelerates; the restart stops it from overshooting when the
-set of sliding contacts changes.
+from the plain sweep output. In a tall sheared bed what Gauss-Seidel does slowly is a drift
+that repeats sweep after sweep (a few hundred mostly sticking contacts creeping the same way:
+benchmarks/plateau.py, README "Solver convergence"), which is what momentum accelerates; the
+restart stops it from overshooting when the set of sliding or open contacts changes.
 
 The exact Coulomb law is kept: the solve stops right after a plain sweep, so the returned
 impulses are a sweep output (inside their cones; an extrapolated iterate may leave a cone, and
 the next local solves only read it to remove each contact's own contribution), and the stopping
 test is the same Quad measure as plain NLGS. Measured on the frozen sheared step of
 benchmarks/convergence.py: beta 0.8-0.99 all cut the sweeps to tol 3-4x at N = 2000 and 2.7-3.4x
-at N = 10000; restarting on a rise of Quad was the only restart rule that converged there
-(a gradient test and "two rises in a row" stalled or lost), and combining with over-relaxation
-diverged.
+at N = 10000. Restarting on any rise of Quad works (restarting on a rise above the best of
+the last five, or on two rises in a row, did as well or slightly worse); restarting only on a
+rise of 20 % or more, or on a gradient test, stalled; combining with over-relaxation diverged.
 """
 
 import numpy as np
