@@ -27,26 +27,17 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from convergence import NO_SLABS, TOL, _solver_args, log, sheared  # noqa: E402
+from variants import active_cg  # noqa: E402
 from wallfriction.engine import momentum, nlgs  # noqa: E402
 
 
 def contact_velocities(sim):
     """Relative velocities at the contacts (global components), as the sweep computes them."""
     cs = sim.cs
-    n = cs.n
-    i, j, nrm = cs.ci[:n], cs.cj[:n], cs.normal[:n]
-    k = np.arange(n)
-    gg, free = k < cs.n_gg, k >= cs.n_static
-    static = ~gg & ~free
-    u = sim.v[i].copy()
-    om = sim.radius[i, None] * sim.w[i]
-    u[gg] -= sim.v[j[gg]]
-    om[gg] += sim.radius[j[gg], None] * sim.w[j[gg]]
-    u[static] -= sim.static_v[j[static]]
-    u[free] -= sim.wall_v[j[free]]
-    if sim.rotation:
-        u += np.cross(nrm, om)
-    return u
+    out = np.zeros((cs.n, 3))
+    active_cg.contact_velocities(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, sim.v, sim.w,
+                                 sim.radius, sim.static_v, sim.wall_v, sim.rotation, out)
+    return out
 
 
 def solve(sim, beta, tol, cap, history):

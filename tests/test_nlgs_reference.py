@@ -68,10 +68,13 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
     sim.solve(tol=0.0, max_sweeps=sweeps, history=history)
     rises = np.diff(history[:-1]) > 0
     assert rises.any() and not rises.all(), f"need pushes and restarts, Quad went {history}"
+    # same algorithm, same order and restart decisions: equal up to round-off of 12 sweeps (the
+    # local solves of the reference are fixed-point iterations, converged far below 1e-8)
     assert np.allclose(history, quads, rtol=1e-8)
     got = cs.impulse[: cs.n]
     assert np.allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
-    # the extrapolated velocities are those the impulses imply: start + M^-1 H (P - P_start)
+    # the extrapolated velocities are those the impulses imply: start + M^-1 H (P - P_start);
+    # both sides sum the same O(100) double-precision terms per body, so 1e-12 relative
     v, w, wall_v = start[1].copy(), start[2].copy(), start[3].copy()
     nlgs.apply_impulses(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, got - start[0], v, w,
                         sim.inv_m, sim.rot, wall_v, sim.wall_invm, sim.rotation)
@@ -80,35 +83,23 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
 
 
 @pytest.mark.parametrize("slabs", [1, 2])
-def test_momentum_reaches_the_same_solution(slabs):
-    """As for Anderson below: the path changes, the tightly converged answer does not."""
-    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
-                                                           momentum=0.0))
-    pushed = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
-                                                            momentum=0.9))
-    for sim in (plain, pushed):
+@pytest.mark.parametrize("accelerated", [{"momentum": 0.9},
+                                         {"anderson_depth": 5, "anderson_every": 2, "momentum": 0.0}],
+                         ids=["momentum", "anderson"])
+def test_accelerated_solvers_reach_the_same_solution(slabs, accelerated):
+    """Momentum and Anderson mixing only change the path: on the frictionless cluster (a unique
+    solution: W is positive definite on the loaded contacts) the velocities converged to Quad
+    1e-12 agree with plain NLGS's. Tolerance: both are within about tol x velocity scale of the
+    solution; 1e-9 leaves a factor 1000 for the conditioning of this small cluster."""
+    def converged(extra):
+        sim = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
+                                                             **extra))
         sim.settings.alert = 0.1
-        rep = sim.step(1e-3)
-        assert rep.converged
-    scale = np.abs(plain.v).max()
-    assert np.allclose(pushed.v, plain.v, rtol=0, atol=1e-9 * scale)
+        assert sim.step(1e-3).converged
+        return sim.v
 
-
-@pytest.mark.parametrize("slabs", [1, 2])
-def test_anderson_reaches_the_same_solution(slabs):
-    """Anderson mixing only changes the path: on the frictionless cluster (a unique solution:
-    W is positive definite on the loaded contacts) the tightly converged velocities agree with
-    plain NLGS to the tolerance times the velocity scale."""
-    plain = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
-                                                           momentum=0.0))
-    mixed = Simulation(_cluster_scene(0.0), SolverSettings(slabs=slabs, tol=1e-12, max_sweeps=20000,
-                                                           anderson_depth=5, anderson_every=2, momentum=0.0))
-    for sim in (plain, mixed):
-        sim.settings.alert = 0.1
-        rep = sim.step(1e-3)
-        assert rep.converged
-    scale = np.abs(plain.v).max()
-    assert np.allclose(mixed.v, plain.v, rtol=0, atol=1e-9 * scale)
+    plain = converged({"momentum": 0.0})
+    assert np.allclose(converged(accelerated), plain, rtol=0, atol=1e-9 * np.abs(plain).max())
 
 
 @pytest.mark.parametrize("changes, word", [({"momentum": 1.0}, "momentum"), ({"omega": 1.4}, "omega"),

@@ -23,39 +23,22 @@ gradients treat far better than relaxation.
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _stop, apply_impulses, clip_to_cone, quad_measure, sweep_serial
+from wallfriction.engine.nlgs import (
+    _stop,
+    apply_impulses,
+    clip_to_cone,
+    contact_velocity,
+    quad_measure,
+    sweep_serial,
+)
 
 
 @kernel
-def _contact_u(n_gg, n_static, n, ci, cj, normal, v, w, radius, static_v, wall_v, rotation, out):
-    """Relative velocity at every contact (global components), as the sweep computes it."""
+def contact_velocities(n_gg, n_static, n, ci, cj, normal, v, w, radius, static_v, wall_v, rotation, out):
+    """Relative velocity at every contact (global components): nlgs.contact_velocity for each."""
     for k in range(n):
-        i = ci[k]
-        j = cj[k]
-        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-        ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
-        ox = radius[i] * w[i, 0]
-        oy = radius[i] * w[i, 1]
-        oz = radius[i] * w[i, 2]
-        if k < n_gg:
-            ux -= v[j, 0]
-            uy -= v[j, 1]
-            uz -= v[j, 2]
-            ox += radius[j] * w[j, 0]
-            oy += radius[j] * w[j, 1]
-            oz += radius[j] * w[j, 2]
-        elif k < n_static:
-            ux -= static_v[j, 0]
-            uy -= static_v[j, 1]
-            uz -= static_v[j, 2]
-        else:
-            ux -= wall_v[j, 0]
-            uy -= wall_v[j, 1]
-            uz -= wall_v[j, 2]
-        if rotation:
-            ux += ny * oz - nz * oy
-            uy += nz * ox - nx * oz
-            uz += nx * oy - ny * ox
+        ux, uy, uz = contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, wall_v,
+                                      rotation)
         out[k, 0] = ux
         out[k, 1] = uy
         out[k, 2] = uz
@@ -84,7 +67,7 @@ def _apply_W(n_gg, n_static, n, ci, cj, normal, p, inv_m, rot, radius, wall_invm
     dw[:] = 0.0
     dwall[:] = 0.0
     apply_impulses(n_gg, n_static, n, ci, cj, normal, p, dv, dw, inv_m, rot, dwall, wall_invm, rotation)
-    _contact_u(n_gg, n_static, n, ci, cj, normal, dv, dw, radius, zero_static, dwall, rotation, out)
+    contact_velocities(n_gg, n_static, n, ci, cj, normal, dv, dw, radius, zero_static, dwall, rotation, out)
     _project(n, normal, status, out)
 
 
@@ -103,7 +86,7 @@ def active_set_cg(n_gg, n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, 
         m = mu[k] if rotation else 0.0
         status[k] = 1 if pt >= m * pn * (1.0 - 1e-6) else 2
     r = np.zeros((n, 3))
-    _contact_u(n_gg, n_static, n, ci, cj, normal, v, w, radius, static_v, wall_v, rotation, r)
+    contact_velocities(n_gg, n_static, n, ci, cj, normal, v, w, radius, static_v, wall_v, rotation, r)
     for k in range(n):
         for a in range(3):
             r[k, a] = -(r[k, a] + bias[k] * normal[k, a])

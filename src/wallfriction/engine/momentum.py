@@ -27,30 +27,28 @@ from wallfriction.engine.jit import kernel, parallel_kernel
 from wallfriction.engine.nlgs import _stop, quad_measure, sweep_serial, sweep_slabs
 
 
+@kernel
+def _push_row(x, prev, r, b):
+    """x[r] <- x[r] + b (x[r] - prev[r]) and prev[r] <- the old x[r]."""
+    for c in range(3):
+        cur = x[r, c]
+        x[r, c] = cur + b * (cur - prev[r, c])
+        prev[r, c] = cur
+
+
 @parallel_kernel
 def _extrapolate(push, beta, P, P_prev, n, v, v_prev, w, w_prev, rotation, wall_v, wall_prev):
     """push: x <- x + beta (x - prev), prev <- old x, for P (first n rows), v, w and the walls;
     otherwise prev <- x (a restart). Element by element: the same result on any thread count."""
     b = beta if push else 0.0
     for k in prange(n):
-        for c in range(3):
-            cur = P[k, c]
-            P[k, c] = cur + b * (cur - P_prev[k, c])
-            P_prev[k, c] = cur
+        _push_row(P, P_prev, k, b)
     for i in prange(v.shape[0]):
-        for c in range(3):
-            cur = v[i, c]
-            v[i, c] = cur + b * (cur - v_prev[i, c])
-            v_prev[i, c] = cur
-            if rotation:
-                cur = w[i, c]
-                w[i, c] = cur + b * (cur - w_prev[i, c])
-                w_prev[i, c] = cur
+        _push_row(v, v_prev, i, b)
+        if rotation:
+            _push_row(w, w_prev, i, b)
     for j in range(wall_v.shape[0]):
-        for c in range(3):
-            cur = wall_v[j, c]
-            wall_v[j, c] = cur + b * (cur - wall_prev[j, c])
-            wall_prev[j, c] = cur
+        _push_row(wall_v, wall_prev, j, b)
 
 
 @kernel
@@ -79,7 +77,7 @@ def solve_momentum(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_
         sweeps += 1
         quad = quad_measure(sum_dv, sum_wp, n)
         if _stop(history, sweeps, quad, tol) or sweeps == max_sweeps:
-            break
+            break  # at the cap too: what the solve returns is a sweep's output, never a push
         # a rise restarts: no push, the next sweep starts from this sweep's output
         _extrapolate(quad <= last, beta, P, P_prev, n, v, v_prev, w, w_prev, rotation, wall_v, wall_prev)
         last = quad

@@ -415,6 +415,39 @@ def apply_impulses(n_gg, n_static, n, ci, cj, normal, P, v, w, inv_m, rot, wall_
 
 
 @kernel
+def contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, wall_v, rotation):
+    """Relative velocity at contact k in global components (any kind), as the sweeps build it.
+    The sweeps keep their own copies, one per kind, so that each loop carries no kind test."""
+    i = ci[k]
+    j = cj[k]
+    nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+    ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
+    ri = radius[i]
+    ox, oy, oz = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
+    if k < n_gg:
+        ux -= v[j, 0]
+        uy -= v[j, 1]
+        uz -= v[j, 2]
+        rj = radius[j]
+        ox += rj * w[j, 0]
+        oy += rj * w[j, 1]
+        oz += rj * w[j, 2]
+    elif k < n_static:
+        ux -= static_v[j, 0]
+        uy -= static_v[j, 1]
+        uz -= static_v[j, 2]
+    else:
+        ux -= wall_v[j, 0]
+        uy -= wall_v[j, 1]
+        uz -= wall_v[j, 2]
+    if rotation:
+        ux += ny * oz - nz * oy
+        uy += nz * ox - nx * oz
+        uz += nx * oy - ny * ox
+    return ux, uy, uz
+
+
+@kernel
 def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radius, static_v,
              wall_v, rotation):
     """Signorini-Coulomb residual and overlaps after the solve.
@@ -431,32 +464,9 @@ def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radi
     sum_ov = 0.0
     loaded = 0
     for k in range(n):
-        i = ci[k]
-        j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-        ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
-        ri = radius[i]
-        ox, oy, oz = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
-        if k < n_gg:
-            ux -= v[j, 0]
-            uy -= v[j, 1]
-            uz -= v[j, 2]
-            rj = radius[j]
-            ox += rj * w[j, 0]
-            oy += rj * w[j, 1]
-            oz += rj * w[j, 2]
-        elif k < n_static:
-            ux -= static_v[j, 0]
-            uy -= static_v[j, 1]
-            uz -= static_v[j, 2]
-        else:
-            ux -= wall_v[j, 0]
-            uy -= wall_v[j, 1]
-            uz -= wall_v[j, 2]
-        if rotation:
-            ux += ny * oz - nz * oy
-            uy += nz * ox - nx * oz
-            uz += nx * oy - ny * ox
+        ux, uy, uz = contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, wall_v,
+                                      rotation)
         un_raw = ux * nx + uy * ny + uz * nz
         un = un_raw + bias[k]
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
