@@ -21,8 +21,10 @@ Variants: plain NLGS in the serial order; over-relaxation (omega = 1.4); Anderso
 beta 0.9, the default); a two-level correction of the vertical column mode
 (benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps); an active-set
 conjugate-gradient correction every 10 sweeps, 30 CG iterations (benchmarks/variants/active_cg.py);
-plain NLGS in other visiting orders (benchmarks/variants/ordering.py: by height, symmetric,
-random).
+nonsmooth Newton steps on the Alart-Curnier function with GMRES(20) preconditioned by two linear
+Gauss-Seidel sweeps (benchmarks/variants/newton.py), one every 10 plain sweeps, and the same
+after 200 momentum sweeps; plain NLGS in other visiting orders (benchmarks/variants/ordering.py:
+by height, symmetric, random).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -43,7 +45,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import active_cg, coarse, ordering  # noqa: E402
+from variants import active_cg, coarse, newton, ordering  # noqa: E402
 from wallfriction.engine import Simulation, SolverSettings, anderson, momentum, nlgs  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
@@ -105,6 +107,10 @@ def variant_table(sim):
         "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
         "active_cg_10x30": lambda a, tol, cap, h: active_cg.solve_active_cg(
             *a, tol, cap, h, 10, 30, 1e-6)[:2],
+        "newton_every10_gmres20": lambda a, tol, cap, h: newton.solve_newton(
+            *a, tol, cap, h, 0, 10, 20, 2, 0.0)[:2],
+        "momentum200_newton": lambda a, tol, cap, h: newton.solve_newton(
+            *a, tol, cap, h, 200, 10, 20, 2, 0.9)[:2],
         **{f"nlgs_{o}": (lambda a, tol, cap, h, o=o: ordering.solve_ordered(a, tol, cap, h, sim.x, o))
            for o in ("z_up", "symmetric", "random")},
     }
