@@ -8,6 +8,15 @@ numba's cache checks a kernel's own source file, not the kernels it calls: after
 callee, a cached caller can run stale machine code (it crashed with a segmentation fault here).
 So when a cache folder is set, the kernels are cached in a subfolder named after a hash of the
 package's sources: any edit of the package starts a fresh cache.
+
+A second trap (numba issue 8578, open): a cached serial kernel that calls a parallel one (the
+solvers calling nlgs.sweep_slabs or momentum._extrapolate) does not start numba's thread pool
+when it is loaded from the cache, if it was compiled in a process that had loaded the parallel
+kernel from the cache itself; its first prange then segfaults. It bit the accuracy study: a
+job ran the default momentum solver (caching sweep_slabs), the plain-NLGS job compiled
+nlgs.solve_slabs around the cached sweep_slabs, and the next process that loaded solve_slabs
+crashed at its first step. :func:`start_thread_pool` does what the missing reload hook would
+have done; every Simulation calls it.
 """
 
 import hashlib
@@ -44,3 +53,9 @@ def parallel_kernel(fn):
     """Compile ``fn`` with ``prange`` loops on numba's thread pool (NUMBA_NUM_THREADS)."""
     return njit(fastmath=FASTMATH_FLAGS, cache=CACHE, nogil=True, error_model="numpy",
                 parallel=True)(fn)
+
+
+def start_thread_pool() -> int:
+    """Start numba's thread pool (what numba's reload hook for cached parallel code does) and
+    return its thread count. Idempotent and cheap after the first call."""
+    return numba.get_num_threads()

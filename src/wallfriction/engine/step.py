@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
-from wallfriction.engine.jit import kernel
+from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import Scene
 
 
@@ -131,6 +131,7 @@ class Simulation:
     """
 
     def __init__(self, scene: Scene, settings: SolverSettings | None = None):
+        start_thread_pool()  # before any cached solver runs a prange (engine/jit.py)
         self.scene = scene
         self.settings = settings or SolverSettings()
         g = scene.grains
