@@ -30,7 +30,14 @@ import numpy as np
 from wallfriction.engine.contacts import _inverse3
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.momentum import solve_momentum
-from wallfriction.engine.nlgs import _stop, apply_impulses, contact_velocity, quad_measure, sweep_serial
+from wallfriction.engine.nlgs import (
+    _stop,
+    apply_contact_impulse,
+    apply_impulses,
+    contact_velocity,
+    quad_measure,
+    sweep_serial,
+)
 
 
 @kernel
@@ -134,33 +141,6 @@ def _jacobian(n_gg, n_static, n, ci, cj, normal, x, inv_m, rot, radius, wall_inv
 
 
 @kernel
-def _apply_one(k, n_gg, n_static, ci, cj, normal, d0, d1, d2, v, w, inv_m, rot, wall_v, wall_invm, rotation):
-    i = ci[k]
-    j = cj[k]
-    nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-    v[i, 0] += d0 * inv_m[i]
-    v[i, 1] += d1 * inv_m[i]
-    v[i, 2] += d2 * inv_m[i]
-    cx, cy, cz = ny * d2 - nz * d1, nz * d0 - nx * d2, nx * d1 - ny * d0
-    if rotation:
-        w[i, 0] -= rot[i] * cx
-        w[i, 1] -= rot[i] * cy
-        w[i, 2] -= rot[i] * cz
-    if k < n_gg:
-        v[j, 0] -= d0 * inv_m[j]
-        v[j, 1] -= d1 * inv_m[j]
-        v[j, 2] -= d2 * inv_m[j]
-        if rotation:
-            w[j, 0] -= rot[j] * cx
-            w[j, 1] -= rot[j] * cy
-            w[j, 2] -= rot[j] * cz
-    elif k >= n_static:
-        wall_v[j, 0] -= d0 * wall_invm[j, 0]
-        wall_v[j, 1] -= d1 * wall_invm[j, 1]
-        wall_v[j, 2] -= d2 * wall_invm[j, 2]
-
-
-@kernel
 def _block_inverses(n, normal, rho, state, geo, Wg, Jinv):
     """Inverse of each contact's 3x3 block of J (rows of _row applied to the unit vectors)."""
     J = np.zeros((3, 3))
@@ -210,8 +190,8 @@ def _gs_precondition(n_gg, n_static, n, ci, cj, normal, r, inv_m, rot, radius, w
             z[k, 0] += d0
             z[k, 1] += d1
             z[k, 2] += d2
-            _apply_one(k, n_gg, n_static, ci, cj, normal, d0, d1, d2, dv, dw, inv_m, rot, dwall, wall_invm,
-                       rotation)
+            apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, d0, d1, d2, dv, dw, inv_m, rot, dwall,
+                                  wall_invm, rotation)
 
 
 @kernel

@@ -94,26 +94,15 @@ def _simulate(args) -> int:
 
 
 def _compile(args) -> int:
-    """Compile every kernel once (one process), so that parallel jobs only read the cache."""
+    """Write the flag file: main() has compiled every kernel (engine/warmup.py) if this cache
+    folder did not have them yet, so that parallel jobs only read the cache."""
     from pathlib import Path
 
-    import numpy as np
+    import numba
 
-    from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation
-
-    grains = Grains([[1.0, 1.0, 1.0], [2.05, 1.0, 1.0]], 0.5, velocities=[[0.1, 0, 0], [0, 0, 0]])
-    walls = [RigidWall("driven", [[1.0, 1.0, -0.05]], 0.5, 0.5,
-                       motion=(AxisMotion("prescribed", 1.0), AxisMotion(), AxisMotion())),
-             RigidWall("free", [[1.5, 1.0, 2.0]], 0.5, 0.5,
-                       motion=(AxisMotion(), AxisMotion(), AxisMotion("free")), mass=10.0)]
-    for mu in (0.5, 0.0):
-        scene = Scene(grains, periodic={"x": 6.0}, planes=[Plane([0, 0, 0], [0, 1, 0], mu, "side")],
-                      walls=walls, grain_friction=mu)
-        sim = Simulation(scene)
-        for _ in range(3):
-            sim.step(1e-3)
+    folder = numba.config.CACHE_DIR or "numba's default cache"
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.output).write_text(f"numba kernels compiled; state {np.round(sim.x, 6).tolist()}\n")
+    Path(args.output).write_text(f"numba kernels compiled in {folder}\n")
     return 0
 
 
@@ -402,6 +391,11 @@ def main(argv=None) -> int:
         os.environ["NUMBA_CACHE_DIR"] = args.numba_cache
     from wallfriction.engine import SceneError, SimulationError
 
+    if args.func in (_compile, _run_scene, _prepare, _simulate, _stability_point):
+        from wallfriction.engine.jit import compile_once
+        from wallfriction.engine.warmup import compile_all
+
+        compile_once(compile_all)  # after an edit of the package: one job compiles, the others wait
     try:
         return args.func(args)
     except (SceneError, SimulationError, FileNotFoundError) as err:

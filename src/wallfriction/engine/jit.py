@@ -23,6 +23,11 @@ import hashlib
 import os
 from pathlib import Path
 
+try:
+    import fcntl
+except ImportError:  # not POSIX: no lock, compile_once only checks its flag
+    fcntl = None
+
 import numba
 from numba import njit
 
@@ -59,3 +64,32 @@ def start_thread_pool() -> int:
     """Start numba's thread pool (what numba's reload hook for cached parallel code does) and
     return its thread count. Idempotent and cheap after the first call."""
     return numba.get_num_threads()
+
+
+COMPILED_FLAG = "compiled"
+
+
+def compile_once(warm_up) -> bool:
+    """Run ``warm_up`` (which compiles every kernel) once per cache folder: the first process
+    runs it under an exclusive lock and leaves a flag; processes that come meanwhile wait on the
+    lock, then find the flag. Parallel jobs then never compile the same kernel at the same time
+    (numba issue 10128: processes that do can pair one kernel's cached index with another
+    process's machine code). Without a cache folder (numba's default, or caching off) it only
+    runs ``warm_up``. Returns True when this process compiled."""
+    folder = str(numba.config.CACHE_DIR or "")
+    if not (CACHE and folder):
+        warm_up()
+        return True
+    path = Path(folder)
+    flag = path / COMPILED_FLAG
+    if flag.exists():
+        return False
+    path.mkdir(parents=True, exist_ok=True)
+    with open(path / ".lock", "w") as lock:
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if flag.exists():
+            return False
+        warm_up()
+        flag.write_text(f"kernels compiled by process {os.getpid()}\n")
+        return True

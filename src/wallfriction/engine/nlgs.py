@@ -384,34 +384,41 @@ def apply_impulses(n_gg, n_static, n, ci, cj, normal, P, v, w, inv_m, rot, wall_
                    rotation):
     """Add M^-1 H P to the body velocities (warm start)."""
     for k in range(n):
-        i = ci[k]
-        j = cj[k]
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
-        if px == 0.0 and py == 0.0 and pz == 0.0:
-            continue
-        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-        v[i, 0] += px * inv_m[i]
-        v[i, 1] += py * inv_m[i]
-        v[i, 2] += pz * inv_m[i]
-        cx = ny * pz - nz * py
-        cy = nz * px - nx * pz
-        cz = nx * py - ny * px
+        if px != 0.0 or py != 0.0 or pz != 0.0:
+            apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, px, py, pz, v, w, inv_m, rot, wall_v,
+                                  wall_invm, rotation)
+
+
+@kernel
+def apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, px, py, pz, v, w, inv_m, rot, wall_v,
+                          wall_invm, rotation):
+    """Add the velocity changes of impulse (px, py, pz) at contact k to its two bodies."""
+    i = ci[k]
+    j = cj[k]
+    nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+    v[i, 0] += px * inv_m[i]
+    v[i, 1] += py * inv_m[i]
+    v[i, 2] += pz * inv_m[i]
+    cx = ny * pz - nz * py
+    cy = nz * px - nx * pz
+    cz = nx * py - ny * px
+    if rotation:
+        w[i, 0] -= rot[i] * cx
+        w[i, 1] -= rot[i] * cy
+        w[i, 2] -= rot[i] * cz
+    if k < n_gg:
+        v[j, 0] -= px * inv_m[j]
+        v[j, 1] -= py * inv_m[j]
+        v[j, 2] -= pz * inv_m[j]
         if rotation:
-            w[i, 0] -= rot[i] * cx
-            w[i, 1] -= rot[i] * cy
-            w[i, 2] -= rot[i] * cz
-        if k < n_gg:
-            v[j, 0] -= px * inv_m[j]
-            v[j, 1] -= py * inv_m[j]
-            v[j, 2] -= pz * inv_m[j]
-            if rotation:
-                w[j, 0] -= rot[j] * cx
-                w[j, 1] -= rot[j] * cy
-                w[j, 2] -= rot[j] * cz
-        elif k >= n_static:
-            wall_v[j, 0] -= px * wall_invm[j, 0]
-            wall_v[j, 1] -= py * wall_invm[j, 1]
-            wall_v[j, 2] -= pz * wall_invm[j, 2]
+            w[j, 0] -= rot[j] * cx
+            w[j, 1] -= rot[j] * cy
+            w[j, 2] -= rot[j] * cz
+    elif k >= n_static:
+        wall_v[j, 0] -= px * wall_invm[j, 0]
+        wall_v[j, 1] -= py * wall_invm[j, 1]
+        wall_v[j, 2] -= pz * wall_invm[j, 2]
 
 
 @kernel

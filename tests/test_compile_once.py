@@ -1,0 +1,36 @@
+"""jit.compile_once: after an edit of the package, one job compiles and the others wait."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+SCRIPT = textwrap.dedent("""
+    import os, sys, time
+    from wallfriction.engine import jit
+    log = sys.argv[1]
+
+    def warm_up():
+        with open(log, "a") as f:
+            f.write(f"start {os.getpid()}\\n")
+        time.sleep(1.0)  # long enough for the other processes to reach the lock
+        with open(log, "a") as f:
+            f.write(f"end {os.getpid()}\\n")
+
+    print("compiled" if jit.compile_once(warm_up) else "read")
+""")
+
+
+def test_one_process_compiles_the_others_wait(tmp_path):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), WALLFRICTION_NUMBA_CACHE="1")
+    log = tmp_path / "warm_up.log"
+    procs = [subprocess.Popen([sys.executable, "-c", SCRIPT, str(log)], env=env, stdout=subprocess.PIPE,
+                              text=True) for _ in range(3)]
+    said = sorted(p.communicate(timeout=120)[0].strip() for p in procs)
+    assert all(p.returncode == 0 for p in procs)
+    assert said == ["compiled", "read", "read"]
+    lines = log.read_text().split()
+    assert lines[0::2] == ["start", "end"], "the warm-up ran once, start to end"
+    # a later process finds the flag in the per-source cache folder and does not compile
+    again = subprocess.run([sys.executable, "-c", SCRIPT, str(log)], env=env, capture_output=True, text=True)
+    assert again.stdout.strip() == "read"
