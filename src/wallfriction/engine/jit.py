@@ -74,10 +74,13 @@ def compile_once(warm_up) -> bool:
     runs it under an exclusive lock and leaves a flag; processes that come meanwhile wait on the
     lock, then find the flag. Parallel jobs then never compile the same kernel at the same time
     (numba issue 10128: processes that do can pair one kernel's cached index with another
-    process's machine code). Without a cache folder (numba's default, or caching off) it only
-    runs ``warm_up``. Returns True when this process compiled."""
+    process's machine code). With caching off nothing is shared, and nothing is done (kernels
+    compile as they are first called); with numba's default cache locations (no folder set)
+    it runs ``warm_up`` without a lock or flag. Returns True when this process compiled."""
+    if not CACHE:
+        return False
     folder = str(numba.config.CACHE_DIR or "")
-    if not (CACHE and folder):
+    if not folder:
         warm_up()
         return True
     path = Path(folder)
