@@ -14,16 +14,9 @@ import pytest
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
-    grains = Grains([[1.0, 1.0, 1.0], [2.05, 1.0, 1.0], [3.1, 1.0, 1.0], [4.2, 1.0, 1.0]], 0.5,
-                    velocities=[[0.1, 0, 0]] + [[0, 0, 0]] * 3)
-    walls = [RigidWall("driven", [[1.0, 1.0, -0.05]], 0.5, 0.5,
-                       motion=(AxisMotion("prescribed", 1.0), AxisMotion(), AxisMotion())),
-             RigidWall("free", [[1.5, 1.0, 2.0]], 0.5, 0.5,
-                       motion=(AxisMotion(), AxisMotion(), AxisMotion("free")), mass=10.0)]
-    scene = Scene(grains, periodic={"x": 6.0}, planes=[Plane([0, 0, 0], [0, 1, 0], 0.5, "side")],
-                  walls=walls, grain_friction=0.5)
-    sim = Simulation(scene, SolverSettings(momentum=float(sys.argv[1])))
+    from wallfriction.engine import Simulation, SolverSettings
+    from wallfriction.engine.warmup import tiny_scene
+    sim = Simulation(tiny_scene(0.5), SolverSettings(momentum=float(sys.argv[1])))
     for _ in range(3):
         sim.step(1e-3)
     print("stepped")

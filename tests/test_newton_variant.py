@@ -13,6 +13,7 @@ from wallfriction.engine import nlgs
 from wallfriction.simulate import CaseSpec, build_case
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from convergence import _solver_args  # noqa: E402
 from variants import newton  # noqa: E402
 
 
@@ -37,13 +38,6 @@ def _restored(sheared_step):
     return sim
 
 
-def _args(sim):
-    cs = sim.cs
-    return (cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
-            cs.mu, cs.impulse, sim.v, sim.w, sim.radius, sim.inv_m, sim.rot, sim.static_v, sim.wall_v,
-            sim.wall_invm, cs.frame, cs.W, cs.Winv, sim.rotation)
-
-
 def _residual(sim, P, v, w, wall_v, rho):
     cs = sim.cs
     n = cs.n
@@ -64,8 +58,8 @@ def test_jacobian_equals_finite_differences(sheared_step):
     n = cs.n
     Wg = np.zeros((n, 3, 3))
     newton._global_blocks(cs.n_gg, cs.n_static, n, cs.normal, cs.wn, cs.wt, cs.frame, cs.W, Wg)
-    wnn = np.einsum("ka,kab,kb->k", cs.normal[:n], Wg, cs.normal[:n])
-    rho = np.stack([1 / wnn, 2 / (np.trace(Wg, axis1=1, axis2=2) - wnn)], axis=1)
+    rho = np.zeros((n, 2))
+    newton.scaling(n, cs.normal, Wg, rho)
     P = cs.impulse.copy()
     F0, state, geo = _residual(sim, P, sim.v, sim.w, sim.wall_v, rho)
     assert set(np.unique(state)) == {0, 1, 2}, f"need every state, got {np.bincount(state)}"
@@ -100,7 +94,8 @@ def test_newton_hybrid_solves_the_contact_law(sheared_step):
                                        sim.static_v, sim.wall_v, sim.wall_invm, cs.frame, cs.W, sim.rotation,
                                        10, 1, 1e-3)
     assert it > 0 and f1 < f0, "the first Newton step from the warm start lowers |F|"
-    sweeps, quad, steps, krylov = newton.solve_newton(*_args(sim), 1e-10, 5000, np.zeros(0), 2, 3, 10, 1, 0.0)
+    sweeps, quad, steps, krylov = newton.solve_newton(*_solver_args(sim), 1e-10, 5000, np.zeros(0),
+                                                      2, 3, 10, 1, 0.0)
     assert quad < 1e-10 and steps > 0 and krylov > 0
     res = nlgs.diagnose(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias, cs.wn, cs.mu,
                         cs.impulse, sim.v, sim.w, sim.radius, sim.static_v, sim.wall_v, sim.rotation)[0]

@@ -60,6 +60,20 @@ def _global_blocks(n_gg, n_static, n, normal, wn, wt, frame, W, out):
 
 
 @kernel
+def scaling(n, normal, Wg, rho):
+    """rho_n = 1 / W_nn and rho_t = 1 / (mean tangential diagonal of W), per contact."""
+    for k in range(n):
+        wnn = 0.0
+        tr = 0.0
+        for a in range(3):
+            tr += Wg[k, a, a]
+            for b in range(3):
+                wnn += normal[k, a] * Wg[k, a, b] * normal[k, b]
+        rho[k, 0] = 1.0 / wnn
+        rho[k, 1] = 2.0 / (tr - wnn)
+
+
+@kernel
 def _row(k, state, nrm, rho, geo, x0, x1, x2, y0, y1, y2):
     """(J x)_k from x_k and y_k = (W x)_k. state: 0 open, 1 sticking, 2 sliding."""
     s = state[k]
@@ -202,15 +216,7 @@ def newton_step(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, mu, P, v, w, ra
     Wg = np.zeros((n, 3, 3))
     _global_blocks(n_gg, n_static, n, normal, wn, wt, frame, W, Wg)
     rho = np.zeros((n, 2))
-    for k in range(n):
-        wnn = 0.0
-        tr = 0.0
-        for a in range(3):
-            tr += Wg[k, a, a]
-            for b in range(3):
-                wnn += normal[k, a] * Wg[k, a, b] * normal[k, b]
-        rho[k, 0] = 1.0 / wnn
-        rho[k, 1] = 2.0 / (tr - wnn)
+    scaling(n, normal, Wg, rho)
     state = np.zeros(n, np.int64)
     geo = np.zeros((n, 5))
     F = np.zeros((n, 3))

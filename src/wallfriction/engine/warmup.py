@@ -21,16 +21,22 @@ SOLVER_PATHS = (
 )
 
 
+def tiny_scene(mu: float) -> Scene:
+    """Two grains in a periodic box with a sidewall plane, a driven wall and a wall free in z:
+    every contact kind, friction ``mu`` everywhere."""
+    grains = Grains([[1.0, 1.0, 1.0], [2.05, 1.0, 1.0]], 0.5, velocities=[[0.1, 0, 0], [0, 0, 0]])
+    walls = [RigidWall("driven", [[1.0, 1.0, -0.05]], 0.5, mu,
+                       motion=(AxisMotion("prescribed", 1.0), AxisMotion(), AxisMotion())),
+             RigidWall("free", [[1.5, 1.0, 2.0]], 0.5, mu,
+                       motion=(AxisMotion(), AxisMotion(), AxisMotion("free")), mass=10.0)]
+    return Scene(grains, periodic={"x": 6.0}, planes=[Plane([0, 0, 0], [0, 1, 0], mu, "side")],
+                 walls=walls, grain_friction=mu)
+
+
 def compile_all() -> None:
     """Step the tiny scene a few times with every solver path and friction on and off."""
-    grains = Grains([[1.0, 1.0, 1.0], [2.05, 1.0, 1.0]], 0.5, velocities=[[0.1, 0, 0], [0, 0, 0]])
-    walls = [RigidWall("driven", [[1.0, 1.0, -0.05]], 0.5, 0.5,
-                       motion=(AxisMotion("prescribed", 1.0), AxisMotion(), AxisMotion())),
-             RigidWall("free", [[1.5, 1.0, 2.0]], 0.5, 0.5,
-                       motion=(AxisMotion(), AxisMotion(), AxisMotion("free")), mass=10.0)]
     for mu in (0.5, 0.0):
-        scene = Scene(grains, periodic={"x": 6.0}, planes=[Plane([0, 0, 0], [0, 1, 0], mu, "side")],
-                      walls=walls, grain_friction=mu)
+        scene = tiny_scene(mu)
         for path in SOLVER_PATHS:
             sim = Simulation(scene, SolverSettings(**path))
             for _ in range(3):
