@@ -30,7 +30,11 @@ preparation:
   coarse_dt: 1.0e-2
   settle_time: 5.0
   fine_steps: 100
-  fine_dt: 1.0e-3
+  fine_dt: 2.0e-3  # the production dt_max: the bed comes to rest at the settings it is sheared with
+  # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, README)
+  rest_sink_rate: 1.0e-4
+  rest_mean_speed: 1.0e-4
+  rest_max_time: 100.0
 simulate:
   displacement_per_step: 2.0e-3
   dt_max: 2.0e-3

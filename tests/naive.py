@@ -182,3 +182,24 @@ def relaxed_clip(p, mu):
     if t > mu * pn:
         pt = pt * (mu * pn / t)
     return np.concatenate([[pn], pt])
+
+
+def contact_moments(sim):
+    """Per-grain contact moments sum_c (x_c - x_g) (x) f_c,g by a Python loop over the last
+    step's contacts: components xx, yy, zz, xz. Every contact acts on grain i with f = P / h at
+    the point x_i - r_i n; a grain-grain contact acts on grain j too, with -f at the same point
+    (x_c - x_j = r_j n, from the geometry of two touching spheres along n)."""
+    c = sim.contact_arrays()
+    comps = ((0, 0), (1, 1), (2, 2), (0, 2))
+    out = np.zeros((sim.n_grains, 4))
+    for k in range(len(c["i"])):
+        i, j = int(c["i"][k]), int(c["j"][k])
+        n = np.array(c["normal"][k])
+        f = np.array(c["impulse"][k]) / sim.last_dt
+        bodies = [(i, -sim.radius[i] * n, f)]
+        if k < c["n_gg"]:
+            bodies.append((j, sim.radius[j] * n, -f))
+        for g, lever, force in bodies:
+            for col, (a, b) in enumerate(comps):
+                out[g, col] += lever[a] * force[b]
+    return out

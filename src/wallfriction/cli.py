@@ -60,6 +60,8 @@ def _prepare(args) -> int:
     p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, **spec)
     ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in p.items()})
     ds.attrs.update(provenance_attrs(packing_spec=args.spec))
+    # what the rest criterion reached (settle_to_rest), also as attributes for a quick look
+    ds.attrs.update({k: p[k] for k in p if k.startswith("rest_")})
     with atomic_path(args.output) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
     _log(f"wrote {args.output}")

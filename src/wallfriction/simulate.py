@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from wallfriction.engine import Grains, Simulation, SimulationError, SolverSettings
+from wallfriction import observe
+from wallfriction.engine import Simulation, SimulationError, SolverSettings
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
@@ -79,13 +80,7 @@ class CaseSpec:
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
     """The case's simulation from a prepared packing (a mapping of arrays)."""
-    grains = Grains(packing["positions"], packing["radii"], velocities=packing["velocities"],
-                    angular_velocities=packing["angular_velocities"])
-    top_mass = spec.M * float(grains.masses.sum())
-    scene = shear_cell.cell_scene(
-        grains, spec.mu, spec.mu_pw, (packing["bottom_positions"], packing["bottom_radii"]),
-        (packing["top_positions"], packing["top_radii"]), V=spec.V, top_mass=top_mass,
-    )
+    scene = shear_cell.scene_from_packing(packing, spec.mu, spec.mu_pw, V=spec.V, M=spec.M)
     return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta,
                                             omega=spec.omega, anderson_depth=spec.anderson_depth,
                                             momentum=spec.momentum, slabs=spec.slabs))
@@ -102,6 +97,38 @@ class Records:
         self.samples = {"time": [], "position": [], "velocity": [], "contact_moment": [],
                         "bottom_slip": [], "n_side": []}
         self.side = {"grain": [], "wall": [], "point": [], "force": []}
+
+    def add_step(self, sim: Simulation, rep) -> None:
+        """The per-step record of the step just taken (``rep`` its StepReport)."""
+        bottom, top = shear_cell.BOTTOM_WALL, shear_cell.TOP_WALL
+        for k in STEP_FIELDS:
+            self.step[k].append(float(getattr(rep, k)))
+        self.step["top_z"].append(float(sim.wall_disp[top, 2]))
+        self.step["top_vz"].append(float(sim.wall_v[top, 2]))
+        self.step["bottom_fx"].append(float(sim.wall_force[bottom, 0]))
+        self.step["bottom_fz"].append(float(sim.wall_force[bottom, 2]))
+        self.step["top_fx"].append(float(sim.wall_force[top, 0]))
+        self.step["top_fz"].append(float(sim.wall_force[top, 2]))
+        self.step["side_fx"].append(float(sim.plane_force[:, 0].sum()))
+        self.step["side_fz"].append(float(sim.plane_force[:, 2].sum()))
+        self.step["momentum_x"].append(float(sim.mass @ sim.v[:, 0]))
+        self.step["kinetic_energy"].append(sim.kinetic_energy())
+        self.step["potential_energy"].append(potential_energy(sim))
+
+    def add_sample(self, sim: Simulation) -> None:
+        """One sample of the state after the last step (observe.py)."""
+        side = observe.plane_contacts(sim)  # the shear cell's planes are its two sidewalls
+        self.side["grain"].append(side["grain"].astype(np.int32))
+        self.side["wall"].append(side["plane"].astype(np.int8))
+        self.side["point"].append(side["point"].astype(np.float32))
+        self.side["force"].append(side["force"].astype(np.float32))
+        self.samples["n_side"].append(len(side["grain"]))
+        slip = observe.wall_slip(sim, shear_cell.BOTTOM_WALL) if sim.n_walls else float("nan")
+        self.samples["bottom_slip"].append(slip)
+        self.samples["time"].append(sim.time)
+        self.samples["position"].append(sim.x.astype(np.float32))
+        self.samples["velocity"].append(sim.v.astype(np.float32))
+        self.samples["contact_moment"].append(observe.contact_moments(sim).astype(np.float32))
 
     def to_arrays(self) -> dict:
         out = {f"step_{k}": np.asarray(v, float) for k, v in self.step.items()}
@@ -125,35 +152,6 @@ class Records:
             arr = d[f"side_{k}"]
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
         return r
-
-
-def _sample(sim: Simulation, rec: Records, V: float):
-    c = sim.contact_arrays()
-    i, normal, P = c["i"], c["normal"], c["impulse"]
-    force = P / sim.last_dt  # on grain i
-    lever = -sim.radius[i, None] * normal  # x_c - x_i
-    moment = np.zeros((sim.n_grains, 4))
-    for col, (a, b) in enumerate(((0, 0), (1, 1), (2, 2), (0, 2))):
-        np.add.at(moment[:, col], i, lever[:, a] * force[:, b])
-    n_gg, n_pl = c["n_gg"], c["n_planes_end"]
-    side = slice(n_gg, n_pl)  # contacts with the sidewall planes
-    g = i[side]
-    rec.side["grain"].append(g.astype(np.int32))
-    rec.side["wall"].append((c["j"][side] - sim.n_walls).astype(np.int8))
-    rec.side["point"].append((sim.x[g] + lever[side]).astype(np.float32))
-    rec.side["force"].append((-force[side]).astype(np.float32))
-    rec.samples["n_side"].append(len(g))
-    # grains touching the bottom wall (wall 0): their mean v_x against V
-    # (the bottom wall is wall 0 and prescribed: its contacts follow the planes' block)
-    sel = slice(n_pl, c["n_static"])
-    loaded = np.abs(P[sel]).sum(1) > 0.0
-    on_bottom = np.unique(i[sel][(c["j"][sel] == 0) & loaded])
-    slip = 1.0 - sim.v[on_bottom, 0].mean() / V if len(on_bottom) else np.nan
-    rec.samples["bottom_slip"].append(slip)
-    rec.samples["time"].append(sim.time)
-    rec.samples["position"].append(sim.x.astype(np.float32))
-    rec.samples["velocity"].append(sim.v.astype(np.float32))
-    rec.samples["contact_moment"].append(moment.astype(np.float32))
 
 
 def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
@@ -186,22 +184,10 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
             diag = out.with_name(out.stem + ".failed.npz")
             _write_checkpoint(diag, spec, sim, rec, error=str(err))
             raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
-        for k in STEP_FIELDS:
-            rec.step[k].append(float(getattr(rep, k)))
-        rec.step["top_z"].append(float(sim.wall_disp[1, 2]))
-        rec.step["top_vz"].append(float(sim.wall_v[1, 2]))
-        rec.step["bottom_fx"].append(float(sim.wall_force[0, 0]))
-        rec.step["bottom_fz"].append(float(sim.wall_force[0, 2]))
-        rec.step["top_fx"].append(float(sim.wall_force[1, 0]))
-        rec.step["top_fz"].append(float(sim.wall_force[1, 2]))
-        rec.step["side_fx"].append(float(sim.plane_force[:, 0].sum()))
-        rec.step["side_fz"].append(float(sim.plane_force[:, 2].sum()))
-        rec.step["momentum_x"].append(float(sim.mass @ sim.v[:, 0]))
-        rec.step["kinetic_energy"].append(sim.kinetic_energy())
-        rec.step["potential_energy"].append(potential_energy(sim))
+        rec.add_step(sim, rep)
         s = sim.steps_done
         if s > n_warm and (s - n_warm) % every == 0:
-            _sample(sim, rec, spec.V)
+            rec.add_sample(sim)
         now = time.perf_counter()
         if now - last_log >= progress_seconds or s == total:
             rate = (s - steps_at_start) * h * spec.V / (now - t_start)
@@ -217,7 +203,8 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
             if ckpt:
                 _write_checkpoint(ckpt, spec, sim, rec)
             return None
-    ds = _dataset(spec, sim, rec, n_warm, every)
+    ds = records_dataset(sim, rec, V=spec.V, M=spec.M, mu_pw=spec.mu_pw, dt=spec.dt,
+                         warmup_steps=n_warm, sample_every=every)
     # cost of this process's part of the run (a resumed run counts only the steps after resuming)
     ds.attrs.update(cpu_seconds=time.process_time() - cpu_start,
                     wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
@@ -285,8 +272,11 @@ def _side_velocity(ds):
     return ds["velocity"].values[which, ds["side_grain"].values, 0]
 
 
-def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
+def records_dataset(sim: Simulation, rec: Records, *, V: float, M: float, mu_pw: float, dt: float,
+                    warmup_steps: int, sample_every: int) -> xr.Dataset:
+    """The raw-record dataset (as a case file holds it) of ``rec`` taken from ``sim``."""
     a = rec.to_arrays()
+    box = (float(sim.box[0]), float(sim.pl_pt0[1, 1] - sim.pl_pt0[0, 1]))  # l_x, sidewall gap
     f4 = np.float32
     ds = xr.Dataset(
         {
@@ -344,11 +334,12 @@ def _dataset(spec, sim, rec, n_warm, every) -> xr.Dataset:
     )
     for k, (unit, long_name) in STEP_FIELDS.items():
         ds[k] = (("step",), a[f"step_{k}"], {"units": unit, "long_name": f"solver: {long_name}"})
-    ds["V"] = ((), spec.V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
-    ds["M"] = ((), spec.M, {"units": "1", "long_name": "top wall mass / (N m)"})
-    ds["mu_pw"] = ((), spec.mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
-    ds.attrs.update(dt=spec.dt, warmup_steps=n_warm, sample_every_steps=every,
-                    box="20 x 10, periodic x", n_grains=sim.n_grains)
+    ds["V"] = ((), V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
+    ds["M"] = ((), M, {"units": "1", "long_name": "top wall mass / (N m)"})
+    ds["mu_pw"] = ((), mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
+    ds.attrs.update(dt=dt, warmup_steps=warmup_steps, sample_every_steps=sample_every,
+                    box=f"{box[0]:g} x {box[1]:g}, periodic x", box_lx=box[0], box_ly=box[1],
+                    n_grains=sim.n_grains)
     return ds
 
 

@@ -10,7 +10,10 @@ preparation:
   coarse_dt: 1.0e-2
   settle_time: 1.0
   fine_steps: 10
-  fine_dt: 1.0e-3
+  fine_dt: 2.0e-3
+  # CI checks the workflow, not the physics: the 1000-grain bed needs about 22 time units
+  # (5 min) to come to rest, so it stops after 2 and its packing says rest_reached = 0
+  rest_max_time: 2.0
 simulate:
   displacement_per_step: 5.0e-3
   dt_max: 5.0e-3

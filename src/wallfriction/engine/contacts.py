@@ -7,7 +7,8 @@ warm-start impulse re-projected onto the new frame.
 
 Contact convention: body ``i`` is always a grain; the other body ``j`` is a grain, a wall or a
 plane. The normal ``n`` points from the other body towards grain ``i``; ``u`` is the velocity
-of ``i`` relative to the other body at the contact point (u_n > 0 separates); the impulse ``P``
+of ``i`` relative to the other body at the contact point (u_n > 0 separates; a wall's or a
+plane's velocity is its translation velocity, neither rotates); the impulse ``P``
 acts on ``i`` and ``-P`` on the other body. For grain i the lever arm is ``-r_i n``, so
 
     u = v_i - v_j + n x (r_i w_i + r_j w_j),   dv_i = P / m_i,   dw_i = -(r_i / I_i) n x P.
@@ -76,7 +77,7 @@ def _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, j, src, nx, ny, nz, gap
 def _gather(
     x, v, radius, gg_a, gg_b, gw_g, gw_s, gp_g, gp_p,
     ws_pos, ws_r, ws_wall, wall_v, wall_is_free, n_walls,
-    pl_pt, pl_n, box, alert, h, theta,
+    pl_pt, pl_n, pl_v, box, alert, h, theta,
     cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b,
 ):
     """Active contacts (gap < alert) in kind order.
@@ -108,7 +109,7 @@ def _gather(
             (x[i, 0] - pl_pt[q, 0]) * nx + (x[i, 1] - pl_pt[q, 1]) * ny + (x[i, 2] - pl_pt[q, 2]) * nz
         ) - radius[i]
         if gap < alert:
-            un0 = nx * v[i, 0] + ny * v[i, 1] + nz * v[i, 2]
+            un0 = nx * (v[i, 0] - pl_v[q, 0]) + ny * (v[i, 1] - pl_v[q, 1]) + nz * (v[i, 2] - pl_v[q, 2])
             _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, n_walls + q, p, nx, ny, nz, gap, un0,
                  h, theta)
             k += 1

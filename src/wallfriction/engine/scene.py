@@ -7,7 +7,8 @@ Conventions (reduced units of :mod:`wallfriction.units`):
 
 - Grains are rigid spheres with restitution 0 and Coulomb friction; their orientation is never
   integrated (it does not matter for a sphere), their angular velocity is.
-- A plane is infinite and fixed; grains live on the side its ``normal`` points to.
+- A plane is infinite, with a prescribed velocity (at rest by default); grains live on the
+  side its ``normal`` points to.
 - A rigid wall is a set of glued spheres that translates as one body (it never rotates). Each
   axis has its own kinematics: ``prescribed`` velocity (``fixed`` is a prescribed zero) or
   ``free`` with the wall's ``mass``, under gravity and an applied ``force``. Walls do not
@@ -91,14 +92,21 @@ class Grains:
 
 @dataclass
 class Plane:
-    """An infinite fixed plane through ``point``; grains stay on the ``normal`` side."""
+    """An infinite plane through ``point`` at t = 0; grains stay on the ``normal`` side.
+
+    ``velocity`` is prescribed (default at rest), like a rigid wall's prescribed axes: a
+    velocity in the plane is a conveyor belt (the plane stays where it is and drags the grains
+    touching it), a normal component moves the plane (a piston). Planes do not rotate.
+    """
 
     point: np.ndarray
     normal: np.ndarray
     friction: float
     name: str = "plane"
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self):
+        self.velocity = _vec3(self.velocity, f"plane {self.name!r} velocity")
         self.point = _vec3(self.point, f"plane {self.name!r} point")
         normal = _vec3(self.normal, f"plane {self.name!r} normal")
         length = float(np.linalg.norm(normal))

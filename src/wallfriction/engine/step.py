@@ -15,6 +15,7 @@ stage: an existing overlap is never pushed back (no energy is injected).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -23,7 +24,7 @@ import numpy as np
 
 from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
 from wallfriction.engine.jit import kernel, start_thread_pool
-from wallfriction.engine.scene import Scene
+from wallfriction.engine.scene import AxisMotion, Scene
 
 
 class SimulationError(RuntimeError):
@@ -128,6 +129,21 @@ class Simulation:
     ----------
     scene : the :class:`Scene` to simulate (copied).
     settings : :class:`SolverSettings`.
+
+    State, all in the global frame and reduced units, after the last step:
+
+    - ``x``, ``v``, ``w`` (n_grains, 3): grain centres (wrapped into the periodic box),
+      velocities, angular velocities; ``radius``, ``mass`` (n_grains,).
+    - ``wall_disp``, ``wall_v`` (n_walls, 3): each rigid wall's displacement since t = 0 and
+      its velocity, walls in the scene's order; ``plane_disp`` (n_planes, 3) likewise for the
+      planes (their velocity is prescribed).
+    - ``wall_force``, ``plane_force`` (n_walls or n_planes, 3): the mean force *of the grains
+      on* each wall or plane over the last step, ``-sum P / h`` over its contacts (a grain
+      resting on a floor plane gives ``plane_force[k, 2] = -m g``; the walls' own weight and
+      applied force are not included).
+    - :meth:`contact_arrays`: the last step's contacts, with the conventions of
+      :mod:`wallfriction.engine.contacts`; :mod:`wallfriction.observe` turns them into
+      forces, contact points and per-grain moments.
     """
 
     def __init__(self, scene: Scene, settings: SolverSettings | None = None):
@@ -176,13 +192,18 @@ class Simulation:
         ) if walls else np.zeros(0, np.int64)
         self.n_planes = len(scene.planes)
         self.plane_names = [p.name for p in scene.planes]
-        self.pl_pt = np.array([p.point for p in scene.planes]).reshape(-1, 3)
+        self.pl_pt0 = np.array([p.point for p in scene.planes]).reshape(-1, 3)
         self.pl_n = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
+        self.pl_v = np.array([p.velocity for p in scene.planes]).reshape(-1, 3)
+        self.plane_disp = np.zeros((self.n_planes, 3))  # displacement of each plane since t = 0
+        self.pl_pt = self.pl_pt0.copy()
+        self._plane_disp_ref = np.zeros(self.n_planes)  # normal displacement at the last rebuild
         # friction and velocity of the static bodies: walls first, then planes
         self.static_mu = np.concatenate(
             [[w.friction for w in walls], [p.friction for p in scene.planes]]
         ).astype(float)
         self.static_v = np.zeros((self.n_walls + self.n_planes, 3))
+        self.static_v[self.n_walls:] = self.pl_v
 
         n_all = self.n_grains + len(self.ws_r)
         self.sph_pos = np.zeros((n_all, 3))
@@ -215,6 +236,8 @@ class Simulation:
             self._pairs_ref = None
         if self._pairs_ref is not None:
             moved = cells.max_displacement(self.sph_pos, self._pairs_ref, self.box)
+            if self.n_planes:  # a grain and a plane approach by at most twice the larger move
+                moved = max(moved, float(np.abs(self._plane_normal_disp() - self._plane_disp_ref).max()))
             # two spheres approach by at most twice the largest displacement
             if 2.0 * moved < self._skin - alert:
                 return False
@@ -239,7 +262,11 @@ class Simulation:
         if cap > self.cs.cap:
             self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
         self._pairs_ref = self.sph_pos.copy()
+        self._plane_disp_ref = self._plane_normal_disp()
         self.n_rebuilds += 1
+
+    def _plane_normal_disp(self) -> np.ndarray:
+        return (self.plane_disp * self.pl_n).sum(1)
 
     def alert_distance(self, h: float) -> float:
         """Alert distance for step h: at least 2 h v_max, walls included."""
@@ -282,7 +309,7 @@ class Simulation:
         cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts._gather(
             self.x, self.v, self.radius, self.gg_a, self.gg_b, self.gw_g, self.gw_s,
             self.gp_g, self.gp_p, self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall,
-            self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.box,
+            self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v, self.box,
             alert, h, st.theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
         )
         self._partition()
@@ -410,6 +437,9 @@ class Simulation:
         # theta-method positions; orientations are never integrated (spheres)
         self.x += h * ((1.0 - theta) * ctx["v_begin"] + theta * self.v)
         self.wall_disp += h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
+        if self.n_planes:
+            self.plane_disp += h * self.pl_v
+            self.pl_pt = self.pl_pt0 + self.plane_disp
         _wrap(self.x, self.box)
         self.time += h
         self.steps_done += 1
@@ -423,8 +453,8 @@ class Simulation:
         )
 
     # -- checkpoints ------------------------------------------------------------------------
-    _STATE = ("x", "v", "w", "wall_disp", "wall_v", "gg_a", "gg_b", "gw_g", "gw_s", "gp_g", "gp_p",
-              "P_gg", "P_gw", "P_gp")
+    _STATE = ("x", "v", "w", "wall_disp", "wall_v", "plane_disp", "gg_a", "gg_b", "gw_g", "gw_s",
+              "gp_g", "gp_p", "P_gg", "P_gw", "P_gp")
 
     def state_dict(self) -> dict:
         """Everything that determines the next steps: restoring it into a Simulation of the same
@@ -432,6 +462,7 @@ class Simulation:
         included."""
         d = {k: getattr(self, k).copy() for k in self._STATE}
         d["pairs_ref"] = self._pairs_ref.copy() if self._pairs_ref is not None else np.zeros((0, 3))
+        d["plane_disp_ref"] = self._plane_disp_ref.copy()
         d["scalars"] = np.array([self._skin, self.time, self.steps_done, self._pairs_ref is not None])
         return d
 
@@ -445,6 +476,8 @@ class Simulation:
         skin, t, steps, has_ref = d["scalars"]
         self._skin, self.time, self.steps_done = float(skin), float(t), int(steps)
         self._pairs_ref = np.array(d["pairs_ref"]) if has_ref else None
+        self._plane_disp_ref = np.array(d["plane_disp_ref"])
+        self.pl_pt = self.pl_pt0 + self.plane_disp
         cap = len(self.gg_a) + len(self.gw_g) + len(self.gp_g)
         if cap > self.cs.cap:
             self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
@@ -461,13 +494,48 @@ class Simulation:
                 ke += 0.5 * self.wall_mass[k] * float((self.wall_v[k, free] ** 2).sum())
         return ke
 
+    def current_scene(self) -> Scene:
+        """The scene as it stands after the last step, to restart from or to hold a state.
+
+        Grains at their positions, velocities and angular velocities; each wall's spheres moved
+        by its displacement, its free axes starting at their present velocity (prescribed axes
+        keep their prescription); each plane moved by its displacement. A Simulation of it
+        continues this one from the same state, except for the warm-start impulses (it starts
+        cold) and the clock (it starts at t = 0).
+        """
+        sc = self.scene
+        grains = dataclasses.replace(sc.grains, positions=self.x.copy(), velocities=self.v.copy(),
+                                     angular_velocities=self.w.copy())
+        walls = []
+        for k, wall in enumerate(sc.walls):
+            motion = tuple(AxisMotion("free", self.wall_v[k, a]) if m.kind == "free" else m
+                           for a, m in enumerate(wall.motion))
+            walls.append(dataclasses.replace(wall, sphere_positions=wall.sphere_positions + self.wall_disp[k],
+                                             motion=motion))
+        planes = [dataclasses.replace(p, point=self.pl_pt0[q] + self.plane_disp[q])
+                  for q, p in enumerate(sc.planes)]
+        return Scene(grains, gravity=sc.gravity.copy(), periodic=dict(sc.periodic), planes=planes,
+                     walls=walls, grain_friction=sc.grain_friction)
+
     @property
     def wall_positions(self) -> np.ndarray:
         """Displacement of each wall since t = 0."""
         return self.wall_disp
 
     def contact_arrays(self) -> dict:
-        """Views of the last step's active contacts (see :mod:`contacts` for conventions)."""
+        """Views of the last step's active contacts (conventions of :mod:`contacts`).
+
+        ``i`` (grain), ``j`` (the other body: a grain index for ``k < n_gg``; for the other
+        contacts an index into the table of static bodies, walls first then planes, so
+        ``j < n_walls`` is wall ``j`` and ``j - n_walls`` is a plane), ``kind``
+        (KIND_GRAIN_GRAIN, KIND_STATIC, KIND_FREE_WALL), ``normal`` (unit, from ``j`` towards
+        ``i``), ``gap`` (at the start of the step, negative when overlapping), ``impulse``
+        (on ``i`` over the step, global frame: the mean force on ``i`` is ``impulse / h``),
+        and the kind boundaries ``n_gg`` (grain-grain before it), ``n_planes_end`` (planes in
+        ``[n_gg, n_planes_end)``), ``n_static`` (prescribed walls in ``[n_planes_end,
+        n_static)``, free walls after it). The arrays are views: copy them to keep them
+        past the next step.
+        """
         cs = self.cs
         n = cs.n
         kind = np.full(n, contacts.KIND_GRAIN_GRAIN, np.int8)

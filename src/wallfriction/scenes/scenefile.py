@@ -47,7 +47,8 @@ def scene_from_dict(data, source: str = "scene"):
         grains=_grains(data["grains"]),
         gravity=data.get("gravity", [0.0, 0.0, -1.0]),
         periodic=periodic,
-        planes=[Plane(p["point"], p["normal"], p["friction"], p["name"]) for p in data.get("planes", [])],
+        planes=[Plane(p["point"], p["normal"], p["friction"], p["name"], p.get("velocity", [0.0, 0.0, 0.0]))
+                for p in data.get("planes", [])],
         walls=[_wall(w, periodic) for w in data.get("walls", [])],
         grain_friction=data.get("grain_friction", 0.5),
     )

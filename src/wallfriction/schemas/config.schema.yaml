@@ -47,8 +47,26 @@ properties:
       reference_load: {type: number, exclusiveMinimum: 0, description: "M~ of the top wall while the packing settles"}
       coarse_dt: {type: number, exclusiveMinimum: 0, description: "time step of deposition and settling"}
       settle_time: {type: number, exclusiveMinimum: 0, description: "settling time after the top wall is laid"}
-      fine_steps: {type: integer, minimum: 0, description: "final steps at the solver tolerance"}
-      fine_dt: {type: number, exclusiveMinimum: 0}
+      fine_steps: {type: integer, minimum: 0, description: "least number of final steps at the solver tolerance"}
+      fine_dt: {type: number, exclusiveMinimum: 0, description: "time step of the final stage, which goes on until the bed is at rest"}
+      rest_sink_rate:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+        description: "at rest: the top wall sinks by less than this (d per time unit) over one time unit"
+      rest_mean_speed:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+        description: "at rest: the grains' mean speed stays below this (sqrt(g d)) at every step of that time unit"
+      rest_max_time:
+        type: number
+        minimum: 0
+        default: 100.0
+        description: >
+          give up after this long (time units) in the final stage (0: no rest stage); the
+          packing's attributes say whether the rest criterion was met (rest_reached) and what
+          was reached
   simulate:
     type: object
     additionalProperties: false
