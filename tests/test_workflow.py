@@ -124,6 +124,30 @@ def test_killed_and_resumed_run_equals_uninterrupted(packing, tmp_path):
         _compare(a, b)
 
 
+def test_unreadable_checkpoint_is_set_aside_and_the_case_restarts(packing, tmp_path):
+    """A truncated or an empty checkpoint (a kill during a copy, a full disk): the run logs one
+    line naming it, moves it aside as .corrupt, starts from the packing and ends with the same
+    file as an uninterrupted run."""
+    from wallfriction.simulate import run_case
+
+    spec = _spec()
+    ref = run_case(spec, packing, tmp_path / "ref.nc", log=lambda *_: None)
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "x.nc", checkpoint=ckpt, log=lambda *_: None,
+                    stop_after_steps=130) is None
+    whole = ckpt.read_bytes()
+    for damaged in (whole[: len(whole) // 2], b""):
+        ckpt.write_bytes(damaged)
+        lines = []
+        out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=lines.append)
+        bad = [line for line in lines if "cannot be read" in line]
+        assert len(bad) == 1 and str(ckpt) in bad[0]
+        assert (tmp_path / "case.npz.corrupt").read_bytes() == damaged and not ckpt.exists()
+        with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
+            _compare(a, b)
+        out.unlink()
+
+
 def test_unstable_run_leaves_a_diagnostic_and_no_output(packing, tmp_path, monkeypatch):
     from wallfriction.engine import Simulation, SimulationError
     from wallfriction.simulate import run_case

@@ -165,13 +165,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     rec = Records()
     ckpt = Path(checkpoint) if checkpoint else None
     if ckpt and ckpt.exists():
-        with np.load(ckpt) as d:
-            if str(d["digest"]) == spec.digest():
-                sim.load_state_dict({k[6:]: d[k] for k in d.files if k.startswith("state_")})
-                rec = Records.from_arrays(d)
-                log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}/{total}")
-            else:
-                log(f"{spec.case}: ignoring checkpoint {ckpt} (other settings)")
+        resumed = _resume(ckpt, spec, sim, log)
+        if resumed is None:
+            sim = build_case(spec, packing)  # a failed load may have changed part of the state
+        else:
+            rec = resumed
+            log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}/{total}")
     h = spec.dt
     t_start = time.perf_counter()
     cpu_start = time.process_time()
@@ -224,6 +223,28 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     if ckpt and ckpt.exists():
         ckpt.unlink()
     return out
+
+
+def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
+    """Load a checkpoint into ``sim``; returns its records, or None (start from the packing)
+    when it is for other settings or cannot be read. An unreadable one (truncated, empty, not
+    a checkpoint) is set aside as ``<name>.corrupt`` with one log line, so that reruns do not
+    trip on it again."""
+    try:
+        with np.load(ckpt) as d:
+            if str(d["digest"]) != spec.digest():
+                log(f"{spec.case}: ignoring checkpoint {ckpt} (other settings)")
+                return None
+            state = {k[6:]: d[k] for k in d.files if k.startswith("state_")}
+            rec = Records.from_arrays(d)
+            sim.load_state_dict(state)
+            return rec
+    except Exception as err:  # zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError...
+        aside = ckpt.with_name(ckpt.name + ".corrupt")
+        ckpt.replace(aside)
+        log(f"{spec.case}: checkpoint {ckpt} cannot be read ({type(err).__name__}: {err}); "
+            f"moved to {aside.name}, starting from the packing")
+        return None
 
 
 def potential_energy(sim: Simulation) -> float:
