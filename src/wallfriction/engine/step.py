@@ -20,11 +20,13 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
+from wallfriction.engine.threads import ThreadChoice
 
 
 class SimulationError(RuntimeError):
@@ -54,6 +56,9 @@ class SolverSettings:
     slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
         threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
         1 gives the plain serial order.
+    adaptive_threads : run each solve on all of numba's threads or on one, whichever is
+        measured faster per sweep now (engine/threads.py: on a machine where another process
+        holds a core, two threads were 8-200x slower than one). The results are the same.
     """
 
     tol: float = 1.666e-4
@@ -67,6 +72,7 @@ class SolverSettings:
     anderson_depth: int = 0
     anderson_every: int = 3
     momentum: float = 0.9
+    adaptive_threads: bool = True
 
     def __post_init__(self):
         checks = [
@@ -107,6 +113,7 @@ class StepReport:
     impulse_work: float  # kinetic energy change caused by the contact impulses (<= 0)
     rebuilt: bool
     seconds: dict = field(default_factory=dict)
+    threads: int = 1  # numba threads of the solve
 
 
 # The StepReport fields recorded per step in output files, with (units, long_name).
@@ -147,7 +154,8 @@ class Simulation:
     """
 
     def __init__(self, scene: Scene, settings: SolverSettings | None = None):
-        start_thread_pool()  # before any cached solver runs a prange (engine/jit.py)
+        # before any cached solver runs a prange (engine/jit.py)
+        self.thread_choice = ThreadChoice(start_thread_pool())
         self.scene = scene
         self.settings = settings or SolverSettings()
         g = scene.grains
@@ -285,13 +293,24 @@ class Simulation:
         ``cold`` ignores the stored impulses for this step (for convergence studies).
         """
         ctx = self.prepare(h, cold=cold)
-        t3 = time.perf_counter()
         st = self.settings
         self.history = np.zeros(st.max_sweeps) if record_history else np.zeros(0)
-        sweeps, quad = self.solve(st.tol, st.max_sweeps, self.history)
+        choice = self.thread_choice if st.adaptive_threads and self.thread_choice.active else None
+        threads = choice.next_threads() if choice else numba.get_num_threads()
+        if choice:
+            numba.set_num_threads(threads)
+        t3 = time.perf_counter()
+        try:
+            sweeps, quad = self.solve(st.tol, st.max_sweeps, self.history)
+        finally:
+            if choice:
+                numba.set_num_threads(choice.threads)
+        ctx["seconds"]["solve"] = time.perf_counter() - t3
+        if choice:
+            choice.record(ctx["seconds"]["solve"], sweeps)
         if record_history:
             self.history = self.history[:sweeps]
-        ctx["seconds"]["solve"] = time.perf_counter() - t3
+        ctx["threads"] = threads
         return self.finish(ctx, sweeps, quad)
 
     def prepare(self, h: float, cold: bool = False) -> dict:
@@ -449,7 +468,7 @@ class Simulation:
             sweeps=int(sweeps), quad=float(quad), converged=bool(quad < self.settings.tol),
             residual=float(residual), max_overlap=float(max_ov), mean_overlap=float(mean_ov),
             n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
-            rebuilt=bool(ctx["rebuilt"]), seconds=seconds,
+            rebuilt=bool(ctx["rebuilt"]), seconds=seconds, threads=int(ctx.get("threads", 1)),
         )
 
     # -- checkpoints ------------------------------------------------------------------------

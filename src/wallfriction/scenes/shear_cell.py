@@ -138,11 +138,12 @@ def settle_to_rest(sim: Simulation, h: float, sink_rate: float = 1e-4, mean_spee
         sink = (z0 - float(sim.wall_disp[wall, 2])) / (steps * h)
         elapsed = sim.time - start
         reached = abs(sink) < sink_rate and speed < mean_speed and elapsed >= min_time
+        done = elapsed >= max_time - 0.5 * h  # the clock sums h: allow for its round-off
         if log:
             log(f"  at rest? t = {elapsed:.0f}: top wall sinks {sink:.2e} d per time unit (< {sink_rate:g}), "
                 f"mean speed up to {speed:.2e} (< {mean_speed:g}), median sweeps {np.median(sweeps):.0f} "
                 f"({time.perf_counter() - t0:.0f} s)")
-        if reached or elapsed >= max_time:
+        if reached or done:
             return {"rest_sink_rate": sink, "rest_mean_speed": speed, "rest_time": elapsed,
                     "rest_reached": int(reached)}
 
