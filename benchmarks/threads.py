@@ -32,7 +32,8 @@ def packing_path(n: int, seed: int) -> Path:
         from wallfriction.scenes.shear_cell import prepare_packing
 
         CACHE.mkdir(exist_ok=True)
-        p = prepare_packing(n, seed, settle_time=1.0, fine_steps=10, rest_max_time=0.0,
+        # settle_time 5 as in config.yaml: deposition may last 10 x that, enough for 10000 grains
+        p = prepare_packing(n, seed, settle_time=5.0, fine_steps=10, rest_max_time=0.0,
                             log=lambda m: print(m, file=sys.stderr, flush=True))
         np.savez(path, **p)
     return path

@@ -30,6 +30,14 @@ def test_case_ids_are_readable():
     (lambda c: c.update(colour="red"), "colour"),
     (lambda c: c["solver"].update(tol="1e-5"), r"solver\.tol: '1e-5' is not of type 'number'"),
     (lambda c: c["cases"].append(dict(c["cases"][0])), "configured twice"),
+    # settings that cannot give a result (the issue's examples)
+    (lambda c: c["simulate"].update(displacement_per_step=10), r"displacement_per_step: 10 is greater"),
+    (lambda c: c["simulate"].update(dt_max=10, displacement_per_step=0.1, sample_displacement=0.05),
+     r"simulate\.sample_displacement: 0\.05 d is shorter than one step of case V0\.1_M0\.2_mu0\.05"),
+    (lambda c: c["simulate"].update(production_displacement=10.0),
+     r"simulate\.production_displacement: case V0\.1_M0\.2_mu0\.05 would have 5 samples, fewer than "
+     r"reduce\.n_blocks = 10"),
+    (lambda c: c["simulate"].update(on_failed_balance="ignore"), r"simulate\.on_failed_balance"),
 ])
 def test_bad_configs_are_refused(edit, message):
     config = _config()
@@ -146,6 +154,33 @@ def test_unreadable_checkpoint_is_set_aside_and_the_case_restarts(packing, tmp_p
         with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
             _compare(a, b)
         out.unlink()
+
+
+@pytest.mark.parametrize("policy", ["stop", "keep_going"])
+def test_a_failed_balance_check_fails_the_job(packing, tmp_path, monkeypatch, policy):
+    """A balance beyond its tolerance (here NaN, as a one-step run gave): by default the job
+    fails naming the check, and no output appears (the records go to .failed_balance.nc);
+    with on_failed_balance: keep_going the output is written with the failed value."""
+    from wallfriction.analysis import balance
+    from wallfriction.engine import SimulationError
+    from wallfriction.simulate import run_case
+
+    real = balance.check_balances
+
+    def nan_power(*args, **kw):
+        return [(n, float("nan"), t, False) if n == "power" else (n, v, t, ok)
+                for n, v, t, ok in real(*args, **kw)]
+
+    monkeypatch.setattr(balance, "check_balances", nan_power)
+    out = tmp_path / "out.nc"
+    if policy == "stop":
+        with pytest.raises(SimulationError, match=r"balance check failed: power = nan"):
+            run_case(_spec(), packing, out, log=lambda *_: None)
+        assert not out.exists() and (tmp_path / "out.failed_balance.nc").exists()
+    else:
+        run_case(_spec(), packing, out, log=lambda *_: None, on_failed_balance="keep_going")
+        with xr.open_dataset(out, engine="netcdf4") as ds:
+            assert np.isnan(ds.attrs["balance_power"])
 
 
 def test_unstable_run_leaves_a_diagnostic_and_no_output(packing, tmp_path, monkeypatch):

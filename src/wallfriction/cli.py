@@ -86,7 +86,8 @@ def _simulate(args) -> int:
     from wallfriction.simulate import CaseSpec, run_case
 
     spec = json.loads(args.spec)
-    options = {k: spec.pop(k) for k in ("progress_seconds", "checkpoint_seconds") if k in spec}
+    options = {k: spec.pop(k) for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
+               if k in spec}
     case = CaseSpec(**spec)
     with xr.open_dataset(args.packing, engine="netcdf4") as ds:
         packing = {k: ds[k].values for k in ds.data_vars}

@@ -39,6 +39,7 @@ from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.scenes import shear_cell
+from wallfriction.workflow import run_steps
 
 
 @dataclass
@@ -65,14 +66,15 @@ class CaseSpec:
 
     @property
     def dt(self) -> float:
-        return min(self.displacement_per_step / self.V, self.dt_max)
+        return self._run_steps()[0]
 
     def steps(self) -> tuple[int, int, int]:
         """(warm-up steps, production steps, steps between samples)."""
-        disp = self.V * self.dt
-        every = max(1, round(self.sample_displacement / disp))
-        n_samples = max(1, round(self.production_displacement / (every * disp)))
-        return round(self.warmup_displacement / disp), n_samples * every, every
+        return self._run_steps()[1:]
+
+    def _run_steps(self):
+        return run_steps(self.V, self.displacement_per_step, self.dt_max, self.warmup_displacement,
+                         self.production_displacement, self.sample_displacement)
 
     def digest(self) -> str:
         return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
@@ -156,7 +158,7 @@ class Records:
 
 def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
              checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
-             stop_after_steps: int | None = None) -> Path | None:
+             stop_after_steps: int | None = None, on_failed_balance: str = "stop") -> Path | None:
     """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``."""
     out = Path(out)
     sim = build_case(spec, packing)
@@ -214,10 +216,19 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))
     from wallfriction.analysis.balance import check_balances
 
+    failed = []
     for name, value, tol, ok in check_balances(ds, spec.V, sim.wall_mass[1], -sim.gravity[2]):
         ds.attrs[f"balance_{name}"] = value
         log(f"{spec.case}: balance {name} = {value:.3g} (tolerance {tol:g})"
             + ("" if ok else "  <-- OFF"))
+        if not ok:
+            failed.append(f"{name} = {value:.3g} (tolerance {tol:g})")
+    if failed and on_failed_balance != "keep_going":
+        kept = out.with_name(out.stem + ".failed_balance.nc")
+        with atomic_path(kept) as tmp:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+        raise SimulationError(f"{spec.case}: balance check failed: {'; '.join(failed)}; records in "
+                              f"{kept} (simulate.on_failed_balance: keep_going writes the output anyway)")
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
     if ckpt and ckpt.exists():

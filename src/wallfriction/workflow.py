@@ -39,6 +39,46 @@ def config_schema() -> dict:
     return yaml.safe_load(text)
 
 
+def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_displacement: float,
+              production_displacement: float, sample_displacement: float) -> tuple[float, int, int, int]:
+    """(dt, warm-up steps, production steps, steps between samples) of a case: dt =
+    min(displacement_per_step / V, dt_max), and every length rounded to whole steps."""
+    dt = min(displacement_per_step / V, dt_max)
+    disp = V * dt
+    every = max(1, round(sample_displacement / disp))
+    n_samples = max(1, round(production_displacement / (every * disp)))
+    return dt, round(warmup_displacement / disp), n_samples * every, every
+
+
+# A step may move the bottom wall by at most this (d): the largest overlap grows as about
+# 0.45 V dt (README, "Stability"), so 0.1 d keeps it near the 0.05 d that the stability map
+# calls unstable.
+MAX_DISPLACEMENT_PER_STEP = 0.1
+
+
+def check_settings(config: dict) -> None:
+    """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
+    the key and the case)."""
+    sim = config["simulate"]
+    n_blocks = int(config.get("reduce", {}).get("n_blocks", 10))
+    for cid, c in cases(config).items():
+        dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
+                                         sim["warmup_displacement"], sim["production_displacement"],
+                                         sim["sample_displacement"])
+        disp = c["V"] * dt
+        if disp > MAX_DISPLACEMENT_PER_STEP:
+            raise ValueError(f"config: simulate: case {cid} moves the bottom wall by {disp:g} d per "
+                             f"step, above {MAX_DISPLACEMENT_PER_STEP:g} d (overlaps grow as 0.45 V dt)")
+        if disp > sim["sample_displacement"] * (1 + 1e-9):
+            raise ValueError(f"config: simulate.sample_displacement: {sim['sample_displacement']:g} d "
+                             f"is shorter than one step of case {cid} ({disp:g} d)")
+        n_samples = n_prod // every
+        if n_samples < max(2, n_blocks):
+            raise ValueError(f"config: simulate.production_displacement: case {cid} would have "
+                             f"{n_samples} samples, fewer than reduce.n_blocks = {n_blocks} (and at "
+                             "least 2 are needed for an uncertainty)")
+
+
 def validate_config(config: dict) -> None:
     """Raise ValueError naming the key path of the first problem."""
     from wallfriction.validation import first_schema_error
@@ -47,6 +87,7 @@ def validate_config(config: dict) -> None:
     if message:
         raise ValueError(f"config: {message}")
     cases(config)
+    check_settings(config)
 
 
 def matching_cases(config: dict, **values) -> list[str]:

@@ -28,6 +28,7 @@ figures:
     - {V: 1, M: 0.2, mu_pw: 0.1}
     - {V: 1, M: 0.2, mu_pw: 0.3}
 reduce:
+  n_blocks: 4  # 8 samples per case: at most as many blocks as samples
   pdf_heights: [1.5, 3.0, 4.5]
   pdf_width: 2.0
 fit:

@@ -72,13 +72,21 @@ properties:
     additionalProperties: false
     required: [displacement_per_step, dt_max, warmup_displacement, production_displacement, sample_displacement]
     properties:
-      displacement_per_step: {type: number, exclusiveMinimum: 0, description: "bottom wall displacement per step (sets dt = this / V)"}
+      displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "bottom wall displacement per step (sets dt = this / V); at most 0.1 d, since the largest overlap grows as 0.45 V dt"}
       dt_max: {type: number, exclusiveMinimum: 0, description: "cap on the time step"}
       warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring"}
       production_displacement: {type: number, exclusiveMinimum: 0, description: "length of the measurement window"}
       sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
       progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
       checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 600}
+      on_failed_balance:
+        enum: [stop, keep_going]
+        default: stop
+        description: >
+          what a case does when a balance check of its run fails (NaN, or beyond its tolerance,
+          analysis/balance.py): stop (the job fails with the reason and no output; the records
+          are kept in <case>.failed_balance.nc) or keep_going (the output is written with the
+          failed check in its balance_* attributes)
   reduce:
     type: object
     additionalProperties: false

@@ -30,7 +30,7 @@ def run_point(spec: dict, packing: dict, overlap: float, log=print) -> dict:
     from wallfriction.simulate import CaseSpec, run_case
 
     spec = dict(spec)
-    for k in ("progress_seconds", "checkpoint_seconds"):
+    for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance"):
         spec.pop(k, None)
     case = CaseSpec(**spec)
     packing = dict(packing)
@@ -40,7 +40,8 @@ def run_point(spec: dict, packing: dict, overlap: float, log=print) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "point.nc"
         try:
-            run_case(case, packing, path, log=log, progress_seconds=600.0)
+            # the map reports a failed balance (energy created) as a metric, not as a failure
+            run_case(case, packing, path, log=log, progress_seconds=600.0, on_failed_balance="keep_going")
         except SimulationError as err:
             out.update(broke=True, error=str(err).split(";")[0])
             with np.load(path.with_name(path.stem + ".failed.npz")) as d:
