@@ -183,6 +183,45 @@ def test_a_failed_balance_check_fails_the_job(packing, tmp_path, monkeypatch, po
             assert np.isnan(ds.attrs["balance_power"])
 
 
+def _write_packing(packing, path):
+    from wallfriction.cli import _dims
+
+    ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in packing.items()})
+    ds.to_netcdf(path, engine="netcdf4")
+
+
+def test_sigterm_stops_the_case_with_its_checkpoint_and_a_rerun_resumes(packing, tmp_path):
+    """SIGTERM (SLURM's time limit) to `simulate` mid-run: it stops after the step it is in,
+    writes its checkpoint, exits 143 (128 + 15) and leaves no output; the same command run
+    again resumes and ends with the same file as an uninterrupted run."""
+    import json
+    import signal
+    import sys
+
+    from wallfriction.simulate import run_case
+
+    spec = _spec(production_displacement=20.0, sample_displacement=1.0)
+    _write_packing(packing, tmp_path / "packing.nc")
+    cmd = [sys.executable, "-m", "wallfriction", "simulate", "--spec",
+           json.dumps({**spec.__dict__, "progress_seconds": 0.2}), "--packing", str(tmp_path / "packing.nc"),
+           "--checkpoint", str(tmp_path / "case.npz"), "-o", str(tmp_path / "out.nc")]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:  # wait until it is stepping
+        if "displacement" in line:
+            break
+    proc.send_signal(signal.SIGTERM)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=120) == 128 + signal.SIGTERM, rest
+    assert "stopped" in rest and (tmp_path / "case.npz").exists() and not (tmp_path / "out.nc").exists()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "resumed from" in done.stderr and not (tmp_path / "case.npz").exists()
+    ref = run_case(spec, packing, tmp_path / "ref.nc", log=lambda *_: None)
+    out = tmp_path / "out.nc"
+    with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
+        _compare(a, b)
+
+
 def test_unstable_run_leaves_a_diagnostic_and_no_output(packing, tmp_path, monkeypatch):
     from wallfriction.engine import Simulation, SimulationError
     from wallfriction.simulate import run_case

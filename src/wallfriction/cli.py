@@ -399,11 +399,16 @@ def main(argv=None) -> int:
         from wallfriction.engine.warmup import compile_all
 
         compile_once(compile_all)  # after an edit of the package: one job compiles, the others wait
+    from wallfriction.io.stopping import StopRequested
+
     try:
         return args.func(args)
     except (SceneError, SimulationError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
+    except StopRequested as stop:  # a signal; the checkpoint is written: rerun to resume
+        print(f"stopped: {stop}", file=sys.stderr)
+        return stop.exit_status
 
 
 if __name__ == "__main__":

@@ -38,6 +38,7 @@ from wallfriction.engine import Simulation, SimulationError, SolverSettings
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.provenance import provenance_attrs
+from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
 from wallfriction.workflow import run_steps
 
@@ -178,32 +179,41 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     cpu_start = time.process_time()
     last_log = last_ckpt = t_start
     steps_at_start = sim.steps_done
-    while sim.steps_done < total:
-        try:
-            rep = sim.step(h)
-        except SimulationError as err:
-            diag = out.with_name(out.stem + ".failed.npz")
-            _write_checkpoint(diag, spec, sim, rec, error=str(err))
-            raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
-        rec.add_step(sim, rep)
-        s = sim.steps_done
-        if s > n_warm and (s - n_warm) % every == 0:
-            rec.add_sample(sim)
-        now = time.perf_counter()
-        if now - last_log >= progress_seconds or s == total:
-            rate = (s - steps_at_start) * h * spec.V / (now - t_start)
-            eta = (total - s) * h * spec.V / rate if rate > 0 else math.inf
-            log(f"{spec.case}: displacement {s * h * spec.V:.1f}/{total * h * spec.V:.1f} d, "
-                f"{rate:.3g} d/s, ETA {eta / 60:.1f} min, sweeps {rep.sweeps}, "
-                f"residual {rep.residual:.1e}, top z {sim.wall_disp[1, 2]:+.3f}")
-            last_log = now
-        if ckpt and (now - last_ckpt >= checkpoint_seconds):
-            _write_checkpoint(ckpt, spec, sim, rec)
-            last_ckpt = now
-        if stop_after_steps is not None and s - steps_at_start >= stop_after_steps:
-            if ckpt:
+    # a signal (SIGINT, SIGTERM: SLURM's time limit) stops the run after the step, with its
+    # checkpoint written (io/stopping.py)
+    with stop_requests() as stop:
+        while sim.steps_done < total:
+            try:
+                rep = sim.step(h)
+            except SimulationError as err:
+                diag = out.with_name(out.stem + ".failed.npz")
+                _write_checkpoint(diag, spec, sim, rec, error=str(err))
+                raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
+            rec.add_step(sim, rep)
+            s = sim.steps_done
+            if s > n_warm and (s - n_warm) % every == 0:
+                rec.add_sample(sim)
+            now = time.perf_counter()
+            if now - last_log >= progress_seconds or s == total:
+                rate = (s - steps_at_start) * h * spec.V / (now - t_start)
+                eta = (total - s) * h * spec.V / rate if rate > 0 else math.inf
+                log(f"{spec.case}: displacement {s * h * spec.V:.1f}/{total * h * spec.V:.1f} d, "
+                    f"{rate:.3g} d/s, ETA {eta / 60:.1f} min, sweeps {rep.sweeps}, "
+                    f"residual {rep.residual:.1e}, top z {sim.wall_disp[1, 2]:+.3f}")
+                last_log = now
+            if ckpt and (now - last_ckpt >= checkpoint_seconds):
                 _write_checkpoint(ckpt, spec, sim, rec)
-            return None
+                last_ckpt = now
+            if stop_after_steps is not None and s - steps_at_start >= stop_after_steps:
+                if ckpt:
+                    _write_checkpoint(ckpt, spec, sim, rec)
+                return None
+            if stop.requested:
+                if ckpt:
+                    _write_checkpoint(ckpt, spec, sim, rec)
+                where = f"checkpoint {ckpt} written" if ckpt else "no checkpoint file given"
+                log(f"{spec.case}: stopped at step {s}/{total} on signal {stop.signum} ({where})")
+                raise StopRequested(stop.signum, f"{spec.case}: stopped at step {s}/{total} ({where})")
     ds = records_dataset(sim, rec, V=spec.V, M=spec.M, mu_pw=spec.mu_pw, dt=spec.dt,
                          warmup_steps=n_warm, sample_every=every)
     # cost of this process's part of the run (a resumed run counts only the steps after resuming)
