@@ -20,6 +20,7 @@ rule prepare:
         "results/prepared/N{n}_seed{seed}.nc",
     params:
         spec=lambda w: wf.as_json(wf.packing_spec_for(config, w.n, w.seed)),
+        checkpoint="results/checkpoints/prepare_N{n}_seed{seed}.npz",
     log:
         "results/logs/prepare_N{n}_seed{seed}.log",
     benchmark:
@@ -31,7 +32,7 @@ rule prepare:
         mem_mb=2000,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache prepare"
-        " --spec {params.spec:q} -o {output} 2> {log}"
+        " --spec {params.spec:q} --checkpoint {params.checkpoint} -o {output} 2> {log}"
 
 
 rule simulate:

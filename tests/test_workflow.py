@@ -222,6 +222,37 @@ def test_sigterm_stops_the_case_with_its_checkpoint_and_a_rerun_resumes(packing,
         _compare(a, b)
 
 
+def test_prepare_stopped_by_sigterm_resumes_to_the_same_packing(tmp_path):
+    """`prepare` stopped by SIGTERM in its rest stage exits 143 with its checkpoint; run again,
+    it resumes from the last window and writes the packing an uninterrupted run gives."""
+    import json
+    import signal
+    import sys
+
+    from wallfriction.scenes.shear_cell import prepare_packing
+
+    spec = dict(n=200, seed=2, settle_time=1.0, fine_steps=10, fine_dt=2e-3, rest_max_time=4.0,
+                rest_sink_rate=1e-9, lx=6.0, ly=6.0)  # a criterion it cannot meet: all 4 windows
+    cmd = [sys.executable, "-m", "wallfriction", "prepare", "--spec", json.dumps(spec),
+           "--checkpoint", str(tmp_path / "prep.npz"), "-o", str(tmp_path / "packing.nc")]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:
+        if "at rest? t = 1" in line:  # one window done and checkpointed
+            break
+    proc.send_signal(signal.SIGTERM)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=120) == 128 + signal.SIGTERM, rest
+    assert (tmp_path / "prep.npz").exists() and not (tmp_path / "packing.nc").exists()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "resumed from" in done.stderr and not (tmp_path / "prep.npz").exists()
+    n, seed = spec.pop("n"), spec.pop("seed")
+    ref = prepare_packing(n, seed, **spec)
+    with xr.open_dataset(tmp_path / "packing.nc", engine="netcdf4") as got:
+        for k in ("positions", "velocities", "angular_velocities", "top_positions", "rest_time"):
+            assert np.array_equal(got[k].values, ref[k]), k
+
+
 def test_unstable_run_leaves_a_diagnostic_and_no_output(packing, tmp_path, monkeypatch):
     from wallfriction.engine import Simulation, SimulationError
     from wallfriction.simulate import run_case

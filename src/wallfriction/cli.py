@@ -57,7 +57,7 @@ def _prepare(args) -> int:
     from wallfriction.scenes.shear_cell import prepare_packing
 
     spec = json.loads(args.spec)
-    p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, **spec)
+    p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, checkpoint=args.checkpoint, **spec)
     ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in p.items()})
     ds.attrs.update(provenance_attrs(packing_spec=args.spec))
     # what the rest criterion reached (settle_to_rest), also as attributes for a quick look
@@ -334,6 +334,7 @@ def main(argv=None) -> int:
     p = sub.add_parser("prepare", help="prepare a shear-cell packing (deposit, lay the top wall, settle)")
     p.add_argument("--spec", required=True, help="JSON: n, seed, mu and the preparation settings")
     p.add_argument("-o", "--output", required=True, help="NetCDF file of the packing")
+    p.add_argument("--checkpoint", help="checkpoint of the rest stage (resumed from when it exists)")
     p.set_defaults(func=_prepare)
     p = sub.add_parser("simulate", help="run one shear-cell case")
     p.add_argument("--spec", required=True, help="JSON: the case and its numerical settings")

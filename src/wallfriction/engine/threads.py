@@ -10,8 +10,9 @@ measured solve time per sweep:
 - the solve runs in the current mode (all threads, or one) and its time per sweep is kept;
 - every ``interval`` steps, one step runs in the other mode (a probe); if it was faster per
   sweep than the current mode's recent median (by ``margin``), the modes swap;
-- after a probe that loses, ``interval`` doubles (up to ``max_interval``), so that a slow mode
-  costs little once known; after a swap it starts again from ``first_interval``;
+- the first probe comes after ``first_interval`` solves (a busy machine is found at once);
+  after a probe that loses, ``interval`` doubles (up to ``max_interval``), so that a slow mode
+  costs little once known; after a swap it starts again from ``swap_interval``;
 - when the current mode slows down (the median of its last 3 solves per sweep more than
   ``slowdown`` times its median when last chosen: a busy process arrived), the next solve is
   a probe.
@@ -32,10 +33,12 @@ import numba
 class ThreadChoice:
     """Chooses numba's thread count for each solve: ``threads`` (all) or 1."""
 
-    def __init__(self, threads: int | None = None, first_interval: int = 8, max_interval: int = 4096,
-                 margin: float = 0.05, history: int = 8, slowdown: float = 2.0):
+    def __init__(self, threads: int | None = None, first_interval: int = 2, swap_interval: int = 16,
+                 max_interval: int = 4096, margin: float = 0.05, history: int = 8,
+                 slowdown: float = 2.0):
         self.threads = int(threads or numba.get_num_threads())
         self.first_interval = first_interval
+        self.swap_interval = swap_interval
         self.max_interval = max_interval
         self.margin = margin
         self.mode = self.threads  # start on every thread: what an idle machine wants
@@ -68,7 +71,7 @@ class ThreadChoice:
         if not self.probing:
             self.recent.append(per_sweep)
             self.countdown -= 1
-            if self.baseline is None and len(self.recent) == self.recent.maxlen:
+            if self.baseline is None and len(self.recent) >= 3:
                 self.baseline = statistics.median(self.recent)
             last = list(self.recent)[-3:]
             if self.baseline is not None and len(last) == 3 \
@@ -81,7 +84,7 @@ class ThreadChoice:
             self.mode = 1 if self.mode > 1 else self.threads
             self.recent.clear()
             self.recent.append(per_sweep)
-            self.interval = self.first_interval
+            self.interval = self.swap_interval
             self.swaps += 1
             self.baseline = None  # set again once the new mode has a history
         else:

@@ -20,11 +20,15 @@ again. Each case then sets its own V, M~ and mu_pw and starts with a warm-up.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
+from pathlib import Path
 
 import numpy as np
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
+from wallfriction.io.atomic import atomic_path
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
 
 LX, LY = 20.0, 10.0
@@ -117,17 +121,23 @@ def coarse_settle(sim: Simulation, h: float, min_time: float, max_time: float, k
 
 def settle_to_rest(sim: Simulation, h: float, sink_rate: float = 1e-4, mean_speed: float = 1e-4,
                    window: float = 1.0, min_time: float = 0.0, max_time: float = 200.0,
-                   wall: int = TOP_WALL, log=None) -> dict:
+                   wall: int = TOP_WALL, log=None, elapsed: float = 0.0, on_window=None,
+                   stop=None) -> dict:
     """Steps of ``h`` until the bed is at rest: over one ``window`` of time, the top wall sinks
     by less than ``sink_rate`` d per time unit and the grains' mean speed stays below
     ``mean_speed`` sqrt(g d) at every step. Gives up after ``max_time``.
 
     Returns what was reached in the last window: ``rest_sink_rate`` (d per time unit),
     ``rest_mean_speed`` (largest over the window), ``rest_time`` (time spent here) and
-    ``rest_reached`` (1 or 0). Logs one line per window.
+    ``rest_reached`` (1 or 0). Logs one line per window. For checkpoints: ``elapsed`` is the
+    time already spent here (a resumed run), ``on_window(elapsed)`` is called after each
+    window that does not end the stage, and a ``stop`` flag (io/stopping.py) that becomes set
+    raises StopRequested after the step: the run resumes from the last window's checkpoint.
     """
+    from wallfriction.io.stopping import StopRequested
+
     steps = max(1, round(window / h))
-    t0, start = time.perf_counter(), sim.time
+    t0 = time.perf_counter()
     while True:
         z0 = float(sim.wall_disp[wall, 2])
         speed, sweeps = 0.0, []
@@ -135,10 +145,13 @@ def settle_to_rest(sim: Simulation, h: float, sink_rate: float = 1e-4, mean_spee
             rep = sim.step(h)
             speed = max(speed, float(np.sqrt((sim.v**2).sum(1)).mean()))
             sweeps.append(rep.sweeps)
+            if stop is not None and stop.requested:
+                raise StopRequested(stop.signum, f"preparation stopped at t = {elapsed:.0f} of the "
+                                                 "rest stage (its last window is in the checkpoint)")
         sink = (z0 - float(sim.wall_disp[wall, 2])) / (steps * h)
-        elapsed = sim.time - start
+        elapsed += steps * h
         reached = abs(sink) < sink_rate and speed < mean_speed and elapsed >= min_time
-        done = elapsed >= max_time - 0.5 * h  # the clock sums h: allow for its round-off
+        done = elapsed >= max_time - 0.5 * h  # elapsed sums h: allow for its round-off
         if log:
             log(f"  at rest? t = {elapsed:.0f}: top wall sinks {sink:.2e} d per time unit (< {sink_rate:g}), "
                 f"mean speed up to {speed:.2e} (< {mean_speed:g}), median sweeps {np.median(sweeps):.0f} "
@@ -146,31 +159,104 @@ def settle_to_rest(sim: Simulation, h: float, sink_rate: float = 1e-4, mean_spee
         if reached or done:
             return {"rest_sink_rate": sink, "rest_mean_speed": speed, "rest_time": elapsed,
                     "rest_reached": int(reached)}
+        if on_window is not None:
+            on_window(elapsed)
 
 
 def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
                     reference_load: float = 0.2, coarse_dt: float = 1e-2, settle_time: float = 5.0,
                     fine_steps: int = 100, fine_dt: float = 1e-3, fine_tol: float = 1.666e-4,
                     rest_sink_rate: float = 1e-4, rest_mean_speed: float = 1e-4,
-                    rest_max_time: float = 200.0, lx: float = LX, ly: float = LY, log=None) -> dict:
+                    rest_max_time: float = 200.0, lx: float = LX, ly: float = LY, log=None,
+                    checkpoint=None) -> dict:
     """Deposit, settle, lay the top wall (mass ``reference_load`` N m), settle again, take
     ``fine_steps`` steps of ``fine_dt`` at the solver tolerance ``fine_tol``, then go on with them
     until the bed is at rest by :func:`settle_to_rest`'s criterion (``rest_sink_rate``,
     ``rest_mean_speed``, at most ``rest_max_time``; 0 skips this stage and records
     ``rest_reached = 0``).
 
+    ``checkpoint``: a file written when the rest stage starts and after each of its windows
+    (the stage that costs: an hour or more at N = 10000; deposition and settling take minutes
+    and are not checkpointed). A run started with a checkpoint of the same settings resumes
+    from it and ends with the same packing as an uninterrupted run; SIGINT or SIGTERM stop the
+    rest stage after the step (StopRequested), losing at most one window. An unreadable
+    checkpoint is set aside as ``.corrupt``. The file is removed at the end.
+
     Returns arrays: grain positions, radii, velocities, angular velocities; bottom and top
     wall sphere positions and radii; the box (``box_lx``, ``box_ly``) and what the rest
     criterion reached (``rest_*``, see :func:`settle_to_rest`).
     """
-    coarse = SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0)
+    from wallfriction.io.stopping import stop_requests
+
+    settings = dict(n=n, seed=seed, mu=mu, mu_pw=mu_pw, reference_load=reference_load, coarse_dt=coarse_dt,
+                    settle_time=settle_time, fine_steps=fine_steps, fine_dt=fine_dt, fine_tol=fine_tol,
+                    rest_sink_rate=rest_sink_rate, rest_mean_speed=rest_mean_speed,
+                    rest_max_time=rest_max_time, lx=lx, ly=ly)
+    digest = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
+    ckpt = Path(checkpoint) if checkpoint else None
     bottom = bumpy_layer(BOTTOM_Z, seed, lx, ly)
+    fine = SolverSettings(tol=fine_tol, max_sweeps=10000)
+    saved = _read_prepare_checkpoint(ckpt, digest, log) if ckpt and ckpt.exists() else None
+    if saved is None:
+        sim, top_z = _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
+                                      bottom, lx, ly, log)
+        sim.settings = fine
+        for _ in range(fine_steps):
+            sim.step(fine_dt)
+        elapsed = 0.0
+    else:
+        top_z, elapsed = float(saved["top_z"]), float(saved["rest_elapsed"])
+        state = {k[6:]: saved[k] for k in saved if k.startswith("state_")}
+        grains = Grains(state["x"], saved["radii"])
+        top = bumpy_layer(top_z, seed + 1, lx, ly)
+        sim = Simulation(cell_scene(grains, mu, mu_pw, bottom, top,
+                                    top_mass=reference_load * float(grains.masses.sum()), lx=lx, ly=ly), fine)
+        sim.load_state_dict(state)
+        if log:
+            log(f"resumed from {ckpt} at t = {elapsed:.0f} of the rest stage")
+    top = bumpy_layer(top_z, seed + 1, lx, ly)
+
+    def save(elapsed_now):
+        if ckpt:
+            arrays = {f"state_{k}": v for k, v in sim.state_dict().items()}
+            with atomic_path(ckpt) as tmp:
+                with open(tmp, "wb") as f:
+                    np.savez(f, digest=np.array(digest), top_z=top_z, rest_elapsed=elapsed_now,
+                             radii=sim.radius, **arrays)
+
+    if rest_max_time > 0.0:
+        if saved is None:
+            save(0.0)
+        if log:
+            log(f"settling to rest at tol {fine_tol:g}, dt {fine_dt:g}")
+        with stop_requests() as stop:
+            rest = settle_to_rest(sim, fine_dt, rest_sink_rate, rest_mean_speed, max_time=rest_max_time,
+                                  log=log, elapsed=elapsed, on_window=save, stop=stop)
+        if log and not rest["rest_reached"]:
+            log(f"  not at rest after {rest_max_time:g} time units: the packing records what it reached")
+    else:  # no rest stage asked for (a packing that is sheared at once, in tests)
+        rest = {"rest_sink_rate": float("nan"), "rest_time": 0.0, "rest_reached": 0,
+                "rest_mean_speed": float(np.sqrt((sim.v**2).sum(1)).mean())}
+    top_pos = top[0] + sim.wall_disp[TOP_WALL]
+    if ckpt and ckpt.exists():
+        ckpt.unlink()
+    return {
+        "positions": sim.x.copy(), "radii": sim.radius.copy(), "velocities": sim.v.copy(),
+        "angular_velocities": sim.w.copy(), "bottom_positions": bottom[0], "bottom_radii": bottom[1],
+        "top_positions": top_pos, "top_radii": top[1], "reference_load": reference_load,
+        "box_lx": lx, "box_ly": ly, **rest,
+    }
+
+
+def _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time, bottom, lx, ly, log):
+    """Deposition, then the top wall laid above the highest grain and a second settling, at
+    coarse settings. Returns the simulation with the top wall and the top layer's height."""
+    coarse = SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0)
     grains = initial_grains(n, seed, lx, ly)
     sim = Simulation(cell_scene(grains, mu, mu_pw, bottom, lx=lx, ly=ly), coarse)
     if log:
         log(f"deposition of {n} grains")
     coarse_settle(sim, coarse_dt, 2.0 * settle_time, 10.0 * settle_time, 1e-3, log)
-
     top_z = float((sim.x[:, 2] + sim.radius).max()) + 0.5 * WALL_DIAMETER + 0.05
     top = bumpy_layer(top_z, seed + 1, lx, ly)
     top_mass = reference_load * float(sim.mass.sum())
@@ -180,23 +266,22 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
     if log:
         log(f"top wall laid at z = {top_z:.2f}, load {top_mass:.0f} m g")
     coarse_settle(sim, coarse_dt, settle_time, 5.0 * settle_time, 1e-3, log)
-    sim.settings = SolverSettings(tol=fine_tol, max_sweeps=10000)
-    for _ in range(fine_steps):
-        sim.step(fine_dt)
-    if rest_max_time > 0.0:
+    return sim, top_z
+
+
+def _read_prepare_checkpoint(ckpt: Path, digest: str, log) -> dict | None:
+    """The checkpoint's arrays, or None when it is for other settings or cannot be read (then
+    it is set aside as ``.corrupt``)."""
+    try:
+        with np.load(ckpt) as d:
+            if str(d["digest"]) != digest:
+                if log:
+                    log(f"ignoring checkpoint {ckpt} (other settings)")
+                return None
+            return {k: d[k] for k in d.files}
+    except Exception as err:  # zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError...
+        aside = ckpt.with_name(ckpt.name + ".corrupt")
+        ckpt.replace(aside)
         if log:
-            log(f"settling to rest at tol {fine_tol:g}, dt {fine_dt:g}")
-        rest = settle_to_rest(sim, fine_dt, rest_sink_rate, rest_mean_speed, max_time=rest_max_time,
-                              log=log)
-        if log and not rest["rest_reached"]:
-            log(f"  not at rest after {rest_max_time:g} time units: the packing records what it reached")
-    else:  # no rest stage asked for (a packing that is sheared at once, in tests)
-        rest = {"rest_sink_rate": float("nan"), "rest_time": 0.0, "rest_reached": 0,
-                "rest_mean_speed": float(np.sqrt((sim.v**2).sum(1)).mean())}
-    top_pos = top[0] + sim.wall_disp[TOP_WALL]
-    return {
-        "positions": sim.x.copy(), "radii": sim.radius.copy(), "velocities": sim.v.copy(),
-        "angular_velocities": sim.w.copy(), "bottom_positions": bottom[0], "bottom_radii": bottom[1],
-        "top_positions": top_pos, "top_radii": top[1], "reference_load": reference_load,
-        "box_lx": lx, "box_ly": ly, **rest,
-    }
+            log(f"checkpoint {ckpt} cannot be read ({type(err).__name__}: {err}); moved to {aside.name}")
+        return None
