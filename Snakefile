@@ -14,6 +14,24 @@ include: "rules/figures.smk"
 include: "rules/studies.smk"
 
 
+# Light rules (seconds, little memory) run where Snakemake runs, not as cluster jobs. The
+# kernels are compiled there too: the cache is keyed by CPU type, and a job on a node of
+# another type compiles its own under the cache's lock (engine/jit.py).
+localrules:
+    all,
+    compile_kernels,
+    combine,
+    regimes,
+    fit,
+    fig1,
+    fig2,
+    fig3,
+    fig4,
+    fig5,
+    accuracy,
+    stability,
+
+
 rule all:
     default_target: True
     input:

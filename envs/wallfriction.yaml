@@ -1,4 +1,8 @@
-# Conda environment for `snakemake --sdm conda`; matches pyproject.toml's dependencies.
+# Conda environment of the workflow's jobs, for `snakemake --sdm conda`: pyproject.toml's
+# runtime dependencies. The package itself is not installed here: every job puts the
+# workflow's own src/ first on PYTHONPATH (rules/common.smk), so the env file works from
+# wherever Snakemake copies it, and the jobs run the code of the checkout they belong to.
+# Snakemake itself (and its report extras) belongs to the environment that runs snakemake.
 name: wallfriction
 channels:
   - conda-forge
@@ -11,12 +15,5 @@ dependencies:
   - xarray>=2024.1
   - netcdf4>=1.6
   - matplotlib>=3.8
-  - snakemake>=8.0
-  - pygments
-  - docutils
-  - jinja2
   - pyyaml>=6.0
   - jsonschema>=4.0
-  - pip
-  - pip:
-      - -e ../

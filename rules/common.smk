@@ -1,8 +1,13 @@
 # Cases, config validation and helpers. Imports only the package's pure-Python workflow module.
 import sys
 
-sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+SRC = str(Path(workflow.basedir) / "src")
+sys.path.insert(0, SRC)
 from wallfriction import workflow as wf  # noqa: E402
+
+# Every job runs this checkout's package (also in a conda env, which does not install it)
+# (Snakemake formats the prefix like a rule's shell: its braces are doubled)
+shell.prefix(f"export PYTHONPATH={SRC}${{{{PYTHONPATH:+:$PYTHONPATH}}}}; ")
 
 wf.validate_config(config)
 CASES = wf.cases(config)

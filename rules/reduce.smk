@@ -15,7 +15,10 @@ rule reduce:
     conda:
         "../envs/wallfriction.yaml"
     resources:
-        mem_mb=2000,
+        # streaming, one sample at a time: 183-213 MB peak at N = 10000, 100-400 samples
+        # (benchmarks/reduce.py), 3-9 s
+        runtime=30,
+        mem_mb=1000,
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 

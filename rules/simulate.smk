@@ -9,13 +9,16 @@ rule compile_kernels:
     conda:
         "../envs/wallfriction.yaml"
     threads: 1
+    resources:
+        runtime=15,
+        mem_mb=1500,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache compile -o {output} 2> {log}"
 
 
 rule prepare:
     input:
-        rules.compile_kernels.output,
+        ancient(rules.compile_kernels.output),
     output:
         "results/prepared/N{n}_seed{seed}.nc",
     params:
@@ -29,6 +32,9 @@ rule prepare:
         "../envs/wallfriction.yaml"
     threads: 1
     resources:
+        # the rest stage, at most preparation.rest_max_time, is checkpointed: a job killed at
+        # its limit resumes (profiles/slurm retries it)
+        runtime=lambda w: wf.prepare_runtime_minutes(config, int(w.n)),
         mem_mb=2000,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache prepare"
@@ -38,9 +44,10 @@ rule prepare:
 rule simulate:
     input:
         packing=PACKING,
-        compiled=rules.compile_kernels.output,
+        compiled=ancient(rules.compile_kernels.output),
     output:
-        "results/raw/{case}.nc",
+        # a day of CPU at paper scale: protected from accidental deletion or overwriting
+        protected("results/raw/{case}.nc"),
     params:
         spec=lambda w: wf.as_json(wf.case_spec(config, w.case)),
         checkpoint="results/checkpoints/{case}.npz",
@@ -53,6 +60,10 @@ rule simulate:
     # the slab-parallel sweep: 1.8x on two threads at N = 10000 (README, "Solver convergence")
     threads: config.get("threads_per_simulation", 1)
     resources:
+        # the cost model's estimate x 2 (`python -m wallfriction estimate`); a job killed at its
+        # limit resumes from its checkpoint when retried
+        runtime=lambda w, threads: wf.simulate_runtime_minutes(config, w.case, threads),
+        # the records of a 100-sample N = 10000 case (about 75 MB) are held in memory
         mem_mb=4000,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"

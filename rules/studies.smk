@@ -6,7 +6,7 @@
 rule accuracy_simulate:
     input:
         packing=lambda w: ACCURACY_RUNS[w.run]["packing"],
-        compiled=rules.compile_kernels.output,
+        compiled=ancient(rules.compile_kernels.output),
     output:
         "results/accuracy/raw/{run}.nc",
     params:
@@ -19,6 +19,8 @@ rule accuracy_simulate:
         "../envs/wallfriction.yaml"
     threads: 1
     resources:
+        # 1000 grains, 10 d of displacement at most (config.yaml's accuracy study): 15-60 min
+        runtime=240,
         mem_mb=2000,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
@@ -36,6 +38,9 @@ rule accuracy_reduce:
         "results/logs/accuracy/reduce_{run}.log",
     conda:
         "../envs/wallfriction.yaml"
+    resources:
+        runtime=30,
+        mem_mb=1000,
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 
@@ -65,7 +70,7 @@ rule stability_point:
     input:
         packing=wf.packing_path(config.get("stability", {}).get("n_grains", 300),
                                 config.get("stability", {}).get("seed", 1)),
-        compiled=rules.compile_kernels.output,
+        compiled=ancient(rules.compile_kernels.output),
     output:
         "results/stability/points/{point}.json",
     params:
@@ -75,6 +80,9 @@ rule stability_point:
     conda:
         "../envs/wallfriction.yaml"
     threads: 1
+    resources:
+        runtime=60,  # 300 steps of a 300-grain packing: minutes, longer at large steps
+        mem_mb=1000,
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache stability-point"
         " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"

@@ -34,3 +34,15 @@ def test_one_process_compiles_the_others_wait(tmp_path):
     # a later process finds the flag in the per-source cache folder and does not compile
     again = subprocess.run([sys.executable, "-c", SCRIPT, str(log)], env=env, capture_output=True, text=True)
     assert again.stdout.strip() == "read"
+
+
+def test_cache_folder_is_keyed_by_sources_and_cpu(tmp_path):
+    """Nodes of different CPU types sharing one cache folder get different subfolders (numba
+    compiles for the host CPU), and so different compile-once flags."""
+    code = ("import numba; from llvmlite import binding; from wallfriction.engine import jit; "
+            "print(numba.config.CACHE_DIR); print(binding.get_host_cpu_name()); print(jit.source_digest())")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    folder, cpu, digest = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                         text=True, check=True).stdout.split()
+    assert os.path.dirname(folder) == str(tmp_path)
+    assert os.path.basename(folder) == f"src-{digest}-{cpu}"

@@ -87,3 +87,24 @@ def test_cli_reports_bad_scene(tmp_path, capsys):
     assert main(["run-scene", str(bad), "--steps", "1", "--dt", "1e-3", "-o", str(tmp_path / "o.nc")]) == 1
     assert "grains.radii" in capsys.readouterr().err
     assert not (tmp_path / "o.nc").exists()
+
+
+@pytest.mark.parametrize("content,message", [
+    ("grains: {positions: [[0, 0, 1], [2, 0, 1]], radii: [0.5, -0.5]}\n",
+     r"bad\.yaml: grains\.radii\.1: -0\.5 is less than or equal to the minimum of 0"),
+    ("grains: {positions: [[0, 0, 1], [0, 0, 1]], radii: 0.5}\n",
+     r"bad\.yaml: grains 0 and 1: same centre \[0\.0, 0\.0, 1\.0\] \(coincident grains\)"),
+    ("grains: {positions: [[0, 0, 1]], radii: 0.5\nwalls: [\n", r"bad\.yaml: not valid YAML at line 2"),
+    (b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", r"bad\.yaml: not a text file"),
+    ("- 1\n- 2\n", r"bad\.yaml: a scene file is a YAML mapping"),
+    ("grains: {positions: [[0, 0, 1]], radii: 0.5}\nsolver: {omega: 1.5}\n",
+     r"bad\.yaml: solver: solver setting momentum > 0 cannot be combined"),
+])
+def test_scene_file_errors_are_one_line_naming_file_and_item(tmp_path, capsys, content, message):
+    """Each error is one line naming the file, the key or index and the value; no traceback."""
+    bad = tmp_path / "bad.yaml"
+    (bad.write_bytes if isinstance(content, bytes) else bad.write_text)(content)
+    assert main(["run-scene", str(bad), "--steps", "1", "--dt", "1e-3", "-o", str(tmp_path / "o.nc")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert __import__("re").search(message, err), err

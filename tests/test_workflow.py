@@ -38,6 +38,14 @@ def test_case_ids_are_readable():
      r"simulate\.production_displacement: case V0\.1_M0\.2_mu0\.05 would have 5 samples, fewer than "
      r"reduce\.n_blocks = 10"),
     (lambda c: c["simulate"].update(on_failed_balance="ignore"), r"simulate\.on_failed_balance"),
+    # errors that used to come only at run time, now at parse time with the key
+    (lambda c: c["figures"].update(velocity_group={"V": 3, "M": 0.2}),
+     r"figures\.velocity_group: V = 3, M = 0\.2 matches no configured case"),
+    (lambda c: c["figures"]["pdf_cases"].append({"V": 1, "M": 5, "mu_pw": 0.1}),
+     r"figures\.pdf_cases\.2: V1_M5_mu0\.1 is not a configured case"),
+    (lambda c: c.update(n_grains=1000), r"n_grains: 1000 grains make a bed of about 4\.4 d"),
+    (lambda c: c["cases"].append({"V": 1.0000001, "M": 0.2, "mu_pw": 0.3}),
+     r"cases\.16: case V1_M0\.2_mu0\.3 is configured twice: case ids keep 6 significant digits"),
 ])
 def test_bad_configs_are_refused(edit, message):
     config = _config()
@@ -322,3 +330,34 @@ def test_reduced_config_runs_end_to_end(tmp_path):
     for ext in ("pdf", "png"):
         first = (tmp_path / f"results/figures/fig2.{ext}").read_bytes()
         assert first == again.with_suffix(f".{ext}").read_bytes()
+
+
+def test_conda_env_matches_the_runtime_dependencies():
+    """envs/wallfriction.yaml lists pyproject's runtime dependencies (conda names), and neither
+    installs the package from a relative path (Snakemake copies the file elsewhere) nor
+    Snakemake itself (the jobs get this checkout's src/ on PYTHONPATH from rules/common.smk)."""
+    import re
+    import tomllib
+
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    names = {re.split(r"[<>=\[ ]", d)[0].lower() for d in deps} - {"snakemake"}
+    env = yaml.safe_load((ROOT / "envs/wallfriction.yaml").read_text())["dependencies"]
+    conda = {re.split(r"[<>= ]", d)[0].lower() for d in env if isinstance(d, str)}
+    assert names <= conda | {"netcdf4"} and "netcdf4" in conda
+    assert not any(isinstance(d, dict) for d in env), "no pip section: nothing installed from a path"
+    assert "snakemake" not in conda
+    assert "PYTHONPATH" in (ROOT / "rules/common.smk").read_text()
+
+
+def test_the_wheel_carries_the_schemas(tmp_path):
+    """The built wheel holds both schemas (the config's YAML one was missing)."""
+    import sys
+    import zipfile
+
+    res = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path),
+                          str(ROOT)], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    (wheel,) = tmp_path.glob("wallfriction-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    for schema in ("config.schema.yaml", "scene.schema.json"):
+        assert f"wallfriction/schemas/{schema}" in names

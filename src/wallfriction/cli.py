@@ -37,6 +37,30 @@ def _run_scene(args) -> int:
     return 0
 
 
+def _estimate(args) -> int:
+    """The cost model's estimate per case and in total, before anything runs."""
+    from wallfriction import workflow as wf
+
+    config = wf.load_config(args.configfile)
+    try:
+        wf.validate_config(config)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    rows = [wf.case_cost(config, cid) for cid in wf.cases(config)]
+    threads = rows[0]["threads"]
+    print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}")
+    for r in rows:
+        print(f"{r['case']:<20} {r['steps']:>9} {r['seconds_per_step']:>7.3f} {r['hours']:>8.2f} "
+              f"{wf.simulate_runtime_minutes(config, r['case']):>20}")
+    total = sum(r["hours"] for r in rows)
+    prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
+    print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "
+          f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the packing's "
+          f"preparation, up to {prep:.2g} hours on one thread (cost model: wallfriction/workflow.py)")
+    return 0
+
+
 def _scene_schema(args) -> int:
     from wallfriction.scenes.scenefile import scene_schema
 
@@ -326,6 +350,10 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", required=True, help="NetCDF file to write")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(func=_run_scene)
+    p = sub.add_parser("estimate", help="the cost model's hours per case and in total (nothing runs)")
+    p.add_argument("--configfile", nargs="+", default=["config.yaml"],
+                   help="config files, merged as Snakemake merges them (default: config.yaml)")
+    p.set_defaults(func=_estimate)
     p = sub.add_parser("scene-schema", help="print the JSON schema of scene files")
     p.set_defaults(func=_scene_schema)
     p = sub.add_parser("compile", help="compile and cache the numba kernels")

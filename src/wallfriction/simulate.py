@@ -37,6 +37,7 @@ from wallfriction import observe
 from wallfriction.engine import Simulation, SimulationError, SolverSettings
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
+from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
@@ -248,24 +249,13 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
 
 def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
     """Load a checkpoint into ``sim``; returns its records, or None (start from the packing)
-    when it is for other settings or cannot be read. An unreadable one (truncated, empty, not
-    a checkpoint) is set aside as ``<name>.corrupt`` with one log line, so that reruns do not
-    trip on it again."""
-    try:
-        with np.load(ckpt) as d:
-            if str(d["digest"]) != spec.digest():
-                log(f"{spec.case}: ignoring checkpoint {ckpt} (other settings)")
-                return None
-            state = {k[6:]: d[k] for k in d.files if k.startswith("state_")}
-            rec = Records.from_arrays(d)
-            sim.load_state_dict(state)
-            return rec
-    except Exception as err:  # zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError...
-        aside = ckpt.with_name(ckpt.name + ".corrupt")
-        ckpt.replace(aside)
-        log(f"{spec.case}: checkpoint {ckpt} cannot be read ({type(err).__name__}: {err}); "
-            f"moved to {aside.name}, starting from the packing")
-        return None
+    when it is for other settings or cannot be read (io/checkpoint.py: set aside as .corrupt)."""
+    def load(d):
+        rec = Records.from_arrays(d)
+        sim.load_state_dict({k[6:]: v for k, v in d.items() if k.startswith("state_")})
+        return rec
+
+    return read_checkpoint(ckpt, spec.digest(), spec.case, log, load)
 
 
 def potential_energy(sim: Simulation) -> float:

@@ -11,6 +11,24 @@ def first_schema_error(schema: dict, data) -> str | None:
     errors = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
     if not errors:
         return None
-    err = errors[0]
+    # "not valid under any of the given schemas" (oneOf, anyOf) names no index: descend to the
+    # alternative that fits best (for a list of radii, the item that is not > 0)
+    err = jsonschema.exceptions.best_match([errors[0]])
     path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
     return f"{path}: {err.message}"
+
+
+def first_nonfinite(data, path=()) -> str | None:
+    """``'path.to.key: nan is not a finite number'`` for the first NaN or infinity in a nested
+    document, or None. JSON Schema cannot say it: every comparison with NaN is false, so
+    ``minimum`` and ``maximum`` let NaN through (and YAML reads .nan and .inf)."""
+    import math
+
+    if isinstance(data, float) and not math.isfinite(data):
+        return f"{'.'.join(str(p) for p in path) or '(top level)'}: {data} is not a finite number"
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for k, v in items:
+        message = first_nonfinite(v, path + (k,))
+        if message:
+            return message
+    return None

@@ -23,12 +23,17 @@ def case_id(V: float, M: float, mu_pw: float) -> str:
 
 def cases(config: dict) -> dict:
     """Case id -> {V, M, mu_pw} for every configured case, in config order."""
-    out = {}
-    for c in config["cases"]:
+    out, index = {}, {}
+    for k, c in enumerate(config["cases"]):
         cid = case_id(c["V"], c["M"], c["mu_pw"])
         if cid in out:
-            raise ValueError(f"case {cid} is configured twice")
+            j = index[cid]
+            same = all(float(c[q]) == out[cid][q] for q in ("V", "M", "mu_pw"))
+            why = "" if same else (": case ids keep 6 significant digits, so cases must differ in them "
+                                   f"(cases.{j} {config['cases'][j]}, cases.{k} {c})")
+            raise ValueError(f"config: cases.{k}: case {cid} is configured twice{why}")
         out[cid] = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
+        index[cid] = k
     return out
 
 
@@ -79,15 +84,47 @@ def check_settings(config: dict) -> None:
                              "least 2 are needed for an uncertainty)")
 
 
+# Grains per d of bed height in the paper's 20 d x 10 d box: n = phi / (pi/6 <d^3>) = 1.13 per
+# d^3 at phi = 0.6 (diameters uniform on [0.9, 1.1] d, <d^3> = 1.01), times 200 d^2.
+GRAINS_PER_D_OF_HEIGHT = 227.0
+
+
+def check_figures(config: dict) -> None:
+    """The figures' case selections match configured cases, and the bed is tall enough for
+    slices beyond the fit's wall margin (ValueError naming the key)."""
+    fig = config.get("figures", {})
+    group = fig.get("velocity_group", DEFAULT_VELOCITY_GROUP)
+    if not matching_cases(config, **group):
+        raise ValueError(f"config: figures.velocity_group: V = {fmt(group['V'])}, M = {fmt(group['M'])} "
+                         "matches no configured case (figures 1 and 2 show its mu_pw)")
+    for k, c in enumerate(fig.get("pdf_cases", DEFAULT_PDF_CASES)):
+        if not matching_cases(config, **c):
+            raise ValueError(f"config: figures.pdf_cases.{k}: {case_id(c['V'], c['M'], c['mu_pw'])} is "
+                             "not a configured case (figure 3 shows it)")
+    height = config["n_grains"] / GRAINS_PER_D_OF_HEIGHT
+    margin = float(config.get("fit", {}).get("wall_margin", 3.0))
+    width = float(config.get("reduce", {}).get("width", 2.0))
+    if height - 2.0 * margin < width:
+        raise ValueError(f"config: n_grains: {config['n_grains']} grains make a bed of about {height:.1f} d, "
+                         f"too thin for one {width:g} d slice farther than fit.wall_margin = {margin:g} d "
+                         "from both bumpy walls (figures 4 and 5 and the fit use only those)")
+
+
 def validate_config(config: dict) -> None:
     """Raise ValueError naming the key path of the first problem."""
-    from wallfriction.validation import first_schema_error
+    from wallfriction.validation import first_nonfinite, first_schema_error
 
-    message = first_schema_error(config_schema(), config)
+    message = first_schema_error(config_schema(), config) or first_nonfinite(config)
     if message:
         raise ValueError(f"config: {message}")
     cases(config)
     check_settings(config)
+    check_figures(config)
+
+
+# The paper's choices, when the config's figures section does not say
+DEFAULT_VELOCITY_GROUP = {"V": 10, "M": 0.2}
+DEFAULT_PDF_CASES = [{"V": 1, "M": 0.2, "mu_pw": 0.1}, {"V": 1, "M": 0.2, "mu_pw": 0.3}]
 
 
 def matching_cases(config: dict, **values) -> list[str]:
@@ -104,10 +141,10 @@ def figure_cases(config: dict, number: int) -> list[str]:
     4 and 5 every case."""
     fig = config.get("figures", {})
     if number in (1, 2):
-        return matching_cases(config, **fig.get("velocity_group", {"V": 10, "M": 0.2}))
+        return matching_cases(config, **fig.get("velocity_group", DEFAULT_VELOCITY_GROUP))
     if number == 3:
         picked = []
-        for c in fig.get("pdf_cases", [{"V": 1, "M": 0.2, "mu_pw": 0.1}, {"V": 1, "M": 0.2, "mu_pw": 0.3}]):
+        for c in fig.get("pdf_cases", DEFAULT_PDF_CASES):
             picked += matching_cases(config, **c)
         return picked
     return list(cases(config))
@@ -234,3 +271,74 @@ def stability_spec(config: dict, pid: str) -> dict:
     settings = {k: p[k] for k in STABILITY_FACTORS}
     return {"spec": spec, "overlap": p["overlap"], "changed": p["changed"], "steps": steps,
             "settings": settings}
+
+
+# -- cost model (cluster resources and the `estimate` command) ------------------------------------
+# Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (README, "Benchmarks
+# and cost" and "Solver convergence"): 449 sweeps per step, 0.45 s per step on one thread, 0.26 s
+# on two (1.72x); M~ = 2 needs 557 sweeps. Sweeps grow as the bed height^0.5 (so N^0.5 at a
+# fixed box) and a sweep's cost as N.
+SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
+SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
+TWO_THREAD_SPEEDUP = 1.72
+
+
+def sweeps_per_step(n: int, M: float, max_sweeps: int) -> float:
+    base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
+    return min(base * (n / 10000) ** 0.5, float(max_sweeps))
+
+
+def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:
+    """The cost model's estimate for one case: steps, seconds per step and wall hours on
+    ``threads`` (default: the config's ``threads_per_simulation``)."""
+    c = cases(config)[cid]
+    sim = config["simulate"]
+    _, warm, prod, _ = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
+                                 sim["warmup_displacement"], sim["production_displacement"],
+                                 sim["sample_displacement"])
+    n = int(config["n_grains"])
+    threads = int(threads or config.get("threads_per_simulation", 1))
+    step = sweeps_per_step(n, c["M"], config["solver"]["max_sweeps"]) * n * SWEEP_SECONDS_PER_GRAIN
+    step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
+    steps = warm + prod
+    return {"case": cid, "steps": steps, "seconds_per_step": step, "hours": steps * step / 3600.0,
+            "threads": threads}
+
+
+def simulate_runtime_minutes(config: dict, cid: str, threads: int | None = None, safety: float = 2.0) -> int:
+    """SLURM ``runtime`` of a simulate job: the model's estimate times ``safety`` (the model is
+    good to about 30 % on the cases it was measured on; a V~ = 10 or a plug case can need more
+    sweeps), at least 10 minutes. A job killed at its limit resumes from its checkpoint."""
+    return max(10, int(60.0 * safety * case_cost(config, cid, threads)["hours"]) + 1)
+
+
+def load_config(paths) -> dict:
+    """Config files merged as Snakemake's --configfile does: dicts recursively, lists replaced."""
+    import yaml
+
+    def merge(a, b):
+        for k, v in b.items():
+            if isinstance(v, dict) and isinstance(a.get(k), dict):
+                merge(a[k], v)
+            else:
+                a[k] = v
+
+    config: dict = {}
+    for path in paths:
+        with open(path) as f:
+            merge(config, yaml.safe_load(f) or {})
+    return config
+
+
+def prepare_runtime_minutes(config: dict, n: int, safety: float = 2.0) -> int:
+    """SLURM ``runtime`` of a prepare job: deposition and settling (measured: 104 s at
+    N = 10000, 20 s at 1000, so 0.02 s per grain with margin), then at most
+    30 time units of the rest stage (beds came to rest after 13 and 22; ``rest_max_time`` caps
+    it), whose steps cost about 2.5x a sheared step of the model while the bed compacts
+    (measured at N = 1000: 36 ms against 14), times ``safety``. The rest stage is checkpointed,
+    so a job killed at its limit resumes when retried."""
+    prep = config["preparation"]
+    step = sweeps_per_step(n, 0.2, 10000) * n * SWEEP_SECONDS_PER_GRAIN * 2.5
+    rest_steps = min(30.0, float(prep.get("rest_max_time", 100.0))) / float(prep["fine_dt"])
+    seconds = 0.02 * n + (rest_steps + prep["fine_steps"]) * step
+    return max(10, int(safety * seconds / 60.0) + 1)

@@ -7,7 +7,8 @@ project-local folder when several processes may compile at once.
 numba's cache checks a kernel's own source file, not the kernels it calls: after an edit of a
 callee, a cached caller can run stale machine code (it crashed with a segmentation fault here).
 So when a cache folder is set, the kernels are cached in a subfolder named after a hash of the
-package's sources: any edit of the package starts a fresh cache.
+package's sources and the host CPU's name (:func:`cache_key`): any edit of the package starts
+a fresh cache, and nodes of different CPU types never share one.
 
 A second trap (numba issue 8578, open): a cached serial kernel that calls a parallel one (the
 solvers calling nlgs.sweep_slabs or momentum._extrapolate) does not start numba's thread pool
@@ -45,8 +46,18 @@ def source_digest() -> str:
     return h.hexdigest()[:12]
 
 
+def cache_key() -> str:
+    """Subfolder of the cache: the package's sources and the CPU the code is compiled for.
+    numba compiles for the host CPU, so a cache folder shared by cluster nodes of different CPU
+    types would otherwise hold one type's machine code under another's compile-once flag."""
+    from llvmlite import binding
+
+    cpu = "".join(c if c.isalnum() or c in "-_" else "_" for c in binding.get_host_cpu_name())
+    return f"src-{source_digest()}-{cpu}"
+
+
 if numba.config.CACHE_DIR and not os.path.basename(str(numba.config.CACHE_DIR)).startswith("src-"):
-    numba.config.CACHE_DIR = os.path.join(numba.config.CACHE_DIR, f"src-{source_digest()}")
+    numba.config.CACHE_DIR = os.path.join(numba.config.CACHE_DIR, cache_key())
 
 
 def kernel(fn):

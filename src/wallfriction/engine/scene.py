@@ -230,6 +230,13 @@ class Scene:
     def _check_geometry(self):
         pos = self.grains.positions
         cutoff = 2.0 * self.max_radius
+        if len(pos) > 1:  # coincident centres have no contact normal (the step would make NaN)
+            from scipy.spatial import cKDTree
+
+            close = cKDTree(pos).query_pairs(1e-9 * float(self.grains.radii.min()), output_type="ndarray")
+            if len(close):
+                a, b = sorted(int(k) for k in close[0])
+                raise SceneError(f"grains {a} and {b}: same centre {pos[a].tolist()} (coincident grains)")
         for a in range(3):
             length = self.box_lengths[a]
             if length == 0.0:

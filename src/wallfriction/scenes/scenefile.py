@@ -16,7 +16,7 @@ import yaml
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, SceneError, SolverSettings
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
-from wallfriction.validation import first_schema_error
+from wallfriction.validation import first_nonfinite, first_schema_error
 
 
 def scene_schema() -> dict:
@@ -26,7 +26,7 @@ def scene_schema() -> dict:
 
 def validate_scene_dict(data, source: str = "scene") -> None:
     """Raise SceneError naming the key path of the first schema violation."""
-    message = first_schema_error(scene_schema(), data)
+    message = first_schema_error(scene_schema(), data) or first_nonfinite(data)
     if message:
         raise SceneError(f"{source}: {message}")
 
@@ -34,14 +34,33 @@ def validate_scene_dict(data, source: str = "scene") -> None:
 def load_scene(path) -> tuple[Scene, SolverSettings, dict, str]:
     """Read a scene file. Returns (scene, solver settings, run defaults, the file's text)."""
     path = Path(path)
-    text = path.read_text()
-    data = yaml.safe_load(text)
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text file (a scene file is YAML)") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise SceneError(f"{path}: not valid YAML{where}: {problem}") from None
+    if not isinstance(data, dict):
+        raise SceneError(f"{path}: a scene file is a YAML mapping of keys (grains, walls, ...), "
+                         f"got {type(data).__name__}")
     scene, settings, run = scene_from_dict(data, source=str(path))
     return scene, settings, run, text
 
 
 def scene_from_dict(data, source: str = "scene"):
     validate_scene_dict(data, source)
+    try:
+        return _build(data)
+    except SceneError as err:  # a geometry check: name the file too
+        raise SceneError(f"{source}: {err}") from None
+
+
+def _build(data):
     periodic = data.get("periodic", {})
     scene = Scene(
         grains=_grains(data["grains"]),
@@ -52,7 +71,10 @@ def scene_from_dict(data, source: str = "scene"):
         walls=[_wall(w, periodic) for w in data.get("walls", [])],
         grain_friction=data.get("grain_friction", 0.5),
     )
-    settings = SolverSettings(**data.get("solver", {}))
+    try:
+        settings = SolverSettings(**data.get("solver", {}))
+    except ValueError as err:  # a setting out of range (the schema checks types)
+        raise SceneError(f"solver: {err}") from None
     return scene, settings, dict(data.get("run", {}))
 
 
@@ -70,8 +92,9 @@ def _grains(spec) -> Grains:
         lat = spec["lattice"]
         dmin, dmax = _diameter_range(lat["diameter"])
         try:
-            pos, radii = lattice_grains(lat["origin"], lat["counts"], lat["spacing"], dmin, dmax,
-                                        lat.get("jitter", 0.0), lat.get("seed", 0))
+            # JSON Schema's integers include 5.0: make them Python ints
+            pos, radii = lattice_grains(lat["origin"], [int(c) for c in lat["counts"]], lat["spacing"],
+                                        dmin, dmax, lat.get("jitter", 0.0), int(lat.get("seed", 0)))
         except ValueError as err:
             raise SceneError(f"grains.lattice: {err}") from None
         return Grains(pos, radii, **kwargs)
@@ -83,12 +106,15 @@ def _wall(spec, periodic) -> RigidWall:
     sph = spec["spheres"]
     if "layer" in sph:
         lay = sph["layer"]
-        pos, radii = sphere_layer(
-            lay["origin"], lay["size"], lay["diameter"], kind=lay.get("kind", "random"),
-            spacing=lay.get("spacing"), z_jitter=lay.get("z_jitter", 0.0), seed=lay.get("seed", 0),
-            periodic=(periodic.get("x", 0.0), periodic.get("y", 0.0)), hole=lay.get("hole"),
-            min_distance=lay.get("min_distance"),
-        )
+        try:
+            pos, radii = sphere_layer(
+                lay["origin"], lay["size"], lay["diameter"], kind=lay.get("kind", "random"),
+                spacing=lay.get("spacing"), z_jitter=lay.get("z_jitter", 0.0), seed=int(lay.get("seed", 0)),
+                periodic=(periodic.get("x", 0.0), periodic.get("y", 0.0)), hole=lay.get("hole"),
+                min_distance=lay.get("min_distance"),
+            )
+        except ValueError as err:
+            raise SceneError(f"wall {spec['name']!r}: spheres.layer: {err}") from None
         if len(pos) == 0:
             raise SceneError(f"wall {spec['name']!r}: the layer has no spheres")
     else:

@@ -29,6 +29,7 @@ import numpy as np
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
 from wallfriction.io.atomic import atomic_path
+from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
 
 LX, LY = 20.0, 10.0
@@ -196,7 +197,7 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
     ckpt = Path(checkpoint) if checkpoint else None
     bottom = bumpy_layer(BOTTOM_Z, seed, lx, ly)
     fine = SolverSettings(tol=fine_tol, max_sweeps=10000)
-    saved = _read_prepare_checkpoint(ckpt, digest, log) if ckpt and ckpt.exists() else None
+    saved = read_checkpoint(ckpt, digest, "prepare", log) if ckpt and ckpt.exists() else None
     if saved is None:
         sim, top_z = _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
                                       bottom, lx, ly, log)
@@ -267,21 +268,3 @@ def _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
         log(f"top wall laid at z = {top_z:.2f}, load {top_mass:.0f} m g")
     coarse_settle(sim, coarse_dt, settle_time, 5.0 * settle_time, 1e-3, log)
     return sim, top_z
-
-
-def _read_prepare_checkpoint(ckpt: Path, digest: str, log) -> dict | None:
-    """The checkpoint's arrays, or None when it is for other settings or cannot be read (then
-    it is set aside as ``.corrupt``)."""
-    try:
-        with np.load(ckpt) as d:
-            if str(d["digest"]) != digest:
-                if log:
-                    log(f"ignoring checkpoint {ckpt} (other settings)")
-                return None
-            return {k: d[k] for k in d.files}
-    except Exception as err:  # zipfile.BadZipFile, EOFError, KeyError, ValueError, OSError...
-        aside = ckpt.with_name(ckpt.name + ".corrupt")
-        ckpt.replace(aside)
-        if log:
-            log(f"checkpoint {ckpt} cannot be read ({type(err).__name__}: {err}); moved to {aside.name}")
-        return None

@@ -1,0 +1,3 @@
+from wallfriction.cli import main
+
+raise SystemExit(main())

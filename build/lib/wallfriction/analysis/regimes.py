@@ -1,0 +1,56 @@
+"""Regime of a case from its sidewall velocity profile (the paper's A, B, C).
+
+Let u(z) = v_x(z) / V on the slices, u_b its value in the lowest slice, u_t in the highest,
+and D(z) = (u_b - u(z)) / (u_b - u_t) the share of the velocity variation reached at height z.
+The shear zone holds 99 % of the variation: it spans from z_lo, where D first exceeds 0.005,
+to z_hi, where D first exceeds 0.995. With H the height of the profile:
+
+- A (shear localised at the bottom, creep above): z_hi <= 0.5 H;
+- B (plug moving with the bottom wall, shear near the top): z_lo >= 0.5 H;
+- C (central plug, two shear zones): a plug in the middle, i.e. slices covering at least
+  ``plug_fraction`` H over which D changes by less than ``plug_tolerance``, at a level
+  0.1 < D < 0.9, with shear on both sides;
+- ambiguous: none of these (for instance a linear profile), or u_b - u_t < 0.05 (no flow).
+
+Slices with no sidewall grains are ignored. The thresholds are parameters, kept with the result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+THRESHOLDS = {"zone": 0.005, "plug_fraction": 0.2, "plug_tolerance": 0.05, "min_variation": 0.05}
+
+
+def classify(z, u, thresholds=None) -> tuple[str, dict]:
+    """Regime label ('A', 'B', 'C' or 'ambiguous') and the numbers it was decided on."""
+    th = dict(THRESHOLDS, **(thresholds or {}))
+    z = np.asarray(z, float)
+    u = np.asarray(u, float)
+    ok = np.isfinite(u)
+    z, u = z[ok], u[ok]
+    info = {"u_bottom": float(u[0]) if len(u) else np.nan, "u_top": float(u[-1]) if len(u) else np.nan}
+    if len(u) < 4 or u[0] - u[-1] < th["min_variation"]:
+        return "ambiguous", info
+    D = (u[0] - u) / (u[0] - u[-1])
+    z0, H = z[0], z[-1] - z[0]
+    z_lo = z[np.argmax(D > th["zone"])]
+    z_hi = z[np.argmax(D > 1.0 - th["zone"])]
+    info.update(z_lo=float(z_lo), z_hi=float(z_hi), height=float(H))
+    if z_hi - z0 <= 0.5 * H:
+        return "A", info
+    if z_lo - z0 >= 0.5 * H:
+        return "B", info
+    # a plug: the longest run of slices whose D stays within plug_tolerance
+    best = (0.0, 0, 0)
+    for i in range(len(D)):
+        for j in range(i + 1, len(D)):
+            if D[i:j + 1].max() - D[i:j + 1].min() > th["plug_tolerance"]:
+                break
+            best = max(best, (z[j] - z[i], i, j))
+    length, i, j = best
+    level = float(D[i:j + 1].mean())
+    info.update(plug_length=float(length), plug_level=float(level))
+    if length >= th["plug_fraction"] * H and 0.1 < level < 0.9 and i > 0 and j < len(D) - 1:
+        return "C", info
+    return "ambiguous", info

@@ -1,0 +1,71 @@
+"""The scaling of wall friction: mu_w / mu_pw = x^B / (A + x^B), with x = v_x / sqrt(T_x).
+
+Nonlinear least squares over every selected (case, slice) point, bootstrap confidence intervals
+over cases (cases resampled with replacement and refitted, so that the correlation between the
+slices of one case is respected), the residual scatter, and the linearised form of figure 5's
+inset: y / (1 - y) = x^B / A, a straight line of slope B on log-log axes.
+
+Selected slices: finite values; at least ``min_contacts`` sidewall contacts per sample; not
+within ``wall_margin`` of the bumpy walls (their roughness perturbs the first layers); and
+0 < y < 1 (the law only spans that range; points outside are reported as rejected).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+SELECTION = {"min_contacts": 5.0, "wall_margin": 3.0}
+
+
+def law(x, A, B):
+    xb = np.power(np.maximum(x, 1e-300), B)
+    return xb / (A + xb)
+
+
+def select(z, z_top, x, y, n_contacts, selection=None):
+    sel = dict(SELECTION, **(selection or {}))
+    ok = np.isfinite(x) & np.isfinite(y) & (x > 0)
+    ok &= n_contacts >= sel["min_contacts"]
+    ok &= (z >= sel["wall_margin"]) & (z <= z_top - sel["wall_margin"])
+    in_range = (y > 0) & (y < 1)
+    return ok & in_range, ok & ~in_range
+
+
+def fit(x, y, p0=(1.0, 1.5)):
+    """Least-squares (A, B) and the rms residual."""
+    (A, B), _ = curve_fit(law, x, y, p0=p0, bounds=([1e-6, 0.05], [1e3, 10.0]), maxfev=20000)
+    resid = y - law(x, A, B)
+    return float(A), float(B), float(np.sqrt(np.mean(resid**2)))
+
+
+def bootstrap(groups, n_boot=500, seed=0, p0=(1.0, 1.5)):
+    """Percentile intervals of (A, B) from resampling the groups (cases) with replacement.
+
+    ``groups`` is a list of (x, y) arrays, one per case.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n_boot):
+        pick = rng.integers(0, len(groups), len(groups))
+        x = np.concatenate([groups[k][0] for k in pick])
+        y = np.concatenate([groups[k][1] for k in pick])
+        if len(x) < 3:
+            continue
+        try:
+            A, B, _ = fit(x, y, p0)
+        except RuntimeError:
+            continue
+        out.append((A, B))
+    out = np.array(out)
+    return {
+        "A_ci95": np.percentile(out[:, 0], [2.5, 97.5]).tolist(),
+        "B_ci95": np.percentile(out[:, 1], [2.5, 97.5]).tolist(),
+        "A_std": float(out[:, 0].std(ddof=1)), "B_std": float(out[:, 1].std(ddof=1)),
+        "n_boot": int(len(out)),
+    }
+
+
+def linearised(x, y):
+    """(log x, log(y / (1 - y))): slope B and intercept -log A for the inset of figure 5."""
+    return np.log(x), np.log(y / (1.0 - y))

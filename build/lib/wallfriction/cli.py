@@ -1,0 +1,444 @@
+"""Command line: ``python -m wallfriction <command> ...`` (one subcommand per workflow step)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+
+def _run_scene(args) -> int:
+    from wallfriction.engine import Simulation
+    from wallfriction.io.scene_run import run_scene
+    from wallfriction.scenes.scenefile import load_scene
+
+    scene, settings, run, text = load_scene(args.scene)
+    dt = args.dt if args.dt is not None else run.get("dt")
+    steps = args.steps if args.steps is not None else run.get("steps")
+    every = args.sample_every
+    if every is None:
+        every = run.get("sample_every", max(1, (steps or 1) // 10))
+    if dt is None or steps is None:
+        print("error: give --dt and --steps (or run.dt and run.steps in the scene file)", file=sys.stderr)
+        return 2
+    if dt <= 0 or steps < 1 or every < 1:
+        print("error: --dt must be > 0, --steps and --sample-every >= 1", file=sys.stderr)
+        return 2
+    sim = Simulation(scene, settings)
+    log = (lambda s: print(s, file=sys.stderr)) if not args.quiet else None
+    ds = run_scene(sim, steps, dt, every, args.output, log=log,
+                   attrs={"scene_file": str(args.scene), "scene_yaml": text,
+                          "solver_settings": json.dumps(settings.__dict__)})
+    not_conv = int((ds["converged"] == 0).sum())
+    print(f"wrote {args.output}: {ds.sizes['sample']} samples, {steps} steps, "
+          f"{not_conv} non-converged steps, median sweeps {float(ds['sweeps'].median()):.0f}",
+          file=sys.stderr)
+    return 0
+
+
+def _estimate(args) -> int:
+    """The cost model's estimate per case and in total, before anything runs."""
+    from wallfriction import workflow as wf
+
+    config = wf.load_config(args.configfile)
+    try:
+        wf.validate_config(config)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    rows = [wf.case_cost(config, cid) for cid in wf.cases(config)]
+    threads = rows[0]["threads"]
+    print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}")
+    for r in rows:
+        print(f"{r['case']:<20} {r['steps']:>9} {r['seconds_per_step']:>7.3f} {r['hours']:>8.2f} "
+              f"{wf.simulate_runtime_minutes(config, r['case']):>20}")
+    total = sum(r["hours"] for r in rows)
+    prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
+    print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "
+          f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the packing's "
+          f"preparation, up to {prep:.2g} hours on one thread (cost model: wallfriction/workflow.py)")
+    return 0
+
+
+def _scene_schema(args) -> int:
+    from wallfriction.scenes.scenefile import scene_schema
+
+    print(json.dumps(scene_schema(), indent=2))
+    return 0
+
+
+def _log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _prepare(args) -> int:
+    import numpy as np
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.scenes.shear_cell import prepare_packing
+
+    spec = json.loads(args.spec)
+    p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, checkpoint=args.checkpoint, **spec)
+    ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in p.items()})
+    ds.attrs.update(provenance_attrs(packing_spec=args.spec))
+    # what the rest criterion reached (settle_to_rest), also as attributes for a quick look
+    ds.attrs.update({k: p[k] for k in p if k.startswith("rest_")})
+    with atomic_path(args.output) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4")
+    _log(f"wrote {args.output}")
+    return 0
+
+
+def _dims(name, value):
+    import numpy as np
+
+    shape = np.shape(value)
+    base = {"positions": "grain", "radii": "grain", "velocities": "grain", "angular_velocities": "grain",
+            "bottom_positions": "bottom_sphere", "bottom_radii": "bottom_sphere",
+            "top_positions": "top_sphere", "top_radii": "top_sphere"}.get(name)
+    if base is None:
+        return ()
+    return (base, "xyz")[: len(shape)]
+
+
+def _simulate(args) -> int:
+    import xarray as xr
+
+    from wallfriction.simulate import CaseSpec, run_case
+
+    spec = json.loads(args.spec)
+    options = {k: spec.pop(k) for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
+               if k in spec}
+    case = CaseSpec(**spec)
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    run_case(case, packing, args.output, checkpoint=args.checkpoint, log=_log,
+             provenance={"packing": str(args.packing)}, **options)
+    return 0
+
+
+def _compile(args) -> int:
+    """Write the flag file: main() has compiled every kernel (engine/warmup.py) if this cache
+    folder did not have them yet, so that parallel jobs only read the cache."""
+    from pathlib import Path
+
+    import numba
+
+    folder = numba.config.CACHE_DIR or "numba's default cache"
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.output).write_text(f"numba kernels compiled in {folder}\n")
+    return 0
+
+
+def _reduce(args) -> int:
+    import netCDF4
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.reduce.combine import encoding
+    from wallfriction.reduce.profiles import reduce_case
+
+    opts = json.loads(args.spec)
+    # Memory is bounded by one sample only if neither xarray (cache=False: no whole-variable
+    # copy on first access) nor HDF5 (its per-variable chunk cache, 64 MiB by default here,
+    # keeps every decompressed sample it has read) holds on to what was read.
+    netCDF4.set_chunk_cache(4 * 2**20)
+    with xr.open_dataset(args.raw, engine="netcdf4", cache=False) as raw:
+        out = reduce_case(raw, **opts)
+    out.attrs.update(provenance_attrs(raw=str(args.raw), reduce_spec=args.spec))
+    with atomic_path(args.output) as tmp:
+        out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
+    return 0
+
+
+def _combine(args) -> int:
+    from pathlib import Path
+
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.reduce.combine import combine, encoding
+
+    per_case = {}
+    for path in args.profiles:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            per_case[Path(path).stem] = ds.load()
+    out = combine(per_case)
+    out.attrs.update(provenance_attrs(inputs=" ".join(args.profiles)))
+    with atomic_path(args.output) as tmp:
+        out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
+    return 0
+
+
+def _regimes(args) -> int:
+    import csv
+
+    import xarray as xr
+
+    from wallfriction.analysis.regimes import THRESHOLDS, classify
+    from wallfriction.io.atomic import atomic_path
+
+    with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
+        rows = []
+        for cid in ds["case"].values:
+            c = ds.sel(case=cid)
+            label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
+            rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]),
+                         "mu_pw": float(c["mu_pw"]), "regime": label,
+                         **{k: round(v, 4) for k, v in info.items()}})
+    keys = ["case", "V", "M", "mu_pw", "regime", "u_bottom", "u_top", "z_lo", "z_hi", "height",
+            "plug_length", "plug_level"]
+    with atomic_path(args.output) as tmp:
+        with open(tmp, "w", newline="") as f:
+            f.write(f"# thresholds: {json.dumps(THRESHOLDS)}\n")
+            w = csv.DictWriter(f, fieldnames=keys, restval="")
+            w.writeheader()
+            w.writerows(rows)
+    return 0
+
+
+def _fit(args) -> int:
+    import numpy as np
+    import xarray as xr
+
+    from wallfriction.analysis import scaling_fit as sf
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import versions
+
+    selection = dict(sf.SELECTION, **json.loads(args.spec))
+    groups, rejected = [], 0
+    with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
+        for cid in ds["case"].values:
+            c = ds.sel(case=cid)
+            x = (c["vx"] / np.sqrt(c["Tx"])).values
+            y = (c["mu_w"] / c["mu_pw"]).values
+            z = c["z"].values
+            z_top = float(z[np.isfinite(c["vx"].values)].max()) if np.isfinite(c["vx"].values).any() else 0.0
+            ok, out_of_range = sf.select(z, z_top, x, y, c["n_side_contacts"].values, selection)
+            rejected += int(out_of_range.sum())
+            if ok.any():
+                groups.append((x[ok], y[ok]))
+    x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
+    y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
+    result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
+              "selection": selection, "n_points": int(len(x)), "n_cases": len(groups),
+              "n_rejected_out_of_range": rejected, "paper": {"A": 1.2, "B": 1.7},
+              "versions": versions()}
+    if len(x) >= 3:
+        A, B, rms = sf.fit(x, y)
+        result.update(A=A, B=B, rms_residual=rms)
+        if len(groups) >= 2:
+            result.update(sf.bootstrap(groups))
+        lx, ly = sf.linearised(x, y)
+        slope, intercept = np.polyfit(lx, ly, 1)
+        result["linearised"] = {"slope_B": float(slope), "A_from_intercept": float(np.exp(-intercept))}
+    else:
+        result["note"] = "fewer than 3 selected points: no fit"
+    with atomic_path(args.output) as tmp:
+        tmp.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+def _figure(args) -> int:
+    import xarray as xr
+
+    from wallfriction.figures import figs
+
+    def per_case(paths):
+        out = []
+        for path in paths:
+            with xr.open_dataset(path, engine="netcdf4") as ds:
+                out.append(ds.load())
+        return out
+
+    from pathlib import Path
+
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    if args.number in (1, 2, 3):
+        cases = per_case(args.profiles)
+        if args.number == 1:
+            with xr.open_dataset(args.packing, engine="netcdf4") as p:
+                packing = {k: p[k].values for k in p.data_vars}
+            figs.fig1(cases, packing, args.output)
+        elif args.number == 2:
+            figs.fig2(cases, args.output)
+        else:
+            figs.fig3(cases, args.output)
+    else:
+        with xr.open_dataset(args.profiles[0], engine="netcdf4") as ds:
+            ds = ds.load()
+        if args.number == 4:
+            figs.fig4(ds, args.output)
+        else:
+            figs.fig5(ds, figs.load_fit(args.fit), args.output)
+    return 0
+
+
+def _accuracy(args) -> int:
+    from pathlib import Path
+
+    from wallfriction import workflow as wf
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.studies import accuracy
+
+    runs = wf.accuracy_runs(json.loads(args.config))
+    raw = {k: Path(args.raw_dir) / f"{k}.nc" for k in runs}
+    prof = {k: Path(args.profile_dir) / f"{k}.nc" for k in runs}
+    rows = accuracy.evaluate(runs, raw, prof)
+    with atomic_path(args.output) as tmp:
+        accuracy.write_csv(rows, tmp)
+    with atomic_path(args.summary) as tmp:
+        accuracy.write_summary(rows, tmp)
+    accuracy.pareto_plot(rows, args.plot)
+    for case, best in accuracy.recommend(rows).items():
+        _log(f"{case}: cheapest within the noise floor: {best}")
+    return 0
+
+
+def _stability_point(args) -> int:
+    import xarray as xr
+
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.studies.stability import run_point
+
+    point = json.loads(args.spec)
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    metrics = run_point(point["spec"], packing, point["overlap"], log=_log)
+    out = {**point["settings"], "changed": point["changed"], "steps": point["steps"], **metrics,
+           "provenance": provenance_attrs(packing=str(args.packing))}
+    with atomic_path(args.output) as tmp:
+        tmp.write_text(json.dumps(out, indent=1))
+    _log(f"{point['spec']['case']}: {metrics}")
+    return 0
+
+
+def _stability(args) -> int:
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.studies import stability
+
+    rows = []
+    for p in args.points:
+        with open(p) as f:
+            d = json.load(f)
+        d.pop("provenance", None)
+        rows.append(d)
+    with atomic_path(args.output) as tmp:
+        stability.write_csv(rows, tmp)
+    stability.plot(rows, args.plot)
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="wallfriction", description=__doc__)
+    parser.add_argument("--threads", type=int, default=None,
+                        help="numba threads (sets NUMBA_NUM_THREADS; Snakemake passes the rule's)")
+    parser.add_argument("--numba-cache", default=None,
+                        help="numba cache folder (sets NUMBA_CACHE_DIR; default: numba's own)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run-scene", help="run a scene file and write sampled states to NetCDF")
+    p.add_argument("scene", help="scene YAML file (see `wallfriction scene-schema`)")
+    p.add_argument("--steps", type=int, help="number of time steps")
+    p.add_argument("--dt", type=float, help="time step, in sqrt(d/g)")
+    p.add_argument("--sample-every", type=int, help="steps between samples")
+    p.add_argument("-o", "--output", required=True, help="NetCDF file to write")
+    p.add_argument("-q", "--quiet", action="store_true")
+    p.set_defaults(func=_run_scene)
+    p = sub.add_parser("estimate", help="the cost model's hours per case and in total (nothing runs)")
+    p.add_argument("--configfile", nargs="+", default=["config.yaml"],
+                   help="config files, merged as Snakemake merges them (default: config.yaml)")
+    p.set_defaults(func=_estimate)
+    p = sub.add_parser("scene-schema", help="print the JSON schema of scene files")
+    p.set_defaults(func=_scene_schema)
+    p = sub.add_parser("compile", help="compile and cache the numba kernels")
+    p.add_argument("-o", "--output", required=True, help="flag file written when done")
+    p.set_defaults(func=_compile)
+    p = sub.add_parser("prepare", help="prepare a shear-cell packing (deposit, lay the top wall, settle)")
+    p.add_argument("--spec", required=True, help="JSON: n, seed, mu and the preparation settings")
+    p.add_argument("-o", "--output", required=True, help="NetCDF file of the packing")
+    p.add_argument("--checkpoint", help="checkpoint of the rest stage (resumed from when it exists)")
+    p.set_defaults(func=_prepare)
+    p = sub.add_parser("simulate", help="run one shear-cell case")
+    p.add_argument("--spec", required=True, help="JSON: the case and its numerical settings")
+    p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
+    p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
+    p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
+    p.set_defaults(func=_simulate)
+    p = sub.add_parser("reduce", help="profiles along z of one case")
+    p.add_argument("--spec", default="{}", help="JSON: width, n_blocks, pdf_heights, pdf_width")
+    p.add_argument("--raw", required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_reduce)
+    p = sub.add_parser("combine", help="all cases' profiles in one (case, z) dataset")
+    p.add_argument("profiles", nargs="+")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_combine)
+    p = sub.add_parser("regimes", help="regime A/B/C of every case (CSV)")
+    p.add_argument("profiles")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_regimes)
+    p = sub.add_parser("fit", help="scaling fit of mu_w / mu_pw against v_x / sqrt(T_x) (JSON)")
+    p.add_argument("profiles")
+    p.add_argument("--spec", default="{}", help="JSON: slice selection (wall_margin, min_contacts)")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_fit)
+    p = sub.add_parser("figure", help="one of the paper's figures (PDF and PNG)")
+    p.add_argument("number", type=int, choices=range(1, 6))
+    p.add_argument("--profiles", nargs="+", required=True,
+                   help="per-case profiles (figures 1-3) or the combined profiles.nc (4, 5)")
+    p.add_argument("--packing", help="prepared packing (figure 1)")
+    p.add_argument("--fit", help="scaling_fit.json (figure 5)")
+    p.add_argument("-o", "--output", required=True, help="PDF path; the PNG is written beside it")
+    p.set_defaults(func=_figure)
+    p = sub.add_parser("accuracy", help="run time against error: errors, noise floor, cost (CSV, plot)")
+    p.add_argument("--config", required=True,
+                   help="JSON: the accuracy, simulate, solver and grain_friction config sections")
+    p.add_argument("--raw-dir", required=True)
+    p.add_argument("--profile-dir", required=True)
+    p.add_argument("-o", "--output", required=True, help="CSV, one row per run")
+    p.add_argument("--summary", required=True, help="JSON: the cheapest run within the noise floor")
+    p.add_argument("--plot", required=True, help="PDF of cost against error (PNG beside it)")
+    p.set_defaults(func=_accuracy)
+    p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")
+    p.add_argument("--spec", required=True, help="JSON: spec, settings, overlap, changed, steps")
+    p.add_argument("--packing", required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_stability_point)
+    p = sub.add_parser("stability", help="the stability map from its points (CSV, plot)")
+    p.add_argument("points", nargs="+")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--plot", required=True)
+    p.set_defaults(func=_stability)
+    args = parser.parse_args(argv)
+    # Before numba is imported: it reads both variables once, at import.
+    if args.threads is not None:
+        os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
+    if args.numba_cache is not None:
+        os.environ["NUMBA_CACHE_DIR"] = args.numba_cache
+    from wallfriction.engine import SceneError, SimulationError
+
+    if args.func in (_compile, _run_scene, _prepare, _simulate, _stability_point):
+        from wallfriction.engine.jit import compile_once
+        from wallfriction.engine.warmup import compile_all
+
+        compile_once(compile_all)  # after an edit of the package: one job compiles, the others wait
+    from wallfriction.io.stopping import StopRequested
+
+    try:
+        return args.func(args)
+    except (SceneError, SimulationError, FileNotFoundError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    except StopRequested as stop:  # a signal; the checkpoint is written: rerun to resume
+        print(f"stopped: {stop}", file=sys.stderr)
+        return stop.exit_status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,625 @@
+"""The Moreau-Jean time step as a fixed list of named stages.
+
+    refresh_pairs   Verlet candidate lists, rebuilt only when a contact could be missed
+    gather          active contacts (gap < alert), normals, gap terms
+    free_velocity   v_free = v + h (g + F / m); prescribed walls take their velocity
+    prepare         local Delassus blocks; warm start from the stored global impulses
+    solve           nonlinear Gauss-Seidel until the Quad measure is below tol
+    diagnose        Signorini-Coulomb residual, overlaps, work of the impulses
+    store_impulses  impulses back onto the persistent pairs (global frame)
+    integrate       x += h ((1 - theta) v_begin + theta v_end), periodic wrap
+
+Restitution is 0 and there is no position correction, so there is no restitution or relax
+stage: an existing overlap is never pushed back (no energy is injected).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
+from wallfriction.engine.jit import kernel, start_thread_pool
+from wallfriction.engine.scene import AxisMotion, Scene
+from wallfriction.engine.threads import ThreadChoice
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (NaN, or a state the scheme cannot handle)."""
+
+
+@dataclass
+class SolverSettings:
+    """Numerical settings of the time step and of the NLGS solver.
+
+    tol : Quad convergence threshold (LMGC90's default 1.666e-4).
+    max_sweeps : cap on NLGS sweeps per step; hitting it is counted as non-convergence.
+    theta : theta of the Moreau-Jean scheme, in [0.5, 1].
+    warm_start : start each solve from the previous step's impulses (matched by pair).
+    alert : contacts with a gap below this distance enter the solver; raised automatically
+        to 2 h v_max so that no closing contact is missed.
+    skin : extra distance of the Verlet candidate lists.
+    omega : relaxation of each local solve, P + omega (P_local - P) projected onto the cone
+        (1: plain Gauss-Seidel; over-relaxation keeps the fixed point, hence the exact law).
+    anderson_depth : 0 (off), or the depth of Anderson mixing of the sweep map, applied every
+        ``anderson_every`` sweeps (engine/anderson.py: faster in beds of about 10 layers, no
+        gain in the 48 d paper cell; it falls back to plain sweeps when it stalls).
+    momentum : the heavy-ball factor beta applied after each sweep whose Quad measure fell,
+        restarted when it rises (engine/momentum.py; 0: plain NLGS). The default 0.9 needs
+        2-4x fewer sweeps in the sheared cell (README "Solver convergence"). Set it to 0 to
+        use Anderson mixing or over-relaxation instead.
+    slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
+        threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
+        1 gives the plain serial order.
+    adaptive_threads : run each solve on all of numba's threads or on one, whichever is
+        measured faster per sweep now (engine/threads.py: on a machine where another process
+        holds a core, two threads were 8-200x slower than one). The results are the same.
+    """
+
+    tol: float = 1.666e-4
+    max_sweeps: int = 1000
+    theta: float = 0.5
+    warm_start: bool = True
+    alert: float = 0.02
+    skin: float = 0.25
+    slabs: int = 2
+    omega: float = 1.0
+    anderson_depth: int = 0
+    anderson_every: int = 3
+    momentum: float = 0.9
+    adaptive_threads: bool = True
+
+    def __post_init__(self):
+        checks = [
+            ("tol", self.tol > 0.0),
+            ("max_sweeps", int(self.max_sweeps) >= 1),
+            ("theta", 0.5 <= self.theta <= 1.0),
+            ("alert", self.alert >= 0.0),
+            ("skin", self.skin > 0.0),
+            ("slabs", int(self.slabs) >= 1),
+            ("omega", 0.0 < self.omega < 2.0),
+            ("anderson_depth", 0 <= int(self.anderson_depth) <= 50),
+            ("anderson_every", int(self.anderson_every) >= 1),
+            ("momentum", 0.0 <= self.momentum < 1.0),
+        ]
+        for name, ok in checks:
+            if not ok:
+                raise ValueError(f"solver setting {name} = {getattr(self, name)!r} is out of range")
+        if self.momentum > 0.0 and (self.anderson_depth > 0 or self.omega != 1.0):
+            raise ValueError("solver setting momentum > 0 cannot be combined with anderson_depth > 0 "
+                             "or omega != 1 (measured: the combination with omega diverges); "
+                             "set momentum to 0 to use them")
+        self.max_sweeps = int(self.max_sweeps)
+        self.slabs = int(self.slabs)
+
+
+@dataclass
+class StepReport:
+    """What a step reports on itself."""
+
+    sweeps: int
+    quad: float
+    converged: bool
+    residual: float
+    max_overlap: float
+    mean_overlap: float
+    n_contacts: int
+    n_loaded: int
+    impulse_work: float  # kinetic energy change caused by the contact impulses (<= 0)
+    rebuilt: bool
+    seconds: dict = field(default_factory=dict)
+    threads: int = 1  # numba threads of the solve
+
+
+# The StepReport fields recorded per step in output files, with (units, long_name).
+STEP_FIELDS = {
+    "sweeps": ("1", "NLGS sweeps"),
+    "quad": ("1", "Quad convergence measure at exit"),
+    "converged": ("1", "1 if quad < tol"),
+    "residual": ("1", "natural-map residual, relative"),
+    "max_overlap": ("d", "largest overlap of a loaded contact"),
+    "mean_overlap": ("d", "mean overlap of loaded contacts"),
+    "n_contacts": ("1", "active contacts"),
+    "impulse_work": ("m g d", "kinetic energy change due to contact impulses"),
+}
+
+
+class Simulation:
+    """A scene integrated in time. State arrays are public and may be read between steps.
+
+    Parameters
+    ----------
+    scene : the :class:`Scene` to simulate (copied).
+    settings : :class:`SolverSettings`.
+
+    State, all in the global frame and reduced units, after the last step:
+
+    - ``x``, ``v``, ``w`` (n_grains, 3): grain centres (wrapped into the periodic box),
+      velocities, angular velocities; ``radius``, ``mass`` (n_grains,).
+    - ``wall_disp``, ``wall_v`` (n_walls, 3): each rigid wall's displacement since t = 0 and
+      its velocity, walls in the scene's order; ``plane_disp`` (n_planes, 3) likewise for the
+      planes (their velocity is prescribed).
+    - ``wall_force``, ``plane_force`` (n_walls or n_planes, 3): the mean force *of the grains
+      on* each wall or plane over the last step, ``-sum P / h`` over its contacts (a grain
+      resting on a floor plane gives ``plane_force[k, 2] = -m g``; the walls' own weight and
+      applied force are not included).
+    - :meth:`contact_arrays`: the last step's contacts, with the conventions of
+      :mod:`wallfriction.engine.contacts`; :mod:`wallfriction.observe` turns them into
+      forces, contact points and per-grain moments.
+    """
+
+    def __init__(self, scene: Scene, settings: SolverSettings | None = None):
+        # before any cached solver runs a prange (engine/jit.py)
+        self.thread_choice = ThreadChoice(start_thread_pool())
+        self.scene = scene
+        self.settings = settings or SolverSettings()
+        g = scene.grains
+        self.n_grains = len(g)
+        self.x = g.positions.copy()
+        self.v = g.velocities.copy()
+        self.w = g.angular_velocities.copy()
+        self.radius = g.radii.copy()
+        self.mass = g.masses
+        self.inv_m = 1.0 / self.mass
+        inertia = 0.4 * self.mass * self.radius**2  # solid sphere
+        self.rot = self.radius / inertia  # dw = -(r / I) n x dP
+        self.rotation = scene.uses_friction
+        if not self.rotation:
+            self.w[:] = 0.0
+        self.gravity = scene.gravity.copy()
+        self.box = scene.box_lengths.copy()
+        self.grain_friction = scene.grain_friction
+        self.time = 0.0
+        self.steps_done = 0
+
+        walls = scene.walls
+        self.n_walls = len(walls)
+        self.wall_names = [w.name for w in walls]
+        self.wall_disp = np.zeros((self.n_walls, 3))
+        self.wall_v = np.array([w.initial_velocity for w in walls]).reshape(-1, 3)
+        self.wall_invm = np.zeros((self.n_walls, 3))
+        self.wall_ext_acc = np.zeros((self.n_walls, 3))
+        self.wall_prescribed_v = self.wall_v.copy()
+        self.wall_is_free = np.array([w.is_free for w in walls], dtype=np.bool_)
+        for k, w in enumerate(walls):
+            free = w.free_axes
+            if free.any():
+                self.wall_invm[k, free] = 1.0 / w.mass
+                acc = w.force / w.mass + (self.gravity if w.gravity else 0.0)
+                self.wall_ext_acc[k, free] = acc[free]
+        self.wall_mass = np.array([w.mass if w.is_free else np.inf for w in walls])
+        self.ws_pos0 = np.concatenate([w.sphere_positions for w in walls]) if walls else np.zeros((0, 3))
+        self.ws_r = np.concatenate([w.sphere_radii for w in walls]) if walls else np.zeros(0)
+        self.ws_wall = np.concatenate(
+            [np.full(len(w.sphere_radii), k, np.int64) for k, w in enumerate(walls)]
+        ) if walls else np.zeros(0, np.int64)
+        self.n_planes = len(scene.planes)
+        self.plane_names = [p.name for p in scene.planes]
+        self.pl_pt0 = np.array([p.point for p in scene.planes]).reshape(-1, 3)
+        self.pl_n = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
+        self.pl_v = np.array([p.velocity for p in scene.planes]).reshape(-1, 3)
+        self.plane_disp = np.zeros((self.n_planes, 3))  # displacement of each plane since t = 0
+        self.pl_pt = self.pl_pt0.copy()
+        self._plane_disp_ref = np.zeros(self.n_planes)  # normal displacement at the last rebuild
+        # friction and velocity of the static bodies: walls first, then planes
+        self.static_mu = np.concatenate(
+            [[w.friction for w in walls], [p.friction for p in scene.planes]]
+        ).astype(float)
+        self.static_v = np.zeros((self.n_walls + self.n_planes, 3))
+        self.static_v[self.n_walls:] = self.pl_v
+
+        n_all = self.n_grains + len(self.ws_r)
+        self.sph_pos = np.zeros((n_all, 3))
+        self.sph_r = np.concatenate([self.radius, self.ws_r])
+        self._pairs_ref = None
+        self._skin = float(self.settings.skin)
+        e = np.empty(0, np.int64)
+        self.gg_a, self.gg_b, self.gw_g, self.gw_s, self.gp_g, self.gp_p = e, e, e, e, e, e
+        self.P_gg = np.zeros((0, 3))
+        self.P_gw = np.zeros((0, 3))
+        self.P_gp = np.zeros((0, 3))
+        self.cs = contacts.ContactSet(1)
+        self.n_planes_end = 0
+        self.wall_force = np.zeros((self.n_walls, 3))
+        self.plane_force = np.zeros((self.n_planes, 3))
+        self.history = np.zeros(0)
+        self.n_rebuilds = 0
+        self.last_dt = 0.0
+        self.slab_bounds = np.zeros(4 * self.settings.slabs + 3, np.int64)
+
+    # -- stages ---------------------------------------------------------------------------
+    def _place_spheres(self):
+        _place_spheres(self.x, self.ws_pos0, self.ws_wall, self.wall_disp, self.box, self.sph_pos)
+
+    def refresh_pairs(self, alert: float) -> bool:
+        """Rebuild the candidate lists if some sphere moved far enough to miss a contact."""
+        self._place_spheres()
+        if alert > 0.5 * self._skin:
+            self._skin = 2.0 * alert
+            self._pairs_ref = None
+        if self._pairs_ref is not None:
+            moved = cells.max_displacement(self.sph_pos, self._pairs_ref, self.box)
+            if self.n_planes:  # a grain and a plane approach by at most twice the larger move
+                moved = max(moved, float(np.abs(self._plane_normal_disp() - self._plane_disp_ref).max()))
+            # two spheres approach by at most twice the largest displacement
+            if 2.0 * moved < self._skin - alert:
+                return False
+        self._rebuild_pairs()
+        return True
+
+    def _rebuild_pairs(self):
+        a, b = cells.build_pairs(self.sph_pos, self.sph_r, self.n_grains, self.box, self._skin)
+        wall = b >= self.n_grains
+        old = (self.gg_a, self.gg_b, self.P_gg, self.gw_g, self.gw_s, self.P_gw)
+        self.gg_a, self.gg_b = a[~wall], b[~wall]
+        self.gw_g, self.gw_s = a[wall], b[wall] - self.n_grains
+        gp_old = (self.gp_g, self.gp_p, self.P_gp)
+        self.gp_g, self.gp_p = cells.build_plane_pairs(
+            self.x, self.radius, self.pl_pt, self.pl_n, self._skin
+        )
+        n_s = max(len(self.ws_r), 1)
+        self.P_gg = _carry(old[0], old[1], old[2], self.gg_a, self.gg_b, self.n_grains)
+        self.P_gw = _carry(old[3], old[4], old[5], self.gw_g, self.gw_s, n_s)
+        self.P_gp = _carry(gp_old[0], gp_old[1], gp_old[2], self.gp_g, self.gp_p, max(self.n_planes, 1))
+        cap = len(self.gg_a) + len(self.gw_g) + len(self.gp_g)
+        if cap > self.cs.cap:
+            self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
+        self._pairs_ref = self.sph_pos.copy()
+        self._plane_disp_ref = self._plane_normal_disp()
+        self.n_rebuilds += 1
+
+    def _plane_normal_disp(self) -> np.ndarray:
+        return (self.plane_disp * self.pl_n).sum(1)
+
+    def alert_distance(self, h: float) -> float:
+        """Alert distance for step h: at least 2 h v_max, walls included."""
+        vmax = float(np.sqrt((self.v**2).sum(1).max())) if self.n_grains else 0.0
+        if self.rotation and self.n_grains:
+            vmax += float(np.sqrt((self.w**2).sum(1).max()) * self.radius.max())
+        if self.n_walls:
+            vmax = max(vmax, float(np.sqrt((self.wall_v**2).sum(1).max())))
+        return max(self.settings.alert, 2.0 * h * vmax)
+
+    # -- the step ---------------------------------------------------------------------------
+    def step(self, h: float, record_history: bool = False, cold: bool = False) -> StepReport:
+        """Advance by one time step ``h``; returns the step's :class:`StepReport`.
+
+        ``record_history`` keeps the Quad measure after every sweep in ``self.history``;
+        ``cold`` ignores the stored impulses for this step (for convergence studies).
+        """
+        ctx = self.prepare(h, cold=cold)
+        st = self.settings
+        self.history = np.zeros(st.max_sweeps) if record_history else np.zeros(0)
+        choice = self.thread_choice if st.adaptive_threads and self.thread_choice.active else None
+        threads = choice.next_threads() if choice else numba.get_num_threads()
+        if choice:
+            numba.set_num_threads(threads)
+        t3 = time.perf_counter()
+        try:
+            sweeps, quad = self.solve(st.tol, st.max_sweeps, self.history)
+        finally:
+            if choice:
+                numba.set_num_threads(choice.threads)
+        ctx["seconds"]["solve"] = time.perf_counter() - t3
+        if choice:
+            choice.record(ctx["seconds"]["solve"], sweeps)
+        if record_history:
+            self.history = self.history[:sweeps]
+        ctx["threads"] = threads
+        return self.finish(ctx, sweeps, quad)
+
+    def prepare(self, h: float, cold: bool = False) -> dict:
+        """Stages up to the solve: pairs, gather, free velocities, Delassus, warm start."""
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f"time step must be > 0, got {h}")
+        st = self.settings
+        clock = time.perf_counter
+        t0 = clock()
+        alert = self.alert_distance(h)
+        rebuilt = self.refresh_pairs(alert)
+        t1 = clock()
+
+        cs = self.cs
+        cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts._gather(
+            self.x, self.v, self.radius, self.gg_a, self.gg_b, self.gw_g, self.gw_s,
+            self.gp_g, self.gp_p, self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall,
+            self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v, self.box,
+            alert, h, st.theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
+        )
+        self._partition()
+        t2 = clock()
+
+        ctx = {"h": h, "rebuilt": rebuilt, "v_begin": self.v.copy(),
+               "wall_v_begin": self.wall_v.copy()}
+        self.v += h * self.gravity
+        free_axes = self.wall_invm > 0.0
+        self.wall_v = np.where(free_axes, self.wall_v + h * self.wall_ext_acc, self.wall_prescribed_v)
+        self.static_v[: self.n_walls] = self.wall_v
+        ctx["ke_free"] = self.kinetic_energy()
+
+        n = cs.n
+        contacts._delassus(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, self.inv_m, self.rot, self.radius,
+            self.grain_friction, self.static_mu, self.wall_invm, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
+            cs.mu, cs.frame, cs.W, cs.Winv,
+        )
+        contacts._warm_start(
+            cs.n_gg, cs.n_static, n, cs.src, cs.normal, cs.mu, cs.impulse, self.P_gg, self.P_gw,
+            self.P_gp, self.n_planes_end, st.warm_start and not cold,
+        )
+        nlgs.apply_impulses(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.impulse, self.v, self.w,
+            self.inv_m, self.rot, self.wall_v, self.wall_invm, self.rotation,
+        )
+        ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
+        return ctx
+
+    def _partition(self):
+        """Order the gathered contacts by slab along x (SolverSettings.slabs), and number the
+        grains slab by slab for the solve (``_slab_perm``), so that threads sweeping different
+        slabs never write to the same cache line (with the grains' own numbering, false
+        sharing held two threads to 1.2x of one)."""
+        n_dom = self.settings.slabs
+        self.slab_bounds = np.zeros(4 * n_dom + 3, np.int64)
+        if n_dom <= 1 or self.n_grains == 0:
+            return
+        if self.box[0] > 0.0:
+            origin, length = 0.0, float(self.box[0])
+        else:
+            lo, hi = float(self.x[:, 0].min()), float(self.x[:, 0].max())
+            origin, length = lo, max(hi - lo, 1e-12) * (1.0 + 1e-12)
+        cs = self.cs
+        slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1).astype(np.int64)
+        # interface contacts of two boundaries share no grain when a slab spans 2 diameters
+        split = length / n_dom > 4.0 * float(self.radius.max())
+        contacts._partition_domains(
+            cs.n_gg, self.n_planes_end, cs.n_static, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
+            slab, self.x, self.radius, origin, length, n_dom, split, self.slab_bounds,
+        )
+        self._slab_perm = np.argsort(slab, kind="stable")
+        self._slab_rank = np.empty_like(self._slab_perm)
+        self._slab_rank[self._slab_perm] = np.arange(self.n_grains)
+
+    def sweep_order(self) -> np.ndarray:
+        """The order in which a sweep visits the prepared contacts."""
+        cs = self.cs
+        return nlgs.sweep_order(cs.n_gg, cs.n_static, cs.n, self.slab_bounds, self.settings.slabs)
+
+    def solve(self, tol: float, max_sweeps: int, history=None):
+        """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
+        cs = self.cs
+        st = self.settings
+        n = cs.n
+        ci, cj = cs.ci, cs.cj
+        v, w, radius, inv_m, rot = self.v, self.w, self.radius, self.inv_m, self.rot
+        slabbed = st.slabs > 1
+        if slabbed:  # the same arithmetic on the grains numbered slab by slab (see _partition)
+            perm, rank = self._slab_perm, self._slab_rank
+            ci = rank[cs.ci[:n]]
+            cj = cs.cj[:n].copy()
+            cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
+            v, w, radius, inv_m, rot = v[perm], w[perm], radius[perm], inv_m[perm], rot[perm]
+        args = (
+            cs.n_gg, cs.n_static, n, ci, cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
+            cs.mu, cs.impulse, v, w, radius, inv_m, rot, self.static_v, self.wall_v, self.wall_invm,
+            cs.frame, cs.W, cs.Winv, self.rotation, float(tol), int(max_sweeps),
+            np.zeros(0) if history is None else history,
+        )
+        omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
+        n_dom = st.slabs if slabbed else 1
+        if st.anderson_depth > 0:
+            out = anderson.solve_anderson(*args, self.slab_bounds, n_dom, omega, int(st.anderson_depth),
+                                          2.0, int(st.anderson_every))
+        elif st.momentum > 0.0:
+            out = momentum.solve_momentum(*args, self.slab_bounds, n_dom, omega, float(st.momentum))
+        elif slabbed:
+            out = nlgs.solve_slabs(*args, self.slab_bounds, n_dom, omega)
+        else:
+            out = nlgs.solve(*args, omega)
+        if slabbed:
+            self.v[perm] = v
+            self.w[perm] = w
+        return out
+
+    def finish(self, ctx: dict, sweeps: int, quad: float) -> StepReport:
+        """Stages after the solve: checks, diagnostics, impulse storage, positions."""
+        clock = time.perf_counter
+        t4 = clock()
+        h = ctx["h"]
+        theta = self.settings.theta
+        cs = self.cs
+        n = cs.n
+        if not (math.isfinite(quad) and np.isfinite(self.v).all() and np.isfinite(self.wall_v).all()):
+            raise SimulationError(
+                f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
+                f"measure (quad = {quad}); the time step {h:g} may be too large for this scene"
+            )
+        residual, max_ov, mean_ov, loaded = nlgs.diagnose(
+            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias, cs.wn, cs.mu,
+            cs.impulse, self.v, self.w, self.radius, self.static_v, self.wall_v, self.rotation,
+        )
+        impulse_work = self.kinetic_energy() - ctx["ke_free"]
+        _body_forces(
+            cs.n_gg, cs.n_static, n, self.n_planes_end, cs.cj, cs.impulse, self.n_walls, h,
+            self.wall_force, self.plane_force,
+        )
+        contacts._store(
+            cs.n_gg, n, cs.src, cs.impulse, self.P_gg, self.P_gw, self.P_gp, self.n_planes_end
+        )
+        t5 = clock()
+
+        # theta-method positions; orientations are never integrated (spheres)
+        self.x += h * ((1.0 - theta) * ctx["v_begin"] + theta * self.v)
+        self.wall_disp += h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
+        if self.n_planes:
+            self.plane_disp += h * self.pl_v
+            self.pl_pt = self.pl_pt0 + self.plane_disp
+        _wrap(self.x, self.box)
+        self.time += h
+        self.steps_done += 1
+        self.last_dt = h
+        seconds = dict(ctx["seconds"], diagnose=t5 - t4, integrate=clock() - t5)
+        return StepReport(
+            sweeps=int(sweeps), quad=float(quad), converged=bool(quad < self.settings.tol),
+            residual=float(residual), max_overlap=float(max_ov), mean_overlap=float(mean_ov),
+            n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
+            rebuilt=bool(ctx["rebuilt"]), seconds=seconds, threads=int(ctx.get("threads", 1)),
+        )
+
+    # -- checkpoints ------------------------------------------------------------------------
+    _STATE = ("x", "v", "w", "wall_disp", "wall_v", "plane_disp", "gg_a", "gg_b", "gw_g", "gw_s",
+              "gp_g", "gp_p", "P_gg", "P_gw", "P_gp")
+
+    def state_dict(self) -> dict:
+        """Everything that determines the next steps: restoring it into a Simulation of the same
+        scene continues bit for bit (same thread count), warm-start impulses and Verlet lists
+        included."""
+        d = {k: getattr(self, k).copy() for k in self._STATE}
+        d["pairs_ref"] = self._pairs_ref.copy() if self._pairs_ref is not None else np.zeros((0, 3))
+        d["plane_disp_ref"] = self._plane_disp_ref.copy()
+        d["scalars"] = np.array([self._skin, self.time, self.steps_done, self._pairs_ref is not None])
+        return d
+
+    def load_state_dict(self, d) -> None:
+        for k in self._STATE:
+            if getattr(self, k).shape[1:] != d[k].shape[1:]:
+                raise ValueError(f"checkpoint field {k} has shape {d[k].shape}, not this scene's")
+            setattr(self, k, np.array(d[k]))
+        if self.x.shape != (self.n_grains, 3):
+            raise ValueError("checkpoint is for another number of grains")
+        skin, t, steps, has_ref = d["scalars"]
+        self._skin, self.time, self.steps_done = float(skin), float(t), int(steps)
+        self._pairs_ref = np.array(d["pairs_ref"]) if has_ref else None
+        self._plane_disp_ref = np.array(d["plane_disp_ref"])
+        self.pl_pt = self.pl_pt0 + self.plane_disp
+        cap = len(self.gg_a) + len(self.gw_g) + len(self.gp_g)
+        if cap > self.cs.cap:
+            self.cs = contacts.ContactSet(int(cap * 1.25) + 16)
+
+    # -- observables --------------------------------------------------------------------------
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy of grains and free walls."""
+        ke = 0.5 * float(self.mass @ (self.v**2).sum(1))
+        if self.rotation:
+            ke += 0.5 * float((0.4 * self.mass * self.radius**2) @ (self.w**2).sum(1))
+        for k in range(self.n_walls):
+            if self.wall_is_free[k]:
+                free = self.wall_invm[k] > 0.0
+                ke += 0.5 * self.wall_mass[k] * float((self.wall_v[k, free] ** 2).sum())
+        return ke
+
+    def current_scene(self) -> Scene:
+        """The scene as it stands after the last step, to restart from or to hold a state.
+
+        Grains at their positions, velocities and angular velocities; each wall's spheres moved
+        by its displacement, its free axes starting at their present velocity (prescribed axes
+        keep their prescription); each plane moved by its displacement. A Simulation of it
+        continues this one from the same state, except for the warm-start impulses (it starts
+        cold) and the clock (it starts at t = 0).
+        """
+        sc = self.scene
+        grains = dataclasses.replace(sc.grains, positions=self.x.copy(), velocities=self.v.copy(),
+                                     angular_velocities=self.w.copy())
+        walls = []
+        for k, wall in enumerate(sc.walls):
+            motion = tuple(AxisMotion("free", self.wall_v[k, a]) if m.kind == "free" else m
+                           for a, m in enumerate(wall.motion))
+            walls.append(dataclasses.replace(wall, sphere_positions=wall.sphere_positions + self.wall_disp[k],
+                                             motion=motion))
+        planes = [dataclasses.replace(p, point=self.pl_pt0[q] + self.plane_disp[q])
+                  for q, p in enumerate(sc.planes)]
+        return Scene(grains, gravity=sc.gravity.copy(), periodic=dict(sc.periodic), planes=planes,
+                     walls=walls, grain_friction=sc.grain_friction)
+
+    @property
+    def wall_positions(self) -> np.ndarray:
+        """Displacement of each wall since t = 0."""
+        return self.wall_disp
+
+    def contact_arrays(self) -> dict:
+        """Views of the last step's active contacts (conventions of :mod:`contacts`).
+
+        ``i`` (grain), ``j`` (the other body: a grain index for ``k < n_gg``; for the other
+        contacts an index into the table of static bodies, walls first then planes, so
+        ``j < n_walls`` is wall ``j`` and ``j - n_walls`` is a plane), ``kind``
+        (KIND_GRAIN_GRAIN, KIND_STATIC, KIND_FREE_WALL), ``normal`` (unit, from ``j`` towards
+        ``i``), ``gap`` (at the start of the step, negative when overlapping), ``impulse``
+        (on ``i`` over the step, global frame: the mean force on ``i`` is ``impulse / h``),
+        and the kind boundaries ``n_gg`` (grain-grain before it), ``n_planes_end`` (planes in
+        ``[n_gg, n_planes_end)``), ``n_static`` (prescribed walls in ``[n_planes_end,
+        n_static)``, free walls after it). The arrays are views: copy them to keep them
+        past the next step.
+        """
+        cs = self.cs
+        n = cs.n
+        kind = np.full(n, contacts.KIND_GRAIN_GRAIN, np.int8)
+        kind[cs.n_gg : cs.n_static] = contacts.KIND_STATIC
+        kind[cs.n_static : n] = contacts.KIND_FREE_WALL
+        return {
+            "i": cs.ci[:n], "j": cs.cj[:n], "kind": kind, "normal": cs.normal[:n],
+            "gap": cs.gap[:n], "impulse": cs.impulse[:n], "n_gg": cs.n_gg,
+            "n_planes_end": self.n_planes_end, "n_static": cs.n_static,
+        }
+
+
+def _carry(old_a, old_b, old_P, new_a, new_b, base):
+    """Impulses of the new pairs, taken from the old pairs with the same identity."""
+    P = np.zeros((len(new_a), 3))
+    if len(old_a) == 0 or len(new_a) == 0:
+        return P
+    old_key = old_a.astype(np.int64) * base + old_b
+    new_key = new_a.astype(np.int64) * base + new_b
+    order = np.argsort(old_key, kind="stable")
+    pos = np.searchsorted(old_key[order], new_key)
+    pos = np.minimum(pos, len(order) - 1)
+    hit = old_key[order][pos] == new_key
+    P[hit] = old_P[order[pos[hit]]]
+    return P
+
+
+@kernel
+def _place_spheres(x, ws_pos0, ws_wall, wall_disp, box, out):
+    n = x.shape[0]
+    for i in range(n):
+        out[i, 0] = x[i, 0]
+        out[i, 1] = x[i, 1]
+        out[i, 2] = x[i, 2]
+    for s in range(ws_pos0.shape[0]):
+        k = ws_wall[s]
+        for a in range(3):
+            p = ws_pos0[s, a] + wall_disp[k, a]
+            if box[a] > 0.0:
+                p -= box[a] * math.floor(p / box[a])
+            out[n + s, a] = p
+
+
+@kernel
+def _wrap(x, box):
+    for a in range(3):
+        if box[a] > 0.0:
+            for i in range(x.shape[0]):
+                x[i, a] -= box[a] * math.floor(x[i, a] / box[a])
+                if x[i, a] >= box[a]:  # round-off of floor for tiny negatives
+                    x[i, a] -= box[a]
+
+
+@kernel
+def _body_forces(n_gg, n_static, n, n_planes_end, cj, P, n_walls, h, wall_force, plane_force):
+    """Force exerted by the grains on each wall and plane over the step (-sum P / h)."""
+    wall_force[:] = 0.0
+    plane_force[:] = 0.0
+    inv_h = 1.0 / h
+    for k in range(n_gg, n):
+        j = cj[k]
+        if n_gg <= k < n_planes_end:
+            q = j - n_walls
+            for a in range(3):
+                plane_force[q, a] -= P[k, a] * inv_h
+        else:
+            for a in range(3):
+                wall_force[j, a] -= P[k, a] * inv_h

@@ -1,0 +1,74 @@
+"""Figure panels: small functions that draw from profile datasets; no I/O, no computation
+beyond selecting and scaling what they show."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wallfriction.figures import style
+
+
+def _band(ax, x, xerr, z, c, **kw):
+    ax.plot(x, z, color=c, **kw)
+    ax.fill_betweenx(z, x - xerr, x + xerr, color=c, alpha=0.25, lw=0)
+
+
+def profiles(ax, cases, var, xlabel, scale=None, err=True):
+    """Profiles of ``var`` along z, one per case (a list of per-case datasets)."""
+    for ds in cases:
+        x = ds[var].values / (scale(ds) if scale else 1.0)
+        xe = ds[f"{var}_err"].values / (scale(ds) if scale else 1.0) if err else 0 * x
+        _band(ax, x, np.nan_to_num(xe), ds["z"].values, style.colour(ds.attrs["mu_pw"]),
+              label=style.mu_label(ds.attrs["mu_pw"]), marker=".", ms=3)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$z/d$")
+
+
+def orientation_pdf(ax, ds, title):
+    """Polar PDF of the tangential wall-force orientation at each requested height."""
+    theta = ds["angle"].values
+    for k, h in enumerate(ds["pdf_height"].values):
+        pdf = ds["force_angle_pdf"].values[k]
+        if not np.isfinite(pdf).any():
+            continue
+        ax.plot(np.append(theta, theta[0]), np.append(pdf, pdf[0]), label=rf"$z={h:g}d$")
+    ax.set_title(title, fontsize=8)
+    ax.set_theta_zero_location("E")
+
+
+def scatter_groups(ax, ds, x, y, xerr=None, yerr=None):
+    """Points per case and slice: colour per mu_pw, marker per (M~, V~) group."""
+    for c in ds["case"].values:
+        d = ds.sel(case=c)
+        M, V, mu = float(d["M"]), float(d["V"]), float(d["mu_pw"])
+        xv, yv = x(d), y(d)
+        ok = np.isfinite(xv) & np.isfinite(yv)
+        ax.errorbar(xv[ok], yv[ok], xerr=None if xerr is None else xerr(d)[ok],
+                    yerr=None if yerr is None else yerr(d)[ok], fmt=style.marker(M, V),
+                    color=style.colour(mu), ms=3, lw=0.6, elinewidth=0.5, alpha=0.85)
+
+
+def legends(ax, ds):
+    """Two legends: colours (mu_pw) and markers ((M~, V~) groups)."""
+    from matplotlib.lines import Line2D
+
+    mus = sorted({float(m) for m in ds["mu_pw"].values})
+    groups = sorted({(float(m), float(v)) for m, v in zip(ds["M"].values, ds["V"].values, strict=True)})
+    h1 = [Line2D([], [], color=style.colour(m), marker="o", ls="", label=style.mu_label(m)) for m in mus]
+    h2 = [Line2D([], [], color="k", marker=style.marker(M, V), ls="", label=style.group_label(M, V))
+          for M, V in groups]
+    first = ax.legend(handles=h1, loc="upper left", frameon=False)
+    ax.add_artist(first)
+    ax.legend(handles=h2, loc="center left", frameon=False)
+
+
+def loglog_inset(ax, ds, bounds, x, y, xlabel, ylabel):
+    """A small log-log inset of ``scatter_groups`` points at ``bounds`` (axes fraction)."""
+    inset = ax.inset_axes(bounds)
+    scatter_groups(inset, ds, x, y)
+    inset.set_xscale("log")
+    inset.set_yscale("log")
+    inset.set_xlabel(xlabel, fontsize=6)
+    inset.set_ylabel(ylabel, fontsize=6)
+    inset.tick_params(labelsize=5)
+    return inset

@@ -1,0 +1,216 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: wallfriction workflow configuration
+description: >
+  The cases of the shear-cell study and the numerical settings of every step. Lengths in d,
+  times in sqrt(d/g). Write exponents with a decimal point (1.0e-4): PyYAML reads 1e-4 as a
+  string, which this schema refuses.
+type: object
+additionalProperties: false
+required: [n_grains, seed, grain_friction, cases, preparation, simulate, solver]
+properties:
+  n_grains:
+    type: integer
+    minimum: 10
+    description: number of grains N (the paper uses 10000)
+  seed:
+    type: integer
+    minimum: 0
+    description: seed of the prepared packing (grain sizes, lattice jitter, bumpy walls)
+  threads_per_simulation:
+    type: integer
+    minimum: 1
+    default: 1
+    description: >
+      numba threads of each simulate job (the slab-parallel sweep: 1.8x on two threads at
+      N = 10000, nothing at N = 2000); with -j2 and several cases, 1 keeps both cores busy
+  grain_friction:
+    type: number
+    minimum: 0
+    description: Coulomb friction between grains and between grains and bumpy walls (paper 0.5)
+  cases:
+    type: array
+    minItems: 1
+    description: the (V~, M~, mu_pw) triples to simulate, one simulation each
+    items:
+      type: object
+      additionalProperties: false
+      required: [V, M, mu_pw]
+      properties:
+        V: {type: number, exclusiveMinimum: 0, description: "bottom wall velocity / sqrt(g d)"}
+        M: {type: number, exclusiveMinimum: 0, description: "top wall mass / (N m)"}
+        mu_pw: {type: number, minimum: 0, description: "grain-sidewall friction coefficient"}
+  preparation:
+    type: object
+    additionalProperties: false
+    required: [reference_load, coarse_dt, settle_time, fine_steps, fine_dt]
+    properties:
+      reference_load: {type: number, exclusiveMinimum: 0, description: "M~ of the top wall while the packing settles"}
+      coarse_dt: {type: number, exclusiveMinimum: 0, description: "time step of deposition and settling"}
+      settle_time: {type: number, exclusiveMinimum: 0, description: "settling time after the top wall is laid"}
+      fine_steps: {type: integer, minimum: 0, description: "least number of final steps at the solver tolerance"}
+      fine_dt: {type: number, exclusiveMinimum: 0, description: "time step of the final stage, which goes on until the bed is at rest"}
+      rest_sink_rate:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+        description: "at rest: the top wall sinks by less than this (d per time unit) over one time unit"
+      rest_mean_speed:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+        description: "at rest: the grains' mean speed stays below this (sqrt(g d)) at every step of that time unit"
+      rest_max_time:
+        type: number
+        minimum: 0
+        default: 100.0
+        description: >
+          give up after this long (time units) in the final stage (0: no rest stage); the
+          packing's attributes say whether the rest criterion was met (rest_reached) and what
+          was reached
+  simulate:
+    type: object
+    additionalProperties: false
+    required: [displacement_per_step, dt_max, warmup_displacement, production_displacement, sample_displacement]
+    properties:
+      displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "bottom wall displacement per step (sets dt = this / V); at most 0.1 d, since the largest overlap grows as 0.45 V dt"}
+      dt_max: {type: number, exclusiveMinimum: 0, description: "cap on the time step"}
+      warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring"}
+      production_displacement: {type: number, exclusiveMinimum: 0, description: "length of the measurement window"}
+      sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
+      progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
+      checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 600}
+      on_failed_balance:
+        enum: [stop, keep_going]
+        default: stop
+        description: >
+          what a case does when a balance check of its run fails (NaN, or beyond its tolerance,
+          analysis/balance.py): stop (the job fails with the reason and no output; the records
+          are kept in <case>.failed_balance.nc) or keep_going (the output is written with the
+          failed check in its balance_* attributes)
+  reduce:
+    type: object
+    additionalProperties: false
+    description: profiles along z (issue on reductions); all optional
+    properties:
+      width: {type: number, exclusiveMinimum: 0, default: 2.0, description: "slice thickness"}
+      n_blocks: {type: integer, minimum: 1, default: 10, description: "blocks of samples for the uncertainties"}
+      pdf_heights: {type: array, items: {type: number}, description: "centres of the force-orientation PDF slices"}
+      pdf_width: {type: number, exclusiveMinimum: 0, default: 5.0}
+      n_angles: {type: integer, minimum: 4, default: 36}
+  fit:
+    type: object
+    additionalProperties: false
+    description: which slices enter the scaling fit
+    properties:
+      wall_margin: {type: number, minimum: 0, default: 3.0, description: "slices closer than this to a bumpy wall are left out"}
+      min_contacts: {type: number, minimum: 0, default: 5.0, description: "least sidewall contacts per sample in a slice"}
+  figures:
+    type: object
+    additionalProperties: false
+    description: which cases figures 1-3 show (figures 4 and 5 show every case)
+    properties:
+      velocity_group:
+        type: object
+        additionalProperties: false
+        required: [V, M]
+        description: "figures 1 and 2: the (V~, M~) group, all its mu_pw (paper: V~ = 10, M~ = 0.2)"
+        properties: {V: {type: number}, M: {type: number}}
+      pdf_cases:
+        type: array
+        description: "figure 3: the cases of the force-orientation PDFs (paper: V~ = 1, M~ = 0.2, mu_pw = 0.1 and 0.3)"
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties: {V: {type: number}, M: {type: number}, mu_pw: {type: number}}
+  solver:
+    type: object
+    additionalProperties: false
+    required: [tol, max_sweeps]
+    properties:
+      tol: {type: number, exclusiveMinimum: 0, description: "Quad tolerance (LMGC90 default 1.666e-4)"}
+      max_sweeps: {type: integer, minimum: 1}
+      theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}
+      omega: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 1.0, description: "over-relaxation of the local solves (1: plain NLGS)"}
+      anderson_depth: {type: integer, minimum: 0, maximum: 50, default: 0, description: "Anderson mixing depth (0: off)"}
+      momentum: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.9, description: "heavy-ball factor after each sweep whose Quad fell, restarted when it rises (0: off); not with omega != 1 or anderson_depth > 0"}
+      slabs: {type: integer, minimum: 1, default: 2, description: "x slabs of the parallel sweep; results depend on this, not on threads"}
+  accuracy:
+    type: object
+    additionalProperties: false
+    description: run time against error (`snakemake accuracy`); one factor varied at a time
+    required: [n_grains, cases, warmup_displacement, production_displacement, sample_displacement, reference]
+    properties:
+      n_grains: {type: integer, minimum: 10, description: "grains of the study's packings"}
+      seeds:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: integer, minimum: 0}
+        description: "packing seeds: the first for every run, the second for the noise floor"
+      cases:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties: {V: {type: number, exclusiveMinimum: 0}, M: {type: number, exclusiveMinimum: 0},
+                       mu_pw: {type: number, minimum: 0}}
+      warmup_displacement: {type: number, minimum: 0}
+      production_displacement: {type: number, exclusiveMinimum: 0}
+      sample_displacement: {type: number, exclusiveMinimum: 0}
+      reference:
+        type: object
+        additionalProperties: false
+        description: "the tight settings of the reference runs"
+        properties:
+          displacement_per_step: {type: number, exclusiveMinimum: 0}
+          tol: {type: number, exclusiveMinimum: 0}
+          max_sweeps: {type: integer, minimum: 1}
+      vary:
+        type: object
+        additionalProperties: false
+        description: "values tried for each factor, the others at config.yaml's defaults"
+        properties:
+          displacement_per_step: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          tol: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          max_sweeps: {type: array, items: {type: integer, minimum: 1}}
+          production_displacement: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          momentum: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}}
+      reduce:
+        type: object
+        description: "reduce settings of the study's runs (keys as in `reduce`)"
+  stability:
+    type: object
+    additionalProperties: false
+    description: the stability map (`snakemake stability`); short runs, one factor at a time
+    required: [n_grains, steps]
+    properties:
+      n_grains: {type: integer, minimum: 10}
+      seed: {type: integer, minimum: 0, default: 1}
+      steps: {type: integer, minimum: 2, description: "steps per point"}
+      base:
+        type: object
+        additionalProperties: false
+        properties:
+          V: {type: number, exclusiveMinimum: 0}
+          M: {type: number, exclusiveMinimum: 0}
+          mu_pw: {type: number, minimum: 0}
+          mu: {type: number, minimum: 0}
+          displacement_per_step: {type: number, exclusiveMinimum: 0}
+          overlap: {type: number, minimum: 0, description: "initial overlap: grain diameters grown by this (d)"}
+      vary:
+        type: object
+        additionalProperties: false
+        properties:
+          V: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          M: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          mu_pw: {type: array, items: {type: number, minimum: 0}}
+          mu: {type: array, items: {type: number, minimum: 0}}
+          displacement_per_step: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          overlap: {type: array, items: {type: number, minimum: 0}}
+      cross_M:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        description: "M~ values crossed with every time step of vary.displacement_per_step"

@@ -1,0 +1,384 @@
+"""One shear-cell case: warm-up, production, raw records, checkpoints.
+
+Lengths are measured in bottom-wall displacement (units of d). The time step follows from the
+case: ``dt = min(displacement_per_step / V, dt_max)``. The run has a warm-up of
+``warmup_displacement``, then a production window of ``production_displacement`` with one sample
+every ``sample_displacement``.
+
+Raw records (one NetCDF per case, float32 where the precision suffices), per sample:
+grain positions and velocities; per-grain contact moments m_i = sum_c (x_c - x_i) (x) f_c
+(components xx, yy, zz, xz; the contact stress of a region is -sum m_i / volume, compression
+positive); the sidewall contacts as a ragged list (grain, wall, contact point, force on the
+wall); ``bottom_slip``. Per step: top wall height and velocity, bottom-wall force, solver
+statistics. Nothing else is recorded: angular velocities and grain-grain contacts are not
+needed by the reductions.
+
+Long runs: a progress line every ``progress_seconds``; a checkpoint (simulation state and the
+records so far) every ``checkpoint_seconds``, written atomically; a run started with an existing
+checkpoint of the same case resumes from it and ends with the same file as an uninterrupted run
+(same thread count). The output appears only once complete; the checkpoint is then removed.
+A run that goes unstable (NaN) stops with SimulationError and leaves ``{out}.failed.npz`` (the
+state, the records so far and the error) instead of an output.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from wallfriction import observe
+from wallfriction.engine import Simulation, SimulationError, SolverSettings
+from wallfriction.engine.step import STEP_FIELDS
+from wallfriction.io.atomic import atomic_path
+from wallfriction.io.checkpoint import read_checkpoint
+from wallfriction.io.provenance import provenance_attrs
+from wallfriction.io.stopping import StopRequested, stop_requests
+from wallfriction.scenes import shear_cell
+from wallfriction.workflow import run_steps
+
+
+@dataclass
+class CaseSpec:
+    """What defines one case (read from the workflow config)."""
+
+    case: str
+    V: float
+    M: float
+    mu_pw: float
+    mu: float = 0.5
+    displacement_per_step: float = 2e-3
+    dt_max: float = 2e-3
+    warmup_displacement: float = 100.0
+    production_displacement: float = 200.0
+    sample_displacement: float = 2.0
+    tol: float = 1.666e-4
+    max_sweeps: int = 1000
+    theta: float = 0.5
+    omega: float = 1.0
+    anderson_depth: int = 0
+    momentum: float = 0.9
+    slabs: int = 2
+
+    @property
+    def dt(self) -> float:
+        return self._run_steps()[0]
+
+    def steps(self) -> tuple[int, int, int]:
+        """(warm-up steps, production steps, steps between samples)."""
+        return self._run_steps()[1:]
+
+    def _run_steps(self):
+        return run_steps(self.V, self.displacement_per_step, self.dt_max, self.warmup_displacement,
+                         self.production_displacement, self.sample_displacement)
+
+    def digest(self) -> str:
+        return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def build_case(spec: CaseSpec, packing) -> Simulation:
+    """The case's simulation from a prepared packing (a mapping of arrays)."""
+    scene = shear_cell.scene_from_packing(packing, spec.mu, spec.mu_pw, V=spec.V, M=spec.M)
+    return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta,
+                                            omega=spec.omega, anderson_depth=spec.anderson_depth,
+                                            momentum=spec.momentum, slabs=spec.slabs))
+
+
+class Records:
+    """Growing record buffers, convertible to and from flat arrays (for checkpoints)."""
+
+    PER_STEP = tuple(STEP_FIELDS) + ("top_z", "top_vz", "bottom_fx", "bottom_fz", "top_fx", "top_fz",
+                              "side_fx", "side_fz", "momentum_x", "kinetic_energy", "potential_energy")
+
+    def __init__(self):
+        self.step = {k: [] for k in self.PER_STEP}
+        self.samples = {"time": [], "position": [], "velocity": [], "contact_moment": [],
+                        "bottom_slip": [], "n_side": []}
+        self.side = {"grain": [], "wall": [], "point": [], "force": []}
+
+    def add_step(self, sim: Simulation, rep) -> None:
+        """The per-step record of the step just taken (``rep`` its StepReport)."""
+        bottom, top = shear_cell.BOTTOM_WALL, shear_cell.TOP_WALL
+        for k in STEP_FIELDS:
+            self.step[k].append(float(getattr(rep, k)))
+        self.step["top_z"].append(float(sim.wall_disp[top, 2]))
+        self.step["top_vz"].append(float(sim.wall_v[top, 2]))
+        self.step["bottom_fx"].append(float(sim.wall_force[bottom, 0]))
+        self.step["bottom_fz"].append(float(sim.wall_force[bottom, 2]))
+        self.step["top_fx"].append(float(sim.wall_force[top, 0]))
+        self.step["top_fz"].append(float(sim.wall_force[top, 2]))
+        self.step["side_fx"].append(float(sim.plane_force[:, 0].sum()))
+        self.step["side_fz"].append(float(sim.plane_force[:, 2].sum()))
+        self.step["momentum_x"].append(float(sim.mass @ sim.v[:, 0]))
+        self.step["kinetic_energy"].append(sim.kinetic_energy())
+        self.step["potential_energy"].append(potential_energy(sim))
+
+    def add_sample(self, sim: Simulation) -> None:
+        """One sample of the state after the last step (observe.py)."""
+        side = observe.plane_contacts(sim)  # the shear cell's planes are its two sidewalls
+        self.side["grain"].append(side["grain"].astype(np.int32))
+        self.side["wall"].append(side["plane"].astype(np.int8))
+        self.side["point"].append(side["point"].astype(np.float32))
+        self.side["force"].append(side["force"].astype(np.float32))
+        self.samples["n_side"].append(len(side["grain"]))
+        slip = observe.wall_slip(sim, shear_cell.BOTTOM_WALL) if sim.n_walls else float("nan")
+        self.samples["bottom_slip"].append(slip)
+        self.samples["time"].append(sim.time)
+        self.samples["position"].append(sim.x.astype(np.float32))
+        self.samples["velocity"].append(sim.v.astype(np.float32))
+        self.samples["contact_moment"].append(observe.contact_moments(sim).astype(np.float32))
+
+    def to_arrays(self) -> dict:
+        out = {f"step_{k}": np.asarray(v, float) for k, v in self.step.items()}
+        for k, v in self.samples.items():
+            out[f"sample_{k}"] = np.asarray(v)
+        for k, v in self.side.items():
+            empty = np.zeros((0,) if k in ("grain", "wall") else (0, 3))
+            out[f"side_{k}"] = np.concatenate(v) if v else empty
+        return out
+
+    @classmethod
+    def from_arrays(cls, d) -> Records:
+        r = cls()
+        for k in r.step:
+            r.step[k] = list(d[f"step_{k}"])
+        for k in r.samples:
+            r.samples[k] = list(d[f"sample_{k}"])
+        counts = np.asarray(d["sample_n_side"], int)
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        for k in r.side:
+            arr = d[f"side_{k}"]
+            r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
+        return r
+
+
+def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
+             checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
+             stop_after_steps: int | None = None, on_failed_balance: str = "stop") -> Path | None:
+    """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``."""
+    out = Path(out)
+    sim = build_case(spec, packing)
+    n_warm, n_prod, every = spec.steps()
+    total = n_warm + n_prod
+    rec = Records()
+    ckpt = Path(checkpoint) if checkpoint else None
+    if ckpt and ckpt.exists():
+        resumed = _resume(ckpt, spec, sim, log)
+        if resumed is None:
+            sim = build_case(spec, packing)  # a failed load may have changed part of the state
+        else:
+            rec = resumed
+            log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}/{total}")
+    h = spec.dt
+    t_start = time.perf_counter()
+    cpu_start = time.process_time()
+    last_log = last_ckpt = t_start
+    steps_at_start = sim.steps_done
+    # a signal (SIGINT, SIGTERM: SLURM's time limit) stops the run after the step, with its
+    # checkpoint written (io/stopping.py)
+    with stop_requests() as stop:
+        while sim.steps_done < total:
+            try:
+                rep = sim.step(h)
+            except SimulationError as err:
+                diag = out.with_name(out.stem + ".failed.npz")
+                _write_checkpoint(diag, spec, sim, rec, error=str(err))
+                raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
+            rec.add_step(sim, rep)
+            s = sim.steps_done
+            if s > n_warm and (s - n_warm) % every == 0:
+                rec.add_sample(sim)
+            now = time.perf_counter()
+            if now - last_log >= progress_seconds or s == total:
+                rate = (s - steps_at_start) * h * spec.V / (now - t_start)
+                eta = (total - s) * h * spec.V / rate if rate > 0 else math.inf
+                log(f"{spec.case}: displacement {s * h * spec.V:.1f}/{total * h * spec.V:.1f} d, "
+                    f"{rate:.3g} d/s, ETA {eta / 60:.1f} min, sweeps {rep.sweeps}, "
+                    f"residual {rep.residual:.1e}, top z {sim.wall_disp[1, 2]:+.3f}")
+                last_log = now
+            if ckpt and (now - last_ckpt >= checkpoint_seconds):
+                _write_checkpoint(ckpt, spec, sim, rec)
+                last_ckpt = now
+            if stop_after_steps is not None and s - steps_at_start >= stop_after_steps:
+                if ckpt:
+                    _write_checkpoint(ckpt, spec, sim, rec)
+                return None
+            if stop.requested:
+                if ckpt:
+                    _write_checkpoint(ckpt, spec, sim, rec)
+                where = f"checkpoint {ckpt} written" if ckpt else "no checkpoint file given"
+                log(f"{spec.case}: stopped at step {s}/{total} on signal {stop.signum} ({where})")
+                raise StopRequested(stop.signum, f"{spec.case}: stopped at step {s}/{total} ({where})")
+    ds = records_dataset(sim, rec, V=spec.V, M=spec.M, mu_pw=spec.mu_pw, dt=spec.dt,
+                         warmup_steps=n_warm, sample_every=every)
+    # cost of this process's part of the run (a resumed run counts only the steps after resuming)
+    ds.attrs.update(cpu_seconds=time.process_time() - cpu_start,
+                    wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
+    ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
+                                     **(provenance or {})))
+    for k, v in drift(ds).items():
+        ds.attrs[f"drift_{k}"] = v
+    log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))
+    from wallfriction.analysis.balance import check_balances
+
+    failed = []
+    for name, value, tol, ok in check_balances(ds, spec.V, sim.wall_mass[1], -sim.gravity[2]):
+        ds.attrs[f"balance_{name}"] = value
+        log(f"{spec.case}: balance {name} = {value:.3g} (tolerance {tol:g})"
+            + ("" if ok else "  <-- OFF"))
+        if not ok:
+            failed.append(f"{name} = {value:.3g} (tolerance {tol:g})")
+    if failed and on_failed_balance != "keep_going":
+        kept = out.with_name(out.stem + ".failed_balance.nc")
+        with atomic_path(kept) as tmp:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+        raise SimulationError(f"{spec.case}: balance check failed: {'; '.join(failed)}; records in "
+                              f"{kept} (simulate.on_failed_balance: keep_going writes the output anyway)")
+    with atomic_path(out) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
+    if ckpt and ckpt.exists():
+        ckpt.unlink()
+    return out
+
+
+def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
+    """Load a checkpoint into ``sim``; returns its records, or None (start from the packing)
+    when it is for other settings or cannot be read (io/checkpoint.py: set aside as .corrupt)."""
+    def load(d):
+        rec = Records.from_arrays(d)
+        sim.load_state_dict({k[6:]: v for k, v in d.items() if k.startswith("state_")})
+        return rec
+
+    return read_checkpoint(ckpt, spec.digest(), spec.case, log, load)
+
+
+def potential_energy(sim: Simulation) -> float:
+    """Gravitational energy of the grains and of the top wall (wall 1), from z = 0."""
+    g = -sim.gravity[2]
+    return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
+
+
+def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, error: str = ""):
+    arrays = {f"state_{k}": v for k, v in sim.state_dict().items()}
+    if error:
+        arrays["error"] = np.array(error)
+    arrays.update(rec.to_arrays())
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, digest=np.array(spec.digest()), **arrays)
+
+
+def drift(ds: xr.Dataset) -> dict:
+    """Steady-state checks over the production window: change between its two halves of the
+    mean top wall height (in d) and of the sidewall velocity profile (max over 2 d slices of
+    |v_x| change, divided by V)."""
+    n = ds.sizes["sample"]
+    V = float(ds["V"])
+    steps = ds["top_z"].values[int(ds.attrs["warmup_steps"]):]
+    half = len(steps) // 2
+    top = float(steps[half:].mean() - steps[:half].mean()) if half else 0.0
+    z = ds["side_point"].values[:, 2]
+    vx = _side_velocity(ds)
+    which = np.repeat(np.arange(n), ds["side_count"].values)
+    bins = np.arange(0.0, z.max() + 2.0, 2.0) if len(z) else np.array([0.0, 2.0])
+    slice_of = np.digitize(z, bins)
+    profiles = []
+    for first_half in (True, False):
+        sel = (which < n // 2) if first_half else (which >= n // 2)
+        profiles.append(np.array([vx[sel & (slice_of == b)].mean() if np.any(sel & (slice_of == b))
+                                  else np.nan for b in range(1, len(bins))]))
+    diff = np.abs(profiles[1] - profiles[0]) / V
+    profile = float(np.nanmax(diff)) if np.isfinite(diff).any() else float("nan")
+    return {"top_height": top, "sidewall_velocity_profile": profile}
+
+
+def _side_velocity(ds):
+    """v_x of the grain of each sidewall contact, at its sample."""
+    which = np.repeat(np.arange(ds.sizes["sample"]), ds["side_count"].values)
+    return ds["velocity"].values[which, ds["side_grain"].values, 0]
+
+
+def records_dataset(sim: Simulation, rec: Records, *, V: float, M: float, mu_pw: float, dt: float,
+                    warmup_steps: int, sample_every: int) -> xr.Dataset:
+    """The raw-record dataset (as a case file holds it) of ``rec`` taken from ``sim``."""
+    a = rec.to_arrays()
+    box = (float(sim.box[0]), float(sim.pl_pt0[1, 1] - sim.pl_pt0[0, 1]))  # l_x, sidewall gap
+    f4 = np.float32
+    ds = xr.Dataset(
+        {
+            "position": (("sample", "grain", "xyz"), a["sample_position"].astype(f4),
+                         {"units": "d", "long_name": "grain centre (x wrapped into [0, l_x))"}),
+            "velocity": (("sample", "grain", "xyz"), a["sample_velocity"].astype(f4),
+                         {"units": "sqrt(g d)", "long_name": "grain velocity"}),
+            "contact_moment": (("sample", "grain", "moment"), a["sample_contact_moment"].astype(f4),
+                               {"units": "m g d", "long_name": "sum over the grain's contacts of "
+                                "(x_c - x_i) (x) f; stress = -sum / volume (compression > 0)"}),
+            "radius": (("grain",), sim.radius, {"units": "d", "long_name": "grain radius"}),
+            "bottom_slip": (("sample",), a["sample_bottom_slip"],
+                            {"units": "1", "long_name": "1 - mean v_x of grains touching the "
+                             "bottom wall / V"}),
+            "side_count": (("sample",), a["sample_n_side"].astype(np.int32),
+                           {"long_name": "number of sidewall contacts in each sample",
+                            "sample_dimension": "side_contact"}),
+            "side_grain": (("side_contact",), a["side_grain"].astype(np.int32),
+                           {"long_name": "grain of the sidewall contact"}),
+            "side_wall": (("side_contact",), a["side_wall"].astype(np.int8),
+                          {"long_name": "sidewall: 0 at y = 0, 1 at y = l_y"}),
+            "side_point": (("side_contact", "xyz"), a["side_point"].astype(f4),
+                           {"units": "d", "long_name": "contact point on the sidewall"}),
+            "side_force": (("side_contact", "xyz"), a["side_force"].astype(f4),
+                           {"units": "m g", "long_name": "force of the grain on the sidewall"}),
+            "top_z": (("step",), a["step_top_z"], {"units": "d", "long_name": "top wall displacement "
+                                                   "along z since the prepared state"}),
+            "top_vz": (("step",), a["step_top_vz"], {"units": "sqrt(g d)",
+                                                     "long_name": "top wall velocity"}),
+            "bottom_force_x": (("step",), a["step_bottom_fx"],
+                               {"units": "m g", "long_name": "force of the grains on the bottom wall, x"}),
+            "bottom_force_z": (("step",), a["step_bottom_fz"],
+                               {"units": "m g", "long_name": "force of the grains on the bottom wall, z"}),
+            "top_force_x": (("step",), a["step_top_fx"],
+                            {"units": "m g", "long_name": "force of the grains on the top wall, x"}),
+            "top_force_z": (("step",), a["step_top_fz"],
+                            {"units": "m g", "long_name": "force of the grains on the top wall, z"}),
+            "side_force_x": (("step",), a["step_side_fx"],
+                             {"units": "m g", "long_name": "force of the grains on both sidewalls, x"}),
+            "side_force_z": (("step",), a["step_side_fz"],
+                             {"units": "m g", "long_name": "force of the grains on both sidewalls, z"}),
+            "momentum_x": (("step",), a["step_momentum_x"],
+                           {"units": "m sqrt(g d)", "long_name": "total x momentum of the grains"}),
+            "kinetic_energy": (("step",), a["step_kinetic_energy"],
+                               {"units": "m g d", "long_name": "kinetic energy of grains and top wall"}),
+            "potential_energy": (("step",), a["step_potential_energy"],
+                                 {"units": "m g d", "long_name": "gravitational energy of grains "
+                                  "and top wall (top wall from its prepared height)"}),
+        },
+        coords={
+            "time": (("sample",), a["sample_time"], {"units": "sqrt(d / g)", "long_name": "time"}),
+            "xyz": (("xyz",), ["x", "y", "z"], {"long_name": "component"}),
+            "moment": (("moment",), ["xx", "yy", "zz", "xz"], {"long_name": "tensor component"}),
+        },
+    )
+    for k, (unit, long_name) in STEP_FIELDS.items():
+        ds[k] = (("step",), a[f"step_{k}"], {"units": unit, "long_name": f"solver: {long_name}"})
+    ds["V"] = ((), V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
+    ds["M"] = ((), M, {"units": "1", "long_name": "top wall mass / (N m)"})
+    ds["mu_pw"] = ((), mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
+    ds.attrs.update(dt=dt, warmup_steps=warmup_steps, sample_every_steps=sample_every,
+                    box=f"{box[0]:g} x {box[1]:g}, periodic x", box_lx=box[0], box_ly=box[1],
+                    n_grains=sim.n_grains)
+    return ds
+
+
+def _encoding(ds) -> dict:
+    enc = {name: {"_FillValue": None} for name in ds.coords if ds[name].dtype.kind == "f"}
+    # One sample per chunk: the reduction reads sample by sample, and a chunk spanning many
+    # samples (netCDF's default here) would be decompressed and cached whole.
+    for name in ("position", "velocity", "contact_moment"):
+        enc[name] = {"zlib": True, "complevel": 1, "chunksizes": (1,) + ds[name].shape[1:]}
+    return enc

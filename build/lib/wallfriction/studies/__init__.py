@@ -1,0 +1,1 @@
+"""Numerical studies run as workflow targets: run time against error, and the stability map."""

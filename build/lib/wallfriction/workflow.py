@@ -1,0 +1,344 @@
+"""Pure-Python helpers shared by the Snakefile and the command line: case ids, config checks.
+
+Nothing heavy is imported here (no numpy, numba or xarray), so that parsing the Snakefile and
+dry runs stay fast.
+"""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+
+
+def fmt(x: float) -> str:
+    """Shortest readable decimal for a config value: 0.1 -> '0.1', 10.0 -> '10' (never a float
+    repr such as 0.30000000000000004)."""
+    return f"{float(x):.6g}"
+
+
+def case_id(V: float, M: float, mu_pw: float) -> str:
+    """Readable case id, e.g. 'V1_M0.2_mu0.3'."""
+    return f"V{fmt(V)}_M{fmt(M)}_mu{fmt(mu_pw)}"
+
+
+def cases(config: dict) -> dict:
+    """Case id -> {V, M, mu_pw} for every configured case, in config order."""
+    out, index = {}, {}
+    for k, c in enumerate(config["cases"]):
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        if cid in out:
+            j = index[cid]
+            same = all(float(c[q]) == out[cid][q] for q in ("V", "M", "mu_pw"))
+            why = "" if same else (": case ids keep 6 significant digits, so cases must differ in them "
+                                   f"(cases.{j} {config['cases'][j]}, cases.{k} {c})")
+            raise ValueError(f"config: cases.{k}: case {cid} is configured twice{why}")
+        out[cid] = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
+        index[cid] = k
+    return out
+
+
+def config_schema() -> dict:
+    import yaml
+
+    text = resources.files("wallfriction").joinpath("schemas/config.schema.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_displacement: float,
+              production_displacement: float, sample_displacement: float) -> tuple[float, int, int, int]:
+    """(dt, warm-up steps, production steps, steps between samples) of a case: dt =
+    min(displacement_per_step / V, dt_max), and every length rounded to whole steps."""
+    dt = min(displacement_per_step / V, dt_max)
+    disp = V * dt
+    every = max(1, round(sample_displacement / disp))
+    n_samples = max(1, round(production_displacement / (every * disp)))
+    return dt, round(warmup_displacement / disp), n_samples * every, every
+
+
+# A step may move the bottom wall by at most this (d): the largest overlap grows as about
+# 0.45 V dt (README, "Stability"), so 0.1 d keeps it near the 0.05 d that the stability map
+# calls unstable.
+MAX_DISPLACEMENT_PER_STEP = 0.1
+
+
+def check_settings(config: dict) -> None:
+    """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
+    the key and the case)."""
+    sim = config["simulate"]
+    n_blocks = int(config.get("reduce", {}).get("n_blocks", 10))
+    for cid, c in cases(config).items():
+        dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
+                                         sim["warmup_displacement"], sim["production_displacement"],
+                                         sim["sample_displacement"])
+        disp = c["V"] * dt
+        if disp > MAX_DISPLACEMENT_PER_STEP:
+            raise ValueError(f"config: simulate: case {cid} moves the bottom wall by {disp:g} d per "
+                             f"step, above {MAX_DISPLACEMENT_PER_STEP:g} d (overlaps grow as 0.45 V dt)")
+        if disp > sim["sample_displacement"] * (1 + 1e-9):
+            raise ValueError(f"config: simulate.sample_displacement: {sim['sample_displacement']:g} d "
+                             f"is shorter than one step of case {cid} ({disp:g} d)")
+        n_samples = n_prod // every
+        if n_samples < max(2, n_blocks):
+            raise ValueError(f"config: simulate.production_displacement: case {cid} would have "
+                             f"{n_samples} samples, fewer than reduce.n_blocks = {n_blocks} (and at "
+                             "least 2 are needed for an uncertainty)")
+
+
+# Grains per d of bed height in the paper's 20 d x 10 d box: n = phi / (pi/6 <d^3>) = 1.13 per
+# d^3 at phi = 0.6 (diameters uniform on [0.9, 1.1] d, <d^3> = 1.01), times 200 d^2.
+GRAINS_PER_D_OF_HEIGHT = 227.0
+
+
+def check_figures(config: dict) -> None:
+    """The figures' case selections match configured cases, and the bed is tall enough for
+    slices beyond the fit's wall margin (ValueError naming the key)."""
+    fig = config.get("figures", {})
+    group = fig.get("velocity_group", DEFAULT_VELOCITY_GROUP)
+    if not matching_cases(config, **group):
+        raise ValueError(f"config: figures.velocity_group: V = {fmt(group['V'])}, M = {fmt(group['M'])} "
+                         "matches no configured case (figures 1 and 2 show its mu_pw)")
+    for k, c in enumerate(fig.get("pdf_cases", DEFAULT_PDF_CASES)):
+        if not matching_cases(config, **c):
+            raise ValueError(f"config: figures.pdf_cases.{k}: {case_id(c['V'], c['M'], c['mu_pw'])} is "
+                             "not a configured case (figure 3 shows it)")
+    height = config["n_grains"] / GRAINS_PER_D_OF_HEIGHT
+    margin = float(config.get("fit", {}).get("wall_margin", 3.0))
+    width = float(config.get("reduce", {}).get("width", 2.0))
+    if height - 2.0 * margin < width:
+        raise ValueError(f"config: n_grains: {config['n_grains']} grains make a bed of about {height:.1f} d, "
+                         f"too thin for one {width:g} d slice farther than fit.wall_margin = {margin:g} d "
+                         "from both bumpy walls (figures 4 and 5 and the fit use only those)")
+
+
+def validate_config(config: dict) -> None:
+    """Raise ValueError naming the key path of the first problem."""
+    from wallfriction.validation import first_nonfinite, first_schema_error
+
+    message = first_schema_error(config_schema(), config) or first_nonfinite(config)
+    if message:
+        raise ValueError(f"config: {message}")
+    cases(config)
+    check_settings(config)
+    check_figures(config)
+
+
+# The paper's choices, when the config's figures section does not say
+DEFAULT_VELOCITY_GROUP = {"V": 10, "M": 0.2}
+DEFAULT_PDF_CASES = [{"V": 1, "M": 0.2, "mu_pw": 0.1}, {"V": 1, "M": 0.2, "mu_pw": 0.3}]
+
+
+def matching_cases(config: dict, **values) -> list[str]:
+    """Ids of the configured cases whose V, M (and mu_pw) equal the given values."""
+    out = []
+    for cid, c in cases(config).items():
+        if all(abs(c[k] - float(v)) < 1e-12 for k, v in values.items()):
+            out.append(cid)
+    return out
+
+
+def figure_cases(config: dict, number: int) -> list[str]:
+    """The cases a figure shows: 1 and 2 the velocity group (all its mu_pw), 3 the PDF cases,
+    4 and 5 every case."""
+    fig = config.get("figures", {})
+    if number in (1, 2):
+        return matching_cases(config, **fig.get("velocity_group", DEFAULT_VELOCITY_GROUP))
+    if number == 3:
+        picked = []
+        for c in fig.get("pdf_cases", DEFAULT_PDF_CASES):
+            picked += matching_cases(config, **c)
+        return picked
+    return list(cases(config))
+
+
+def case_spec(config: dict, cid: str) -> dict:
+    """Everything the simulate step of one case reads (the config slice passed to the rule)."""
+    c = cases(config)[cid]
+    sim = config["simulate"]
+    return {"case": cid, **c, "mu": config["grain_friction"], **sim, **config["solver"]}
+
+
+def packing_spec(config: dict) -> dict:
+    return {"n": config["n_grains"], "seed": config["seed"], "mu": config["grain_friction"],
+            **config["preparation"]}
+
+
+def as_json(d: dict) -> str:
+    return json.dumps(d, sort_keys=True)
+
+
+def packing_spec_for(config: dict, n: int, seed: int) -> dict:
+    """The preparation of a packing of ``n`` grains with ``seed`` (the studies use their own)."""
+    return {**packing_spec(config), "n": int(n), "seed": int(seed)}
+
+
+def packing_path(n: int, seed: int) -> str:
+    return f"results/prepared/N{int(n)}_seed{int(seed)}.nc"
+
+
+# -- run time against error ------------------------------------------------------------------
+# Variant ids name the one setting that differs from the defaults, e.g. 'tol0.001'.
+ACCURACY_FACTORS = {"displacement_per_step": "dps", "tol": "tol", "max_sweeps": "cap",
+                    "production_displacement": "avg", "momentum": "mom"}
+
+
+def accuracy_runs(config: dict) -> dict:
+    """'<case>/<variant>' -> {'spec': simulate spec, 'packing': path, 'factor', 'value', 'seed'}.
+
+    Variants: 'reference' (tight settings, seed 1), 'reference_seed2' (the same on the second
+    seed's packing: the statistical noise floor), 'default' (config.yaml's simulate and solver
+    settings) and one run per listed value of each factor, the others at their defaults. Every
+    run has the study's own warm-up, window and sampling.
+    """
+    acc = config.get("accuracy")
+    if not acc:
+        return {}
+    seeds = acc.get("seeds", [1, 2])
+    window = {k: acc[k] for k in ("warmup_displacement", "production_displacement", "sample_displacement")}
+    base = {**config["simulate"], **config["solver"], **window, "mu": config["grain_friction"],
+            "progress_seconds": 60, "checkpoint_seconds": 600}
+    out = {}
+    for c in acc["cases"]:
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
+
+        def add(variant, settings, factor, value, seed, cid=cid, triple=triple):
+            key = f"{cid}/{variant}"
+            spec = {**base, **settings, **triple, "case": key}
+            # the time step follows the displacement per step: no cap below it
+            spec["dt_max"] = max(spec["dt_max"], spec["displacement_per_step"] / triple["V"])
+            out[key] = {"spec": spec, "packing": packing_path(acc["n_grains"], seed), "factor": factor,
+                        "value": value, "seed": seed, "case": cid, "variant": variant}
+
+        ref = acc["reference"]
+        add("reference", ref, "reference", None, seeds[0])
+        add(f"reference_seed{seeds[1]}", ref, "noise", None, seeds[1])
+        add("default", {}, "default", None, seeds[0])
+        for factor, values in acc.get("vary", {}).items():
+            for value in values:
+                add(f"{ACCURACY_FACTORS[factor]}{fmt(value)}", {factor: value}, factor, value, seeds[0])
+    return out
+
+
+# -- stability map ---------------------------------------------------------------------------
+STABILITY_FACTORS = {"displacement_per_step": "dps", "V": "V", "M": "M", "mu_pw": "mupw", "mu": "mu",
+                     "overlap": "ov"}
+
+
+def stability_points(config: dict) -> dict:
+    """Point id -> settings of one short run of the stability map.
+
+    One factor at a time around ``base`` (the time step, i.e. the displacement per step, V~,
+    M~, mu_pw, mu and an initial overlap of the grains), plus the time step crossed with M~.
+    Each point runs ``steps`` steps from the study's packing.
+    """
+    st = config.get("stability")
+    if not st:
+        return {}
+    base = {"V": 1.0, "M": 0.2, "mu_pw": 0.3, "mu": config["grain_friction"],
+            "displacement_per_step": config["simulate"]["displacement_per_step"], "overlap": 0.0,
+            **st.get("base", {})}
+    out = {}
+
+    def add(changes):
+        p = {**base, **changes}
+        pid = "_".join(f"{STABILITY_FACTORS[k]}{fmt(p[k])}" for k in STABILITY_FACTORS)
+        out.setdefault(pid, {**p, "changed": ",".join(sorted(changes)) or "base"})
+
+    add({})
+    for factor, values in st.get("vary", {}).items():
+        for value in values:
+            add({factor: value})
+    for dps in st.get("vary", {}).get("displacement_per_step", []):
+        for M in st.get("cross_M", []):
+            add({"displacement_per_step": dps, "M": M})
+    return out
+
+
+def stability_spec(config: dict, pid: str) -> dict:
+    """The simulate spec and the overlap of one stability point."""
+    p = stability_points(config)[pid]
+    st = config["stability"]
+    # the production rule dt = min(dps / V, dt_max), except on the time-step axis
+    dt = p["displacement_per_step"] / p["V"]
+    if "displacement_per_step" not in p["changed"]:
+        dt = min(dt, config["simulate"]["dt_max"])
+    steps = int(st["steps"])
+    spec = {"case": pid, "V": p["V"], "M": p["M"], "mu_pw": p["mu_pw"], "mu": p["mu"],
+            "displacement_per_step": dt * p["V"], "dt_max": dt,
+            "warmup_displacement": 0.0, "production_displacement": steps * dt * p["V"],
+            "sample_displacement": steps * dt * p["V"], **config["solver"],
+            "progress_seconds": 600, "checkpoint_seconds": 1e9}
+    settings = {k: p[k] for k in STABILITY_FACTORS}
+    return {"spec": spec, "overlap": p["overlap"], "changed": p["changed"], "steps": steps,
+            "settings": settings}
+
+
+# -- cost model (cluster resources and the `estimate` command) ------------------------------------
+# Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (README, "Benchmarks
+# and cost" and "Solver convergence"): 449 sweeps per step, 0.45 s per step on one thread, 0.26 s
+# on two (1.72x); M~ = 2 needs 557 sweeps. Sweeps grow as the bed height^0.5 (so N^0.5 at a
+# fixed box) and a sweep's cost as N.
+SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
+SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
+TWO_THREAD_SPEEDUP = 1.72
+
+
+def sweeps_per_step(n: int, M: float, max_sweeps: int) -> float:
+    base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
+    return min(base * (n / 10000) ** 0.5, float(max_sweeps))
+
+
+def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:
+    """The cost model's estimate for one case: steps, seconds per step and wall hours on
+    ``threads`` (default: the config's ``threads_per_simulation``)."""
+    c = cases(config)[cid]
+    sim = config["simulate"]
+    _, warm, prod, _ = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
+                                 sim["warmup_displacement"], sim["production_displacement"],
+                                 sim["sample_displacement"])
+    n = int(config["n_grains"])
+    threads = int(threads or config.get("threads_per_simulation", 1))
+    step = sweeps_per_step(n, c["M"], config["solver"]["max_sweeps"]) * n * SWEEP_SECONDS_PER_GRAIN
+    step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
+    steps = warm + prod
+    return {"case": cid, "steps": steps, "seconds_per_step": step, "hours": steps * step / 3600.0,
+            "threads": threads}
+
+
+def simulate_runtime_minutes(config: dict, cid: str, threads: int | None = None, safety: float = 2.0) -> int:
+    """SLURM ``runtime`` of a simulate job: the model's estimate times ``safety`` (the model is
+    good to about 30 % on the cases it was measured on; a V~ = 10 or a plug case can need more
+    sweeps), at least 10 minutes. A job killed at its limit resumes from its checkpoint."""
+    return max(10, int(60.0 * safety * case_cost(config, cid, threads)["hours"]) + 1)
+
+
+def load_config(paths) -> dict:
+    """Config files merged as Snakemake's --configfile does: dicts recursively, lists replaced."""
+    import yaml
+
+    def merge(a, b):
+        for k, v in b.items():
+            if isinstance(v, dict) and isinstance(a.get(k), dict):
+                merge(a[k], v)
+            else:
+                a[k] = v
+
+    config: dict = {}
+    for path in paths:
+        with open(path) as f:
+            merge(config, yaml.safe_load(f) or {})
+    return config
+
+
+def prepare_runtime_minutes(config: dict, n: int, safety: float = 2.0) -> int:
+    """SLURM ``runtime`` of a prepare job: deposition and settling (measured: 104 s at
+    N = 10000, 20 s at 1000, so 0.02 s per grain with margin), then at most
+    30 time units of the rest stage (beds came to rest after 13 and 22; ``rest_max_time`` caps
+    it), whose steps cost about 2.5x a sheared step of the model while the bed compacts
+    (measured at N = 1000: 36 ms against 14), times ``safety``. The rest stage is checkpointed,
+    so a job killed at its limit resumes when retried."""
+    prep = config["preparation"]
+    step = sweeps_per_step(n, 0.2, 10000) * n * SWEEP_SECONDS_PER_GRAIN * 2.5
+    rest_steps = min(30.0, float(prep.get("rest_max_time", 100.0))) / float(prep["fine_dt"])
+    seconds = 0.02 * n + (rest_steps + prep["fine_steps"]) * step
+    return max(10, int(safety * seconds / 60.0) + 1)

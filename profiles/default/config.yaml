@@ -1,0 +1,2 @@
+# Local runs (Snakemake reads this profile by default): the two cores of a workstation.
+cores: 2
