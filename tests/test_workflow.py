@@ -361,3 +361,27 @@ def test_the_wheel_carries_the_schemas(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     for schema in ("config.schema.yaml", "scene.schema.json"):
         assert f"wallfriction/schemas/{schema}" in names
+
+
+def test_estimate_prints_every_case_and_the_total(capsys):
+    """`estimate` runs nothing and prints the cost model's hours per case and their sum."""
+    from wallfriction.cli import main
+
+    assert main(["estimate", "--configfile", str(ROOT / "config.yaml")]) == 0
+    out = capsys.readouterr().out
+    config = _config()
+    total = sum(wf.case_cost(config, cid)["hours"] for cid in wf.cases(config))
+    assert all(cid in out for cid in wf.cases(config))
+    assert f"total: {total:.3g} hours" in out
+    # the model: per-case hours are steps x seconds per step; V~ = 0.1 costs 10x V~ = 1 (dt_max)
+    slow, fast = wf.case_cost(config, "V0.1_M0.2_mu0.3"), wf.case_cost(config, "V1_M0.2_mu0.3")
+    assert slow["steps"] == 10 * fast["steps"] and slow["hours"] == pytest.approx(10 * fast["hours"])
+    assert wf.case_cost(config, "V1_M0.2_mu0.3", threads=2)["hours"] < fast["hours"]
+
+
+def test_every_job_rule_declares_its_resources():
+    """In the dry run of the full config, simulate jobs carry the cost model's runtime (x 2)."""
+    res = _snakemake("-n", "-p", "--forceall", "results/raw/V1_M0.2_mu0.3.nc")
+    assert res.returncode == 0, res.stderr[-2000:]
+    runtime = wf.simulate_runtime_minutes(_config(), "V1_M0.2_mu0.3", 1)
+    assert f"runtime={runtime}" in res.stdout and "mem_mb=4000" in res.stdout
