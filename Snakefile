@@ -1,6 +1,8 @@
 # Reproduction of Artoni & Richard, PRL 115, 158001 (2015). Thin on purpose: the rules live in
 # rules/*.smk and call `python -m wallfriction <step>`; nothing heavy is imported here.
-configfile: "config.yaml"
+# config.yaml beside this file, so that `snakemake -d OTHER_FOLDER` runs the workflow with its
+# results under OTHER_FOLDER (a second results tree without a copy of the workflow)
+configfile: workflow.source_path("config.yaml")
 
 
 report: "rules/report/workflow.rst"

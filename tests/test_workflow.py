@@ -1,7 +1,6 @@
 """The workflow: case ids, config validation, the DAG of the full config, resume after a kill,
 and the reduced config end to end."""
 
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -301,11 +300,8 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
 
 
 def test_reduced_config_runs_end_to_end(tmp_path):
-    for name in ("Snakefile", "config.yaml"):
-        shutil.copy(ROOT / name, tmp_path / name)
-    shutil.copytree(ROOT / "rules", tmp_path / "rules")
-    shutil.copytree(ROOT / "envs", tmp_path / "envs")
-    res = _snakemake("-j1", "--configfile", str(ROOT / "tests/config/ci.yaml"), cwd=tmp_path)
+    # its own results tree, without a copy of the workflow
+    res = _snakemake("-d", str(tmp_path), "-j1", "--configfile", str(ROOT / "tests/config/ci.yaml"))
     assert res.returncode == 0, res.stderr[-3000:]
     raw = sorted((tmp_path / "results/raw").glob("*.nc"))
     assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
