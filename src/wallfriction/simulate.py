@@ -381,4 +381,10 @@ def _encoding(ds) -> dict:
     # samples (netCDF's default here) would be decompressed and cached whole.
     for name in ("position", "velocity", "contact_moment"):
         enc[name] = {"zlib": True, "complevel": 1, "chunksizes": (1,) + ds[name].shape[1:]}
+    # The per-step records (float64, about 230 MB uncompressed for a V~ = 0.1 case): compressed,
+    # with the shuffle filter, which groups the bytes of neighbouring values that differ little
+    for name, var in ds.data_vars.items():
+        if var.dims == ("step",) and var.size:
+            enc[name] = {"zlib": True, "complevel": 4, "shuffle": True,
+                         "chunksizes": (min(var.size, 65536),)}
     return enc
