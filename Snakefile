@@ -1,7 +1,19 @@
 # Reproduction of Artoni & Richard, PRL 115, 158001 (2015). Thin on purpose: the rules live in
 # rules/*.smk and call `python -m wallfriction <step>`; nothing heavy is imported here.
+import sys
+
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+from wallfriction.workflow import check_yaml_file  # noqa: E402 (pure Python, no heavy import)
+
 # config.yaml beside this file, so that `snakemake -d OTHER_FOLDER` runs the workflow with its
-# results under OTHER_FOLDER (a second results tree without a copy of the workflow)
+# results under OTHER_FOLDER (a second results tree without a copy of the workflow). A syntax
+# error in it is reported with its line (Snakemake's own message has none).
+try:
+    check_yaml_file(Path(workflow.basedir) / "config.yaml")
+except ValueError as err:
+    sys.exit(f"error: {err}")
+
+
 configfile: workflow.source_path("config.yaml")
 
 

@@ -381,3 +381,19 @@ def test_every_job_rule_declares_its_resources():
     assert res.returncode == 0, res.stderr[-2000:]
     runtime = wf.simulate_runtime_minutes(_config(), "V1_M0.2_mu0.3", 1)
     assert f"runtime={runtime}" in res.stdout and "mem_mb=4000" in res.stdout
+
+
+def test_a_yaml_syntax_error_in_config_yaml_names_its_line(tmp_path):
+    """Snakemake alone says only 'Config file is not valid JSON or YAML'."""
+    import shutil
+
+    shutil.copy(ROOT / "Snakefile", tmp_path / "Snakefile")
+    shutil.copytree(ROOT / "rules", tmp_path / "rules")
+    text = (ROOT / "config.yaml").read_text().replace("\nseed: 1\n", "\nseed: [1\n")
+    (tmp_path / "config.yaml").write_text(text)
+    line = text.splitlines().index("seed: [1") + 1
+    res = _snakemake("-n", cwd=tmp_path)
+    assert res.returncode != 0
+    err = res.stderr + res.stdout
+    assert "config.yaml: not valid YAML at line" in err and "Traceback" not in err, err[-2000:]
+    assert f"line {line}" in err or f"line {line + 1}" in err  # where the parser notices it

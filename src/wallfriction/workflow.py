@@ -37,6 +37,21 @@ def cases(config: dict) -> dict:
     return out
 
 
+def check_yaml_file(path) -> None:
+    """Raise ValueError with the line and column of a YAML syntax error in ``path`` (Snakemake
+    says only that the file is not valid JSON or YAML)."""
+    import yaml
+
+    try:
+        with open(path) as f:
+            yaml.safe_load(f)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
+
+
 def config_schema() -> dict:
     import yaml
 
