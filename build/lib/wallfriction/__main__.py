@@ -1,3 +1,0 @@
-from wallfriction.cli import main
-
-raise SystemExit(main())

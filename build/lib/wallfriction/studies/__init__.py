@@ -1,1 +1,0 @@
-"""Numerical studies run as workflow targets: run time against error, and the stability map."""
