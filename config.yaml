@@ -31,6 +31,7 @@ preparation:
   settle_time: 5.0
   fine_steps: 100
   fine_dt: 2.0e-3  # the production dt_max: the bed comes to rest at the settings it is sheared with
+  fine_max_sweeps: 1000  # the production cap (solver.max_sweeps)
   # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, README)
   rest_sink_rate: 1.0e-4
   rest_mean_speed: 1.0e-4

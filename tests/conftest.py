@@ -15,4 +15,4 @@ def packing():
     (not brought to rest: those tests shear it)."""
     from wallfriction.scenes.shear_cell import prepare_packing
 
-    return prepare_packing(150, 3, settle_time=0.5, fine_steps=5, rest_max_time=0.0)
+    return prepare_packing(150, 3, settle_time=0.5, fine_steps=5, rest_max_time=0.0, fine_max_sweeps=10000)

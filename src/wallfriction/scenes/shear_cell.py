@@ -169,9 +169,12 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
                     fine_steps: int = 100, fine_dt: float = 1e-3, fine_tol: float = 1.666e-4,
                     rest_sink_rate: float = 1e-4, rest_mean_speed: float = 1e-4,
                     rest_max_time: float = 200.0, lx: float = LX, ly: float = LY, log=None,
-                    checkpoint=None) -> dict:
+                    checkpoint=None, fine_max_sweeps: int = 1000) -> dict:
     """Deposit, settle, lay the top wall (mass ``reference_load`` N m), settle again, take
-    ``fine_steps`` steps of ``fine_dt`` at the solver tolerance ``fine_tol``, then go on with them
+    ``fine_steps`` steps of ``fine_dt`` at the solver tolerance ``fine_tol`` and sweep cap
+    ``fine_max_sweeps`` (the production settings: the bed comes to rest as it will be sheared;
+    a cap of 10000 made compacting steps of the 10000-grain bed take many seconds), then go on
+    with them
     until the bed is at rest by :func:`settle_to_rest`'s criterion (``rest_sink_rate``,
     ``rest_mean_speed``, at most ``rest_max_time``; 0 skips this stage and records
     ``rest_reached = 0``).
@@ -192,11 +195,11 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
     settings = dict(n=n, seed=seed, mu=mu, mu_pw=mu_pw, reference_load=reference_load, coarse_dt=coarse_dt,
                     settle_time=settle_time, fine_steps=fine_steps, fine_dt=fine_dt, fine_tol=fine_tol,
                     rest_sink_rate=rest_sink_rate, rest_mean_speed=rest_mean_speed,
-                    rest_max_time=rest_max_time, lx=lx, ly=ly)
+                    rest_max_time=rest_max_time, lx=lx, ly=ly, fine_max_sweeps=fine_max_sweeps)
     digest = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
     ckpt = Path(checkpoint) if checkpoint else None
     bottom = bumpy_layer(BOTTOM_Z, seed, lx, ly)
-    fine = SolverSettings(tol=fine_tol, max_sweeps=10000)
+    fine = SolverSettings(tol=fine_tol, max_sweeps=fine_max_sweeps)
     saved = read_checkpoint(ckpt, digest, "prepare", log) if ckpt and ckpt.exists() else None
     if saved is None:
         sim, top_z = _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,

@@ -49,6 +49,7 @@ properties:
       settle_time: {type: number, exclusiveMinimum: 0, description: "settling time after the top wall is laid"}
       fine_steps: {type: integer, minimum: 0, description: "least number of final steps at the solver tolerance"}
       fine_dt: {type: number, exclusiveMinimum: 0, description: "time step of the final stage, which goes on until the bed is at rest"}
+      fine_max_sweeps: {type: integer, minimum: 1, default: 1000, description: "sweep cap of the final stage (the production solver's)"}
       rest_sink_rate:
         type: number
         exclusiveMinimum: 0
