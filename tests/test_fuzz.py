@@ -90,17 +90,7 @@ def test_mutated_scene_files_are_refused_cleanly_or_run():
 
 
 def _reduced_config():
-    base = yaml.safe_load((ROOT / "config.yaml").read_text())
-    reduced = yaml.safe_load((ROOT / "tests/config/ci.yaml").read_text())
-
-    def merge(a, b):
-        for k, v in b.items():
-            if isinstance(v, dict) and isinstance(a.get(k), dict):
-                merge(a[k], v)
-            else:
-                a[k] = v
-    merge(base, reduced)
-    return base
+    return wf.load_config([ROOT / "config.yaml", ROOT / "tests/config/ci.yaml"])
 
 
 def test_mutated_configs_are_refused_cleanly_or_valid_for_every_job():

@@ -296,7 +296,12 @@ def test_wall_friction_of_sliding_and_rolling_grains(case):
     out = reduce_case(_dataset(sim, rec), width=2.0, n_blocks=4)
     assert np.allclose(out["mu_w"].values, expected, rtol=1e-8)
     assert np.allclose(out["n_side_contacts"].values, 10)  # ten grains per slice, one contact each
-    assert expected < mu_pw or case == "sliding"
+    # the slip at the contact point (normal +y, lever -r e_y): u_x = v_x + r w_z, zero when rolling
+    slip = np.abs(sim.v[:, 0] + 0.5 * sim.w[:, 2])
+    if case == "rolling":
+        assert np.all(slip < 1e-8 * np.abs(sim.v[:, 0]))
+    else:  # still sliding after 20 steps (it rolls only from t = 2 v0 / (7 mu g) = 0.95)
+        assert np.all(slip > 0.5)
 
 
 def test_bottom_slip_of_a_prescribed_velocity(packing):

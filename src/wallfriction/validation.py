@@ -18,6 +18,14 @@ def first_schema_error(schema: dict, data) -> str | None:
     return f"{path}: {err.message}"
 
 
+def yaml_error(path, err) -> str:
+    """``'PATH: not valid YAML at line L, column C: problem'`` for a yaml.YAMLError."""
+    mark = getattr(err, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+    problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+    return f"{path}: not valid YAML{where}: {problem}"
+
+
 def first_nonfinite(data, path=()) -> str | None:
     """``'path.to.key: nan is not a finite number'`` for the first NaN or infinity in a nested
     document, or None. JSON Schema cannot say it: every comparison with NaN is false, so

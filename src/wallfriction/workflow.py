@@ -46,10 +46,9 @@ def check_yaml_file(path) -> None:
         with open(path) as f:
             yaml.safe_load(f)
     except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
+        from wallfriction.validation import yaml_error
+
+        raise ValueError(yaml_error(path, err)) from None
 
 
 def config_schema() -> dict:

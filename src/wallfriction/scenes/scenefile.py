@@ -16,7 +16,7 @@ import yaml
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, SceneError, SolverSettings
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
-from wallfriction.validation import first_nonfinite, first_schema_error
+from wallfriction.validation import first_nonfinite, first_schema_error, yaml_error
 
 
 def scene_schema() -> dict:
@@ -41,10 +41,7 @@ def load_scene(path) -> tuple[Scene, SolverSettings, dict, str]:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise SceneError(f"{path}: not valid YAML{where}: {problem}") from None
+        raise SceneError(yaml_error(path, err)) from None
     if not isinstance(data, dict):
         raise SceneError(f"{path}: a scene file is a YAML mapping of keys (grains, walls, ...), "
                          f"got {type(data).__name__}")

@@ -202,7 +202,7 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
     fine = SolverSettings(tol=fine_tol, max_sweeps=fine_max_sweeps)
     saved = read_checkpoint(ckpt, digest, "prepare", log) if ckpt and ckpt.exists() else None
     if saved is None:
-        sim, top_z = _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
+        sim, top_z, top = _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
                                       bottom, lx, ly, log)
         sim.settings = fine
         for _ in range(fine_steps):
@@ -211,14 +211,13 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
     else:
         top_z, elapsed = float(saved["top_z"]), float(saved["rest_elapsed"])
         state = {k[6:]: saved[k] for k in saved if k.startswith("state_")}
-        grains = Grains(state["x"], saved["radii"])
         top = bumpy_layer(top_z, seed + 1, lx, ly)
+        grains = Grains(state["x"], saved["radii"])
         sim = Simulation(cell_scene(grains, mu, mu_pw, bottom, top,
                                     top_mass=reference_load * float(grains.masses.sum()), lx=lx, ly=ly), fine)
         sim.load_state_dict(state)
         if log:
             log(f"resumed from {ckpt} at t = {elapsed:.0f} of the rest stage")
-    top = bumpy_layer(top_z, seed + 1, lx, ly)
 
     def save(elapsed_now):
         if ckpt:
@@ -254,7 +253,8 @@ def prepare_packing(n: int, seed: int, mu: float = 0.5, mu_pw: float = 0.3,
 
 def _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time, bottom, lx, ly, log):
     """Deposition, then the top wall laid above the highest grain and a second settling, at
-    coarse settings. Returns the simulation with the top wall and the top layer's height."""
+    coarse settings. Returns the simulation with the top wall, the top layer's height and its
+    (positions, radii) at t = 0."""
     coarse = SolverSettings(tol=1e-3, max_sweeps=60, theta=1.0)
     grains = initial_grains(n, seed, lx, ly)
     sim = Simulation(cell_scene(grains, mu, mu_pw, bottom, lx=lx, ly=ly), coarse)
@@ -270,4 +270,4 @@ def _deposit_and_lay(n, seed, mu, mu_pw, reference_load, coarse_dt, settle_time,
     if log:
         log(f"top wall laid at z = {top_z:.2f}, load {top_mass:.0f} m g")
     coarse_settle(sim, coarse_dt, settle_time, 5.0 * settle_time, 1e-3, log)
-    return sim, top_z
+    return sim, top_z, top
