@@ -2,7 +2,7 @@
 # times mu_pw in {0.05, 0.1, 0.2, 0.3}. Keys are documented in
 # src/wallfriction/schemas/config.schema.yaml. The numerical defaults (displacement per step,
 # tol, sweep cap) are the setting closest to the noise floor in both cases of the accuracy
-# study (`snakemake accuracy`; README, "Run time against error").
+# study (`snakemake accuracy`; docs/studies.md, "Run time against error").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -32,7 +32,7 @@ preparation:
   fine_steps: 100
   fine_dt: 2.0e-3  # the production dt_max: the bed comes to rest at the settings it is sheared with
   fine_max_sweeps: 1000  # the production cap (solver.max_sweeps)
-  # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, README)
+  # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, docs/notes/2026-12-15.md)
   rest_sink_rate: 1.0e-4
   rest_mean_speed: 1.0e-4
   rest_max_time: 100.0
@@ -48,7 +48,7 @@ solver:
   tol: 1.666e-4
   max_sweeps: 1000
   theta: 0.5
-  momentum: 0.9  # heavy ball on the sweeps, 0 = plain NLGS (README "Solver convergence")
+  momentum: 0.9  # heavy ball on the sweeps, 0 = plain NLGS (docs/studies.md, "Solver convergence")
 reduce:
   width: 2.0
   n_blocks: 10
@@ -63,7 +63,7 @@ fit:
   wall_margin: 3.0
   min_contacts: 5.0
 # Numerical studies, run by hand: `snakemake -j2 accuracy` and `snakemake -j2 stability`
-# (README, "Run time against error" and "Stability"). Reduced sizes, so that a tightly
+# (docs/studies.md, "Run time against error" and "Stability"). Reduced sizes, so that a tightly
 # converged reference is affordable.
 accuracy:
   n_grains: 1000

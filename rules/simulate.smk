@@ -57,7 +57,7 @@ rule simulate:
         "results/benchmarks/simulate_{case}.tsv"
     conda:
         "../envs/wallfriction.yaml"
-    # the slab-parallel sweep: 1.8x on two threads at N = 10000 (README, "Solver convergence")
+    # the slab-parallel sweep: 1.8x on two threads at N = 10000 (docs/studies.md, "Solver convergence")
     threads: config.get("threads_per_simulation", 1)
     resources:
         # the cost model's estimate x 2 (`python -m wallfriction estimate`); a job killed at its

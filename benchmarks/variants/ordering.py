@@ -5,7 +5,7 @@ cell). Gauss-Seidel carries information along its visiting order, so ordering by
 forward sweep followed by a backward one, could carry a column's load in fewer sweeps. Measured
 on the frozen sheared step (benchmarks/convergence.py): it does not; every order needs the same
 sweeps within 2 %, and symmetric sweeps need 40 % more, because the slow mode is the
-layers' frictional sliding (README "Solver convergence"), not the transport of the weight.
+layers' frictional sliding (docs/studies.md, "Solver convergence"), not the transport of the weight.
 
 ``solve_ordered`` sorts the contacts of each kind by the key, sweeps with the engine's
 kernels (a backward sweep walks reversed views of the same arrays), and writes the impulses

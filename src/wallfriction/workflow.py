@@ -70,7 +70,7 @@ def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_disp
 
 
 # A step may move the bottom wall by at most this (d): the largest overlap grows as about
-# 0.45 V dt (README, "Stability"), so 0.1 d keeps it near the 0.05 d that the stability map
+# 0.45 V dt (docs/studies.md, "Stability"), so 0.1 d keeps it near the 0.05 d that the stability map
 # calls unstable.
 MAX_DISPLACEMENT_PER_STEP = 0.1
 
@@ -288,7 +288,7 @@ def stability_spec(config: dict, pid: str) -> dict:
 
 
 # -- cost model (cluster resources and the `estimate` command) ------------------------------------
-# Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (README, "Benchmarks
+# Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (docs/studies.md, "Benchmarks
 # and cost" and "Solver convergence"): 449 sweeps per step, 0.45 s per step on one thread, 0.26 s
 # on two (1.72x); M~ = 2 needs 557 sweeps. Sweeps grow as the bed height^0.5 (so N^0.5 at a
 # fixed box) and a sweep's cost as N.

@@ -7,7 +7,7 @@ w and the free walls' velocities keeps them consistent with P without recomputin
 a sweep whose Quad measure rose, the momentum is dropped (restart) and the next sweep starts
 from the plain sweep output. In a tall sheared bed what Gauss-Seidel does slowly is a drift
 that repeats sweep after sweep (a few hundred mostly sticking contacts creeping the same way:
-benchmarks/plateau.py, README "Solver convergence"), which is what momentum accelerates; the
+benchmarks/plateau.py, docs/studies.md, "Solver convergence"), which is what momentum accelerates; the
 restart stops it from overshooting when the set of sliding or open contacts changes.
 
 The exact Coulomb law is kept: the solve stops right after a plain sweep, so the returned

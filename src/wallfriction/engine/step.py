@@ -51,7 +51,7 @@ class SolverSettings:
         gain in the 48 d paper cell; it falls back to plain sweeps when it stalls).
     momentum : the heavy-ball factor beta applied after each sweep whose Quad measure fell,
         restarted when it rises (engine/momentum.py; 0: plain NLGS). The default 0.9 needs
-        2-4x fewer sweeps in the sheared cell (README "Solver convergence"). Set it to 0 to
+        2-4x fewer sweeps in the sheared cell (docs/studies.md, "Solver convergence"). Set it to 0 to
         use Anderson mixing or over-relaxation instead.
     slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
         threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.

@@ -3,7 +3,7 @@
 The slab-parallel sweep meets its threads at a barrier several times per sweep (hundreds of
 sweeps per step). On a machine where another process holds a core, a thread that the system
 has descheduled holds every barrier up by a scheduler time slice: two threads were measured
-8-200x slower than one (README, "Threads on a busy machine"). The results do not depend on the
+8-200x slower than one (docs/engine.md, "Threads on a busy machine"). The results do not depend on the
 thread count (the slabs fix the arithmetic), so the choice can be made at run time, from the
 measured solve time per sweep:
 
