@@ -41,6 +41,7 @@ from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
+from wallfriction.steadiness import SteadinessTest
 from wallfriction.workflow import run_steps
 
 
@@ -65,6 +66,12 @@ class CaseSpec:
     anderson_depth: int = 0
     momentum: float = 0.9
     slabs: int = 2
+    # warm-up until steady (steadiness.py): windows of steady_window d (0: a fixed warm-up of
+    # warmup_displacement), at least warmup_displacement, at most max_warmup_displacement
+    steady_window: float = 0.0
+    steady_velocity_tol: float = 0.02
+    steady_top_tol: float = 0.05
+    max_warmup_displacement: float = 2000.0
 
     @property
     def dt(self) -> float:
@@ -77,6 +84,17 @@ class CaseSpec:
     def _run_steps(self):
         return run_steps(self.V, self.displacement_per_step, self.dt_max, self.warmup_displacement,
                          self.production_displacement, self.sample_displacement)
+
+    def warmup_bounds(self) -> tuple[int, int, int]:
+        """(least, most, window) warm-up steps; all three equal the fixed warm-up without a
+        steadiness test."""
+        dt, n_warm, _, _ = self._run_steps()
+        if self.steady_window <= 0:
+            return n_warm, n_warm, n_warm
+        disp = self.V * dt
+        window = max(1, round(self.steady_window / disp))
+        most = max(n_warm, round(self.max_warmup_displacement / disp))
+        return n_warm, most, window
 
     def digest(self) -> str:
         return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
@@ -101,6 +119,9 @@ class Records:
         self.samples = {"time": [], "position": [], "velocity": [], "contact_moment": [],
                         "bottom_slip": [], "n_side": []}
         self.side = {"grain": [], "wall": [], "point": [], "force": []}
+        self.warmup_steps = -1  # decided when the warm-up ends (-1: still warming up)
+        self.steady_met = False
+        self.steadiness = None  # SteadinessTest of a warm-up until steady
 
     def add_step(self, sim: Simulation, rep) -> None:
         """The per-step record of the step just taken (``rep`` its StepReport)."""
@@ -141,6 +162,10 @@ class Records:
         for k, v in self.side.items():
             empty = np.zeros((0,) if k in ("grain", "wall") else (0, 3))
             out[f"side_{k}"] = np.concatenate(v) if v else empty
+        out["warmup_steps"] = np.array(self.warmup_steps)
+        out["steady_met"] = np.array(self.steady_met)
+        if self.steadiness is not None:
+            out.update(self.steadiness.to_arrays())
         return out
 
     @classmethod
@@ -155,6 +180,8 @@ class Records:
         for k in r.side:
             arr = d[f"side_{k}"]
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
+        r.warmup_steps = int(d["warmup_steps"])
+        r.steady_met = bool(d["steady_met"])
         return r
 
 
@@ -164,9 +191,9 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``."""
     out = Path(out)
     sim = build_case(spec, packing)
-    n_warm, n_prod, every = spec.steps()
-    total = n_warm + n_prod
-    rec = Records()
+    _, n_prod, every = spec.steps()
+    warm_least, warm_most, window = spec.warmup_bounds()
+    rec = _new_records(spec, sim)
     ckpt = Path(checkpoint) if checkpoint else None
     if ckpt and ckpt.exists():
         resumed = _resume(ckpt, spec, sim, log)
@@ -174,7 +201,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
             sim = build_case(spec, packing)  # a failed load may have changed part of the state
         else:
             rec = resumed
-            log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}/{total}")
+            log(f"{spec.case}: resumed from {ckpt} at step {sim.steps_done}")
     h = spec.dt
     t_start = time.perf_counter()
     cpu_start = time.process_time()
@@ -183,7 +210,8 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     # a signal (SIGINT, SIGTERM: SLURM's time limit) stops the run after the step, with its
     # checkpoint written (io/stopping.py)
     with stop_requests() as stop:
-        while sim.steps_done < total:
+        while rec.warmup_steps < 0 or sim.steps_done < rec.warmup_steps + n_prod:
+            total = (rec.warmup_steps if rec.warmup_steps >= 0 else warm_most) + n_prod
             try:
                 rep = sim.step(h)
             except SimulationError as err:
@@ -192,10 +220,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                 raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
             rec.add_step(sim, rep)
             s = sim.steps_done
-            if s > n_warm and (s - n_warm) % every == 0:
+            if rec.warmup_steps < 0:
+                _warmup_step(rec, sim, s, warm_least, warm_most, window, spec, log)
+            elif s > rec.warmup_steps and (s - rec.warmup_steps) % every == 0:
                 rec.add_sample(sim)
             now = time.perf_counter()
-            if now - last_log >= progress_seconds or s == total:
+            if now - last_log >= progress_seconds or s == rec.warmup_steps + n_prod:
                 rate = (s - steps_at_start) * h * spec.V / (now - t_start)
                 eta = (total - s) * h * spec.V / rate if rate > 0 else math.inf
                 log(f"{spec.case}: displacement {s * h * spec.V:.1f}/{total * h * spec.V:.1f} d, "
@@ -216,7 +246,11 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                 log(f"{spec.case}: stopped at step {s}/{total} on signal {stop.signum} ({where})")
                 raise StopRequested(stop.signum, f"{spec.case}: stopped at step {s}/{total} ({where})")
     ds = records_dataset(sim, rec, V=spec.V, M=spec.M, mu_pw=spec.mu_pw, dt=spec.dt,
-                         warmup_steps=n_warm, sample_every=every)
+                         warmup_steps=rec.warmup_steps, sample_every=every)
+    ds.attrs.update(_warmup_attrs(spec, rec))
+    if ds.attrs["warmup_steady"] == 0:
+        log(f"{spec.case}: WARNING the warm-up ended at its cap of {spec.max_warmup_displacement:g} d "
+            "without meeting the steadiness test (attribute warmup_steady = 0)")
     # cost of this process's part of the run (a resumed run counts only the steps after resuming)
     ds.attrs.update(cpu_seconds=time.process_time() - cpu_start,
                     wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
@@ -247,11 +281,63 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     return out
 
 
+def _new_records(spec: CaseSpec, sim: Simulation) -> Records:
+    rec = Records()
+    if spec.steady_window <= 0:
+        rec.warmup_steps = spec.steps()[0]  # a fixed warm-up
+    else:
+        rec.steadiness = SteadinessTest(V=spec.V, z_max=float(sim.x[:, 2].max()) + 10.0,
+                                        velocity_tol=spec.steady_velocity_tol,
+                                        top_tol=spec.steady_top_tol)
+    return rec
+
+
+def _warmup_step(rec: Records, sim: Simulation, s: int, least: int, most: int, window: int,
+                 spec: CaseSpec, log) -> None:
+    """Feed the steadiness test and end the warm-up when it is due."""
+    test = rec.steadiness
+    test.add_step(float(sim.wall_disp[shear_cell.TOP_WALL, 2]))
+    if s % max(1, window // 50) == 0:  # 50 looks at the sidewall grains per window
+        g = np.unique(observe.plane_contacts(sim)["grain"])
+        test.add_sample(sim.x[g, 2], sim.v[g, 0])
+    if s % window == 0:
+        steady = test.end_window()
+        log(f"{spec.case}: warm-up window {test.windows} at {s * spec.dt * spec.V:.0f} d: sidewall "
+            f"profile change {test.last_velocity_change:.3g} V (tol {test.velocity_tol:g}), top wall "
+            f"{test.last_top_change:.3g} d (tol {test.top_tol:g})" + (", steady" if steady else ""))
+        if (steady and s >= least) or s >= most:
+            rec.warmup_steps, rec.steady_met = s, steady
+    elif s >= most:
+        rec.warmup_steps, rec.steady_met = s, False
+
+
+def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
+    disp = rec.warmup_steps * spec.dt * spec.V
+    # warmup_steady: 1 the test was met, 0 it was not (the cap ended the warm-up), -1 no test
+    steady = -1 if rec.steadiness is None else int(rec.steady_met)
+    out = {"warmup_done_displacement": disp, "warmup_steady": steady,
+           "warmup_test": ("fixed warm-up (no steadiness test)" if rec.steadiness is None else
+                           f"windows of {spec.steady_window:g} d: sidewall v_x profile change <= "
+                           f"{spec.steady_velocity_tol:g} V in every 2 d slice and top wall height "
+                           f"change <= {spec.steady_top_tol:g} d between consecutive windows; at "
+                           f"least {spec.warmup_displacement:g} d, at most "
+                           f"{spec.max_warmup_displacement:g} d")}
+    if rec.steadiness is not None:
+        out["warmup_windows"] = rec.steadiness.windows
+        out["warmup_last_velocity_change"] = rec.steadiness.last_velocity_change
+        out["warmup_last_top_change"] = rec.steadiness.last_top_change
+    return out
+
+
 def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
     """Load a checkpoint into ``sim``; returns its records, or None (start from the packing)
     when it is for other settings or cannot be read (io/checkpoint.py: set aside as .corrupt)."""
     def load(d):
         rec = Records.from_arrays(d)
+        fresh = _new_records(spec, sim)
+        rec.steadiness = fresh.steadiness
+        if rec.steadiness is not None:
+            rec.steadiness.load_arrays(d)
         sim.load_state_dict({k[6:]: v for k, v in d.items() if k.startswith("state_")})
         return rec
 

@@ -1,0 +1,282 @@
+"""An independent reference: the same shear cell in LAMMPS soft-sphere DEM (optional extra ``lammps``).
+
+The prepared packing, the bumpy bottom wall's spheres (moving at V along x) and the top wall's
+spheres (one rigid body, free along z only, mass M~ N m) go into LAMMPS with the GRANULAR and
+RIGID packages: Hookean contacts with tangential history (kt = 2/7 kn), strong normal damping
+(restitution about 0.1 where contact dynamics has 0), grain friction ``mu``, flat frictional
+sidewalls at y = 0 and y = l_y (``fix wall/gran``, mu_pw), periodic in x. One MPI rank, in this
+process.
+
+The run writes the project's raw-record format (:func:`wallfriction.simulate.records_dataset`),
+so that :func:`wallfriction.reduce.profiles.reduce_case` reduces both codes with the same code:
+per sample the grain positions and velocities, the per-grain contact moments (LAMMPS's
+``compute stress/atom NULL pair``: its per-atom value is -W_i = sum over the grain's pairs of
+half the branch vector times the force, the project's m_i up to the split of a pair between
+its two grains) and the sidewall contacts (``fix wall/gran ... contacts``: contact point and
+force). The top wall height is recorded at every sample (as the ``step`` series).
+
+Numbers that say whether the soft model stands in for rigid grains are stored as attributes:
+``stiffness_number`` kn / (p d) at the bottom of the bed (p from the weight of the bed and the
+top wall; it should exceed 1e3), ``dt_over_collision_time``, and the largest overlap seen in
+the samples (``max_overlap``, in d).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+import xarray as xr
+
+from wallfriction import units
+from wallfriction.io.atomic import atomic_path
+from wallfriction.io.provenance import provenance_attrs
+
+KN = 2.0e5        # m g / d: stiffness number 2e5 / 60 = 3.3e3 at the bottom of the N = 10000 bed
+DT = 1.0e-4       # sqrt(d / g): about 1/50 of the collision time at KN
+DAMPING = 0.6     # gamma_n as a fraction of the critical 2 sqrt(kn m_eff), m_eff = 1/2
+
+
+def available() -> bool:
+    try:
+        import lammps  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def collision_time(kn: float = KN, m_eff: float = 0.5, damping: float = DAMPING) -> float:
+    """Duration of a damped linear-spring contact of reduced mass ``m_eff``."""
+    w0 = math.sqrt(kn / m_eff)
+    return math.pi / (w0 * math.sqrt(1.0 - damping**2))
+
+
+class Cell:
+    """The shear cell in a LAMMPS instance: grains are atoms 1..n (type 1), the bottom wall's
+    spheres type 2, the top wall's type 3."""
+
+    def __init__(self, packing, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
+                 kn: float = KN, dt: float = DT, damping: float = DAMPING):
+        from lammps import lammps
+
+        self.grains = np.asarray(packing["positions"], float)
+        self.radii = np.asarray(packing["radii"], float)
+        bottom = np.asarray(packing["bottom_positions"], float)
+        bottom_r = np.asarray(packing["bottom_radii"], float)
+        top = np.asarray(packing["top_positions"], float)
+        top_r = np.asarray(packing["top_radii"], float)
+        self.lx = float(packing.get("box_lx", 20.0))
+        self.ly = float(packing.get("box_ly", 10.0))
+        self.n = n = len(self.radii)
+        self.V, self.M, self.mu_pw, self.mu, self.kn, self.dt = V, M, mu_pw, mu, kn, dt
+        zlo = float(bottom[:, 2].min() - 2.0)
+        zhi = float(top[:, 2].max() + 10.0)
+        self.lmp = lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        gamma_n = 2.0 * math.sqrt(kn * 0.5) * damping
+        for c in ("units lj", "atom_style sphere", "dimension 3", "boundary p f f", "newton off",
+                  "comm_modify vel yes",
+                  f"region box block 0 {self.lx} 0 {self.ly} {zlo} {zhi} units box",
+                  "create_box 3 box", "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes",
+                  f"pair_style gran/hooke/history {kn} NULL {gamma_n} NULL {mu} 1",
+                  "pair_coeff * *", f"timestep {dt}"):
+            lmp.command(c)
+        for t, pos in ((1, self.grains), (2, bottom), (3, top)):
+            for p in pos:
+                y = min(max(p[1], 1e-6), self.ly - 1e-6)
+                lmp.command(f"create_atoms {t} single {p[0] % self.lx} {y} {p[2]} units box")
+        for i, dd in enumerate(np.concatenate([2 * self.radii, 2 * bottom_r, 2 * top_r]), start=1):
+            lmp.command(f"set atom {i} diameter {dd}")
+        lmp.command(f"set type 1*3 density {units.RHO}")
+        top_mass = float((units.RHO * math.pi / 6.0 * (2 * top_r) ** 3).sum())
+        lmp.command(f"set type 3 density {units.RHO * M * n / top_mass}")
+        if "velocities" in packing:  # the packing's grain velocities, written into LAMMPS's array
+            ids = lmp.numpy.extract_atom("id")[: lmp.extract_global("nlocal")]
+            grain = ids <= n
+            v = np.asarray(packing["velocities"], float)
+            lmp.numpy.extract_atom("v")[: len(ids)][grain] = v[ids[grain] - 1]
+        for c in ("group grains type 1", "group bottom type 2", "group top type 3",
+                  "group mobile type 1 3", "fix grav mobile gravity 1.0 vector 0 0 -1",
+                  "fix integ grains nve/sphere", f"fix drive bottom move linear {V} 0.0 0.0",
+                  "fix lid top rigid single force * off off on torque * off off off",
+                  f"fix side grains wall/gran hooke/history {kn} NULL {gamma_n} NULL {mu_pw} 1 "
+                  f"yplane 0.0 {self.ly} contacts",
+                  "compute moment grains stress/atom NULL pair", "thermo 0"):
+            lmp.command(c)
+        self.every = None  # steps between samples, set by the first run
+        self.time = 0.0
+        self.top_z0 = float(top[:, 2].mean())
+        lmp.command("run 0")
+
+    def run(self, duration: float) -> None:
+        """Advance by ``duration``; the per-atom virial is tallied on the run's last step (a
+        ``fix ave/atom`` that samples every run length), where :meth:`sample` reads it."""
+        steps = max(1, int(round(duration / self.dt)))
+        if self.every != steps:
+            if self.every is not None:
+                self.lmp.command("unfix moments")
+            self.lmp.command("reset_timestep 0")
+            self.lmp.command(f"fix moments grains ave/atom 1 1 {steps} "
+                             "c_moment[1] c_moment[2] c_moment[3] c_moment[5]")
+            self.every = steps
+        self.lmp.command(f"run {steps}")
+        self.time += steps * self.dt
+
+    def _by_id(self, name, style=None):
+        """A per-atom array in atom-id order (LAMMPS reorders its local arrays)."""
+        import lammps
+
+        nlocal = self.lmp.extract_global("nlocal")
+        ids = self.lmp.numpy.extract_atom("id")[:nlocal]
+        if style is None:
+            a = self.lmp.numpy.extract_atom(name)
+        else:
+            a = self.lmp.numpy.extract_fix(name, lammps.LMP_STYLE_ATOM, lammps.LMP_TYPE_ARRAY)
+        a = np.asarray(a)[: len(ids)]
+        out = np.zeros((int(ids.max()),) + a.shape[1:])
+        out[ids - 1] = a
+        return out
+
+    def sample(self) -> dict:
+        """The state in the project's sample layout (grains in the packing's order)."""
+        n = self.n
+        x = self._by_id("x")
+        v = self._by_id("v")[:n]
+        moment = self._by_id("moments", "fix")[:n]
+        side = self._by_id("side", "fix")[:n]
+        touching = np.flatnonzero(side[:, 0] > 0)
+        point = side[touching, 4:7]
+        typ = self._by_id("type")
+        return {"time": self.time, "position": x[:n], "velocity": v, "contact_moment": moment,
+                "side_grain": touching, "side_wall": (point[:, 1] > 0.5 * self.ly).astype(np.int8),
+                "side_point": point, "side_force": -side[touching, 1:4],
+                "top_z": float(x[typ == 3, 2].mean()) - self.top_z0,
+                "max_overlap": self.max_overlap(x[:n])}
+
+    def max_overlap(self, x) -> float:
+        from scipy.spatial import cKDTree
+
+        xp = x.copy()
+        xp[:, 0] %= self.lx
+        tree = cKDTree(xp, boxsize=[self.lx, 1e9, 1e9])
+        pairs = tree.query_pairs(2.0 * self.radii.max(), output_type="ndarray")
+        if len(pairs) == 0:
+            return 0.0
+        d = xp[pairs[:, 0]] - xp[pairs[:, 1]]
+        d[:, 0] -= self.lx * np.round(d[:, 0] / self.lx)
+        gap = np.linalg.norm(d, axis=1) - self.radii[pairs].sum(1)
+        return float(max(0.0, -gap.min()))
+
+    def close(self):
+        self.lmp.close()
+
+
+def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
+                  warmup_displacement: float, production_displacement: float,
+                  sample_displacement: float, kn: float = KN, dt: float = DT, case: str = "",
+                  log=print, provenance: dict | None = None) -> xr.Dataset:
+    """Warm up, then sample the production window; writes the raw records to ``out``.
+
+    Every ``sample_displacement`` of the warm-up a light sample (top wall height, sidewall
+    v_x profile) is also kept, as ``warmup_*`` variables, so that steadiness can be judged.
+    """
+    t0 = time.process_time()
+    cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt)
+    interval = sample_displacement / V
+    n_warm = int(round(warmup_displacement / sample_displacement))
+    n_prod = int(round(production_displacement / sample_displacement))
+    warm_t, warm_top = [], []
+    for k in range(n_warm):
+        cell.run(interval)
+        s = cell.sample()
+        warm_t.append(s["time"])
+        warm_top.append(s["top_z"])
+        if (k + 1) % max(1, n_warm // 10) == 0:
+            log(f"reference warm-up {k + 1}/{n_warm}: t = {s['time']:.1f}, top dz = {s['top_z']:.3f}")
+    samples = []
+    for k in range(n_prod):
+        cell.run(interval)
+        samples.append(cell.sample())
+        if (k + 1) % max(1, n_prod // 10) == 0:
+            log(f"reference production {k + 1}/{n_prod}: t = {cell.time:.1f}")
+    cpu = time.process_time() - t0
+    radii = cell.radii
+    cell.close()
+    ds = _dataset(samples, radii, V=V, M=M, mu_pw=mu_pw, lx=cell.lx, ly=cell.ly)
+    ds["warmup_time"] = (("warmup_sample",), np.asarray(warm_t), {"units": "sqrt(d / g)",
+                                                                  "long_name": "warm-up sample time"})
+    ds["warmup_top_z"] = (("warmup_sample",), np.asarray(warm_top),
+                          {"units": "d", "long_name": "top wall displacement during the warm-up"})
+    load = (1.0 + M) * float((units.RHO * math.pi / 6.0 * (2 * radii) ** 3).sum()) / (cell.lx * cell.ly)
+    ds.attrs.update(provenance_attrs(**(provenance or {})))
+    ds.attrs.update(
+        case=case, model="LAMMPS gran/hooke/history + wall/gran (soft-sphere DEM)",
+        kn=kn, kt=2.0 / 7.0 * kn, normal_damping=DAMPING, lammps_dt=dt,
+        dt_over_collision_time=dt / collision_time(kn), stiffness_number=kn / load,
+        max_overlap=float(max(s["max_overlap"] for s in samples)) if samples else 0.0,
+        warmup_displacement=warmup_displacement, production_displacement=production_displacement,
+        sample_displacement=sample_displacement, cpu_seconds=cpu,
+        cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
+        warmup_steps=0, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
+        box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=1)
+    with atomic_path(out) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4")
+    log(f"wrote {out}: {cpu:.0f} CPU s, {ds.attrs['cpu_seconds_per_d']:.1f} CPU s per d")
+    return ds
+
+
+def _dataset(samples, radii, *, V, M, mu_pw, lx, ly) -> xr.Dataset:
+    f4 = np.float32
+    cat = np.concatenate
+    counts = np.array([len(s["side_grain"]) for s in samples], np.int32)
+    ds = xr.Dataset({
+        "position": (("sample", "grain", "xyz"), np.stack([s["position"] for s in samples]).astype(f4),
+                     {"units": "d", "long_name": "grain centre (x wrapped into [0, l_x))"}),
+        "velocity": (("sample", "grain", "xyz"), np.stack([s["velocity"] for s in samples]).astype(f4),
+                     {"units": "sqrt(g d)", "long_name": "grain velocity"}),
+        "contact_moment": (("sample", "grain", "moment"),
+                           np.stack([s["contact_moment"] for s in samples]).astype(f4),
+                           {"units": "m g d", "long_name": "LAMMPS stress/atom (pair part): half of "
+                            "branch vector times force, summed over the grain's pairs"}),
+        "radius": (("grain",), radii, {"units": "d", "long_name": "grain radius"}),
+        "side_count": (("sample",), counts, {"long_name": "number of sidewall contacts in each sample",
+                                            "sample_dimension": "side_contact"}),
+        "side_grain": (("side_contact",), cat([s["side_grain"] for s in samples]).astype(np.int32),
+                       {"long_name": "grain of the sidewall contact"}),
+        "side_wall": (("side_contact",), cat([s["side_wall"] for s in samples]).astype(np.int8),
+                      {"long_name": "sidewall: 0 at y = 0, 1 at y = l_y"}),
+        "side_point": (("side_contact", "xyz"), cat([s["side_point"] for s in samples]).astype(f4),
+                       {"units": "d", "long_name": "contact point on the sidewall"}),
+        "side_force": (("side_contact", "xyz"), cat([s["side_force"] for s in samples]).astype(f4),
+                       {"units": "m g", "long_name": "force of the grain on the sidewall"}),
+        "top_z": (("step",), np.array([s["top_z"] for s in samples]),
+                  {"units": "d", "long_name": "top wall displacement, at each sample"}),
+        "V": ((), V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"}),
+        "M": ((), M, {"units": "1", "long_name": "top wall mass / (N m)"}),
+        "mu_pw": ((), mu_pw, {"units": "1", "long_name": "grain-sidewall friction"}),
+    }, coords={"time": (("sample",), np.array([s["time"] for s in samples]),
+                        {"units": "sqrt(d / g)", "long_name": "time"}),
+               "xyz": (("xyz",), ["x", "y", "z"]), "moment": (("moment",), ["xx", "yy", "zz", "xz"])})
+    return ds
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description="the shear cell in LAMMPS, raw records in the project's format")
+    ap.add_argument("--spec", required=True, help="JSON: case, V, M, mu_pw, mu, warmup_displacement, "
+                    "production_displacement, sample_displacement, kn, dt")
+    ap.add_argument("--packing", required=True)
+    ap.add_argument("-o", "--output", required=True)
+    args = ap.parse_args(argv)
+    spec = json.loads(args.spec)
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    run_reference(packing, args.output, **spec, provenance={"packing": args.packing,
+                                                             "reference_spec": args.spec})
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,93 @@
+"""The warm-up that runs until the steadiness test holds (steadiness.py, simulate.run_case)."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from wallfriction.steadiness import SteadinessTest
+
+
+def _window(test, rng, level, top, samples=50, grains=40):
+    z = rng.uniform(0.0, 20.0, (samples, grains))
+    for k in range(samples):
+        test.add_sample(z[k], level * z[k] / 20.0 + 0.01 * rng.standard_normal(grains))
+        test.add_step(top)
+    return test.end_window()
+
+
+def test_a_stationary_flow_passes_and_a_drifting_one_does_not():
+    rng = np.random.default_rng(0)
+    steady = SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.02, top_tol=0.05)
+    # noise of a slice mean over 200 samples: the profile's spread in a 2 d slice (0.1 /
+    # sqrt(12) = 0.029) and the 0.01 scatter give 0.0021; a difference of two windows 0.003, and
+    # the largest of 10 slices stays below 4 of those (0.012), within the 0.02 tolerance
+    assert not _window(steady, rng, 1.0, 0.0)  # no previous window to compare with
+    assert _window(steady, rng, 1.0, 0.0)
+    assert steady.last_velocity_change < 0.012
+    drifting = SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.02, top_tol=0.05)
+    # the top slice's mean moves by 0.05 * 0.95 V per window: above the tolerance
+    for level in (1.0, 1.05, 1.10):
+        assert not _window(drifting, rng, level, 0.0)
+    assert drifting.last_velocity_change == pytest.approx(0.05 * 0.95, abs=0.005)
+    sinking = SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.02, top_tol=0.05)
+    for top in (0.0, -0.1, -0.2):
+        assert not _window(sinking, rng, 1.0, top)
+    assert sinking.last_top_change == pytest.approx(0.1)
+
+
+def _spec(**kw):
+    from wallfriction.simulate import CaseSpec
+
+    base = dict(case="V1_M0.2_mu0.3", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3,
+                dt_max=5e-3, warmup_displacement=0.5, production_displacement=0.5,
+                sample_displacement=0.25, steady_window=0.25, max_warmup_displacement=1.0)
+    base.update(kw)
+    return CaseSpec(**base)
+
+
+def test_warmup_ends_when_steady_and_says_so(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    # tolerances no flow can miss: the second window (0.5 d, also the least warm-up) ends it
+    out = run_case(_spec(steady_velocity_tol=1e9, steady_top_tol=1e9), packing, tmp_path / "a.nc",
+                   log=lambda *_: None)
+    with xr.open_dataset(out, engine="netcdf4") as ds:
+        assert ds.attrs["warmup_steady"] == 1
+        assert ds.attrs["warmup_done_displacement"] == pytest.approx(0.5)
+        assert ds.attrs["warmup_steps"] == 100 and ds.sizes["step"] == 200
+        assert ds.attrs["warmup_windows"] == 2
+
+
+def test_warmup_stops_at_its_cap_unsteady_and_says_so(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    lines = []
+    out = run_case(_spec(steady_velocity_tol=0.0, steady_top_tol=0.0), packing, tmp_path / "b.nc",
+                   log=lines.append)
+    with xr.open_dataset(out, engine="netcdf4") as ds:
+        assert ds.attrs["warmup_steady"] == 0
+        assert ds.attrs["warmup_done_displacement"] == pytest.approx(1.0)
+        assert ds.attrs["warmup_steps"] == 200 and ds.sizes["step"] == 300
+        assert ds.sizes["sample"] == 2
+        # the first sample is one sample interval after the warm-up's end
+        assert float(ds["time"][0]) == pytest.approx((200 + 50) * 5e-3)
+    assert any("WARNING" in line and "steadiness" in line for line in lines)
+
+
+def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    spec = _spec(steady_velocity_tol=0.0, steady_top_tol=0.0)
+    quiet = lambda *_: None  # noqa: E731
+    ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet)
+    ckpt = tmp_path / "case.npz"
+    # killed in the third warm-up window: the test's sums and previous window must survive
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet,
+                    stop_after_steps=130) is None
+    out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet)
+    with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
+        for name in a.variables:
+            x, y = a[name].values, b[name].values
+            assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+        for key in ("warmup_steps", "warmup_steady", "warmup_last_velocity_change"):
+            assert a.attrs[key] == b.attrs[key] or (np.isnan(a.attrs[key]) and np.isnan(b.attrs[key]))
