@@ -91,3 +91,24 @@ def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
         for key in ("warmup_steps", "warmup_steady", "warmup_last_velocity_change"):
             assert a.attrs[key] == b.attrs[key] or (np.isnan(a.attrs[key]) and np.isnan(b.attrs[key]))
+
+
+def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packing, tmp_path):
+    """The final state is a packing: grains, velocities and walls where the run left them."""
+    from wallfriction.io.packing import read_packing
+    from wallfriction.simulate import build_case, run_case
+
+    spec = _spec(steady_window=0.0, warmup_displacement=0.25, production_displacement=0.25)
+    run_case(spec, packing, tmp_path / "a.nc", log=lambda *_: None, final_state=tmp_path / "end.nc")
+    state = read_packing(tmp_path / "end.nc")
+    direct = build_case(spec, packing)
+    for _ in range(sum(spec.steps()[:2])):
+        direct.step(spec.dt)
+    again = build_case(spec, state)
+    np.testing.assert_array_equal(again.x, direct.x % np.array([20.0, np.inf, np.inf]))
+    np.testing.assert_array_equal(again.v, direct.v)
+    # the walls' spheres moved with the walls: the same heights, the top wall's sunk or risen
+    top = np.asarray(packing["top_positions"])[:, 2] + direct.wall_disp[1, 2]
+    np.testing.assert_allclose(np.asarray(state["top_positions"])[:, 2], top, rtol=0, atol=1e-12)
+    bottom_x = (np.asarray(packing["bottom_positions"])[:, 0] + direct.wall_disp[0, 0]) % 20.0
+    np.testing.assert_allclose(np.asarray(state["bottom_positions"])[:, 0], bottom_x, atol=1e-9)

@@ -191,10 +191,9 @@ def test_a_failed_balance_check_fails_the_job(packing, tmp_path, monkeypatch, po
 
 
 def _write_packing(packing, path):
-    from wallfriction.cli import _dims
+    from wallfriction.io.packing import write_packing
 
-    ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in packing.items()})
-    ds.to_netcdf(path, engine="netcdf4")
+    write_packing(packing, path)
 
 
 def test_sigterm_stops_the_case_with_its_checkpoint_and_a_rerun_resumes(packing, tmp_path):

@@ -73,35 +73,17 @@ def _log(msg):
 
 
 def _prepare(args) -> int:
-    import numpy as np
-    import xarray as xr
-
-    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.packing import write_packing
     from wallfriction.io.provenance import provenance_attrs
     from wallfriction.scenes.shear_cell import prepare_packing
 
     spec = json.loads(args.spec)
     p = prepare_packing(spec.pop("n"), spec.pop("seed"), log=_log, checkpoint=args.checkpoint, **spec)
-    ds = xr.Dataset({k: (_dims(k, v), np.asarray(v)) for k, v in p.items()})
-    ds.attrs.update(provenance_attrs(packing_spec=args.spec))
     # what the rest criterion reached (settle_to_rest), also as attributes for a quick look
-    ds.attrs.update({k: p[k] for k in p if k.startswith("rest_")})
-    with atomic_path(args.output) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
+    attrs = provenance_attrs(packing_spec=args.spec) | {k: p[k] for k in p if k.startswith("rest_")}
+    write_packing(p, args.output, attrs)
     _log(f"wrote {args.output}")
     return 0
-
-
-def _dims(name, value):
-    import numpy as np
-
-    shape = np.shape(value)
-    base = {"positions": "grain", "radii": "grain", "velocities": "grain", "angular_velocities": "grain",
-            "bottom_positions": "bottom_sphere", "bottom_radii": "bottom_sphere",
-            "top_positions": "top_sphere", "top_radii": "top_sphere"}.get(name)
-    if base is None:
-        return ()
-    return (base, "xyz")[: len(shape)]
 
 
 def _simulate(args) -> int:
@@ -116,7 +98,7 @@ def _simulate(args) -> int:
     with xr.open_dataset(args.packing, engine="netcdf4") as ds:
         packing = {k: ds[k].values for k in ds.data_vars}
     run_case(case, packing, args.output, checkpoint=args.checkpoint, log=_log,
-             provenance={"packing": str(args.packing)}, **options)
+             provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
     return 0
 
 
@@ -369,6 +351,8 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
     p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
     p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
+    p.add_argument("--final-state", help="also write the end state as a packing file (to start "
+                   "other runs from this sheared state)")
     p.set_defaults(func=_simulate)
     p = sub.add_parser("reduce", help="profiles along z of one case")
     p.add_argument("--spec", default="{}", help="JSON: width, n_blocks, pdf_heights, pdf_width")

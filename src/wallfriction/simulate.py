@@ -38,6 +38,7 @@ from wallfriction.engine import Simulation, SimulationError, SolverSettings
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.checkpoint import read_checkpoint
+from wallfriction.io.packing import write_packing
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
@@ -187,8 +188,11 @@ class Records:
 
 def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
              checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
-             stop_after_steps: int | None = None, on_failed_balance: str = "stop") -> Path | None:
-    """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``."""
+             stop_after_steps: int | None = None, on_failed_balance: str = "stop",
+             final_state=None) -> Path | None:
+    """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``.
+    ``final_state``: also write the end state as a packing file (another run, or the LAMMPS
+    reference, then starts from this sheared state)."""
     out = Path(out)
     sim = build_case(spec, packing)
     _, n_prod, every = spec.steps()
@@ -274,6 +278,10 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
             ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
         raise SimulationError(f"{spec.case}: balance check failed: {'; '.join(failed)}; records in "
                               f"{kept} (simulate.on_failed_balance: keep_going writes the output anyway)")
+    if final_state is not None:
+        write_packing(shear_cell.packing_from_state(sim, packing), final_state,
+                      provenance_attrs(state_of=spec.case, case_spec=json.dumps(spec.__dict__),
+                                       time=sim.time, **(provenance or {})))
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
     if ckpt and ckpt.exists():

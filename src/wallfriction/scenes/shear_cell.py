@@ -83,6 +83,26 @@ def scene_from_packing(packing, mu: float, mu_pw: float, V: float = 0.0,
                       top_mass=M * float(grains.masses.sum()), lx=lx, ly=ly)
 
 
+def packing_from_state(sim: Simulation, packing) -> dict:
+    """The cell's present state as a packing (the mapping that :func:`scene_from_packing`
+    reads), so that another run or another code (studies/reference_dem.py) starts from a
+    sheared state: grains where they are and moving as they move, the walls' spheres moved by
+    their displacement (the bottom wall's x wrapped into the box). The top wall's velocity is
+    not kept (it starts at rest), nor are the warm-start impulses."""
+    scene = sim.current_scene()
+    bottom, top = scene.walls[BOTTOM_WALL], scene.walls[TOP_WALL]
+    lx, ly = box_of(packing)
+    bottom_x = bottom.sphere_positions.copy()
+    bottom_x[:, 0] %= lx
+    out = dict(packing)
+    out.update(positions=scene.grains.positions.copy(), velocities=scene.grains.velocities.copy(),
+               angular_velocities=scene.grains.angular_velocities.copy(),
+               bottom_positions=bottom_x, top_positions=top.sphere_positions.copy(),
+               box_lx=np.float64(lx), box_ly=np.float64(ly))
+    out["positions"][:, 0] %= lx
+    return out
+
+
 def initial_grains(n: int, seed: int, lx: float = LX, ly: float = LY) -> Grains:
     """n grains, diameters uniform on [0.9, 1.1] d, on a loose lattice above the bottom wall.
 

@@ -75,7 +75,19 @@ properties:
     properties:
       displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "bottom wall displacement per step (sets dt = this / V); at most 0.1 d, since the largest overlap grows as 0.45 V dt"}
       dt_max: {type: number, exclusiveMinimum: 0, description: "cap on the time step"}
-      warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring"}
+      warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring (the least, with steady_window)"}
+      steady_window:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: >
+          warm up until steady (wallfriction/steadiness.py): windows of this displacement (d),
+          compared pairwise; 0 = a fixed warm-up of warmup_displacement. The output's
+          attributes warmup_done_displacement and warmup_steady (1 met, 0 not met at the cap)
+          say what happened
+      steady_velocity_tol: {type: number, exclusiveMinimum: 0, default: 0.02, description: "steady: the sidewall v_x profile (2 d slices) changes by at most this times V between two windows"}
+      steady_top_tol: {type: number, exclusiveMinimum: 0, default: 0.05, description: "steady: the mean top wall height changes by at most this (d) between two windows"}
+      max_warmup_displacement: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "cap on a warm-up until steady (d)"}
       production_displacement: {type: number, exclusiveMinimum: 0, description: "length of the measurement window"}
       sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
       progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
