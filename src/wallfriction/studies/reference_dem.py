@@ -39,10 +39,29 @@ DT = 1.0e-4       # sqrt(d / g): about 1/50 of the collision time at KN
 DAMPING = 0.6     # gamma_n as a fraction of the critical 2 sqrt(kn m_eff), m_eff = 1/2
 
 
+def import_lammps():
+    """The ``lammps`` module. The PyPI wheel's library needs the MPI library that ``lammps[mpi]``
+    puts in the environment's lib/, which the loader does not search: load it first, so that no
+    LD_LIBRARY_PATH is needed."""
+    import ctypes
+    import glob
+    import os
+    import sys
+
+    for path in sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmpi.so.*"))):
+        try:
+            ctypes.CDLL(path, mode=ctypes.RTLD_GLOBAL)
+        except OSError:
+            pass
+    import lammps
+
+    return lammps
+
+
 def available() -> bool:
     try:
-        import lammps  # noqa: F401
-    except ImportError:
+        import_lammps().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"]).close()
+    except (ImportError, OSError):
         return False
     return True
 
@@ -59,7 +78,7 @@ class Cell:
 
     def __init__(self, packing, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
                  kn: float = KN, dt: float = DT, damping: float = DAMPING):
-        from lammps import lammps
+        lammps = import_lammps().lammps
 
         self.grains = np.asarray(packing["positions"], float)
         self.radii = np.asarray(packing["radii"], float)
@@ -125,7 +144,7 @@ class Cell:
 
     def _by_id(self, name, style=None):
         """A per-atom array in atom-id order (LAMMPS reorders its local arrays)."""
-        import lammps
+        lammps = import_lammps()
 
         nlocal = self.lmp.extract_global("nlocal")
         ids = self.lmp.numpy.extract_atom("id")[:nlocal]

@@ -1,0 +1,140 @@
+"""Accuracy at paper scale: each setting's profiles against the LAMMPS soft-DEM reference.
+
+Both codes start from the same state and are reduced by the same code (reduce_case): the
+reference's raw records come from studies/reference_dem.py. What is compared is what the paper
+plots, along z: the sidewall and bulk v_x / V, mu_w / mu_pw, sqrt(T_x) / V, phi, sigma_zz,
+mu_xz, x = v_x / sqrt(T_x) (the fit's abscissa), and the regime label.
+
+The accuracy target, stated before the runs (docs/studies.md, "Accuracy at paper scale"):
+
+- v_x / V (sidewall and bulk) and mu_w / mu_pw within 0.03 (3 % of the wall speed and of
+  mu_pw, the figures' full scales: figures 1 and 2 tell the regimes apart by changes of 0.1 or
+  more, and 3 % in x and mu_w moves the fit's A and B by about as much);
+- phi within 0.5 % (the plug's and the shear band's phi differ by about 2 %);
+- the regime label unchanged;
+- sqrt(T_x), sigma_zz, mu_xz and x within 5 % (relative): reported, not part of the target,
+  since the two contact models must differ there (restitution 0.1 against 0, elastic
+  compression): the granular temperature is set by the dissipation per collision, which the
+  soft model's normal damping and finite contact time make a few per cent different.
+
+A slice passes when |difference| <= max(target, 2 sigma), sigma = sqrt(se_run^2 + se_ref^2)
+from the two runs' block standard errors (the noise floor of a single pair of runs; a second
+seed, where the study has one, adds its spread). Only slices inside the bed (phi >= 0.4 in both
+runs) count.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import xarray as xr
+
+from wallfriction.analysis.regimes import classify
+
+# name: (label, kind, target): kind "abs" compares differences, "rel" differences / |reference|
+TARGETS = {
+    "vx": ("v_x / V (sidewall)", "abs", 0.03, True),
+    "vx_bulk": ("v_x / V (bulk)", "abs", 0.03, True),
+    "mu_w": ("mu_w / mu_pw", "abs", 0.03, True),
+    "phi": ("phi", "rel", 0.005, True),
+    "sqrt_Tx": ("sqrt(T_x) / V", "rel", 0.05, False),
+    "sigma_zz": ("sigma_zz", "rel", 0.05, False),
+    "mu_xz": ("mu_xz", "abs", 0.05, False),
+    "x": ("x = v_x / sqrt(T_x)", "rel", 0.05, False),
+}
+
+
+def observables(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
+    """(profile, standard error) along z of every compared quantity."""
+    def err(name):
+        return prof[f"{name}_err"] if f"{name}_err" in prof else xr.zeros_like(prof[name])
+
+    sqrt_t = np.sqrt(prof["Tx"].clip(min=0.0)).where(prof["Tx"] > 0)
+    se_sqrt_t = err("Tx") / (2.0 * sqrt_t)
+    x = prof["vx"] / sqrt_t
+    se_x = abs(x) * np.sqrt((err("vx") / prof["vx"]) ** 2 + (se_sqrt_t / sqrt_t) ** 2)
+    w = mu_pw if mu_pw > 0 else 1.0
+    return {"vx": (prof["vx"] / V, err("vx") / V), "vx_bulk": (prof["vx_bulk"] / V, err("vx_bulk") / V),
+            "mu_w": (prof["mu_w"] / w, err("mu_w") / w), "phi": (prof["phi"], err("phi")),
+            "sqrt_Tx": (sqrt_t / V, se_sqrt_t / V), "sigma_zz": (prof["sigma_zz"], err("sigma_zz")),
+            "mu_xz": (prof["mu_xz"], err("mu_xz")), "x": (x, se_x)}
+
+
+def regime(prof: xr.Dataset, V: float) -> str:
+    return classify(prof["z"].values, prof["vx"].values / V)[0]
+
+
+def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
+    """Per quantity: the largest difference (in the target's terms), the largest in units of
+    sigma, and whether every slice passes; and both regime labels."""
+    z = np.intersect1d(run["z"].values, ref["z"].values)
+    a, b = run.sel(z=z), ref.sel(z=z)
+    inside = (a["phi"].values >= 0.4) & (b["phi"].values >= 0.4)
+    oa, ob = observables(a, V, mu_pw), observables(b, V, mu_pw)
+    out = {"regime_run": regime(run, V), "regime_ref": regime(ref, V)}
+    out["regime_same"] = out["regime_run"] == out["regime_ref"]
+    ok_all = out["regime_same"]
+    for name, (_, kind, target, gating) in TARGETS.items():
+        (va, sa), (vb, sb) = oa[name], ob[name]
+        va, sa, vb, sb = (np.asarray(q.values, float) for q in (va, sa, vb, sb))
+        diff = va - vb
+        sigma = np.sqrt(np.nan_to_num(sa) ** 2 + np.nan_to_num(sb) ** 2)
+        scale = np.abs(vb) if kind == "rel" else np.ones_like(vb)
+        use = inside & np.isfinite(diff) & (scale > 0)
+        if not use.any():
+            out.update({f"{name}_max_diff": math.nan, f"{name}_max_sigma": math.nan, f"{name}_ok": False})
+            ok_all &= not gating
+            continue
+        d = np.abs(diff[use]) / scale[use]
+        s = sigma[use] / scale[use]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            n_sigma = np.where(s > 0, np.abs(diff[use]) / sigma[use], np.inf)
+        ok = bool(np.all(d <= np.maximum(target, 2.0 * s)))
+        out.update({f"{name}_max_diff": float(d.max()), f"{name}_rms_diff": float(np.sqrt(np.mean(d**2))),
+                    f"{name}_max_sigma": float(n_sigma.max()), f"{name}_ok": ok})
+        if gating:
+            ok_all &= ok
+    out["meets_target"] = bool(ok_all)
+    return out
+
+
+def cost(raw_attrs: dict, V: float) -> dict:
+    """CPU seconds per d of bottom-wall displacement, from a raw file's attributes (the
+    project's: cpu_seconds over steps_timed; the reference's: cpu_seconds_per_d)."""
+    if "cpu_seconds_per_d" in raw_attrs:
+        return {"cpu_s_per_d": float(raw_attrs["cpu_seconds_per_d"])}
+    disp = int(raw_attrs["steps_timed"]) * float(raw_attrs["dt"]) * V
+    return {"cpu_s_per_d": float(raw_attrs["cpu_seconds"]) / disp if disp > 0 else math.nan}
+
+
+def table(rows: list[dict], path) -> None:
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, restval="")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def plot(profiles: dict, reference: xr.Dataset, V: float, mu_pw: float, path, title: str = "") -> None:
+    """The compared profiles of every setting over the reference's, one panel per quantity."""
+    from wallfriction.figures import style
+
+    names = list(TARGETS)
+    fig, axes = style.figure(len(names), width=2.2, height=2.6)
+    axes = np.atleast_1d(axes).ravel()
+    ref = observables(reference, V, mu_pw)
+    for ax, name in zip(axes, names, strict=True):
+        v, s = ref[name]
+        ax.fill_betweenx(reference["z"], v - 2 * s, v + 2 * s, color="0.8", lw=0)
+        ax.plot(v, reference["z"], "k-", lw=1.2, label="LAMMPS")
+        for label, prof in profiles.items():
+            ax.plot(observables(prof, V, mu_pw)[name][0], prof["z"], lw=0.8, label=label)
+        ax.set_xlabel(TARGETS[name][0])
+        ax.set_ylabel("z / d")
+    axes[0].legend(fontsize=5, loc="best")
+    if title:
+        fig.suptitle(title, fontsize=8)
+    style.save(fig, str(path))
