@@ -43,6 +43,7 @@ localrules:
     fig4,
     fig5,
     accuracy,
+    accuracy_paper,
     stability,
 
 

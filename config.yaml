@@ -95,3 +95,23 @@ stability:
     mu: [0, 1]
     overlap: [0.02, 0.1]
   cross_M: [2, 20]
+# Accuracy at paper scale, against LAMMPS soft-sphere DEM (`snakemake -j2 accuracy_paper`, needs
+# the lammps extra; docs/studies.md, "Accuracy at paper scale"). Hours of CPU per run.
+accuracy_paper:
+  n_grains: 10000
+  seeds: [1]
+  cases:
+    - {V: 1, M: 0.2, mu_pw: 0.3}
+    - {V: 1, M: 0.2, mu_pw: 0.05}
+    - {V: 0.1, M: 0.2, mu_pw: 0.3}
+  shear_in: {steady_window: 20.0, warmup_displacement: 100.0, max_warmup_displacement: 2000.0}
+  warmup_displacement: 20.0
+  production_displacement: 100.0
+  sample_displacement: 1.0
+  reference: {kn: 2.0e+5, dt: 1.0e-4}
+  settings:
+    old: {tol: 1.666e-4, displacement_per_step: 2.0e-3, dt_max: 2.0e-3, max_sweeps: 1000}
+    tol1e-3_dps5e-3: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 5.0e-3}
+    tol1e-3_dps1e-2: {tol: 1.0e-3, displacement_per_step: 1.0e-2, dt_max: 1.0e-2}
+    tol3e-4_dps5e-3: {tol: 3.0e-4, displacement_per_step: 5.0e-3, dt_max: 5.0e-3}
+    tol1e-3_dt2e-2: {tol: 1.0e-3, displacement_per_step: 2.0e-3, dt_max: 2.0e-2}

@@ -14,6 +14,9 @@ CASES = wf.cases(config)
 PACKING = wf.packing_path(config["n_grains"], config["seed"])
 ACCURACY_RUNS = wf.accuracy_runs(config)
 STABILITY_POINTS = wf.stability_points(config)
+PAPER_RUNS = wf.accuracy_paper_runs(config)
+PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
+PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--numba-cache .numba_cache` (project-local, filled once
 # by `compile_kernels`) and `--threads {threads}` (Snakemake does not set NUMBA_NUM_THREADS).
 
@@ -24,6 +27,9 @@ wildcard_constraints:
     seed=r"\d+",
     run="|".join(re.escape(r) for r in ACCURACY_RUNS) or "no-accuracy-runs",
     point="|".join(re.escape(p) for p in STABILITY_POINTS) or "no-stability-points",
+    group="|".join(re.escape(g) for g in PAPER_GROUPS) or "no-paper-groups",
+    setting="|".join(re.escape(s) for s in PAPER_SETTINGS) or "no-paper-settings",
+    name="|".join(["lammps"] + [re.escape(s) for s in PAPER_SETTINGS]),
 
 
 def figure_profiles(number):

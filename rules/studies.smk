@@ -100,3 +100,113 @@ rule stability:
         "../envs/wallfriction.yaml"
     shell:
         "python -m wallfriction stability {input} -o {output.csv} --plot {output.plot} 2> {log}"
+
+
+# -- accuracy at paper scale (`snakemake accuracy_paper`): N = 10000 against LAMMPS ------------
+# Hours of CPU per run; needs the `lammps` extra. Each case is sheared into its steady state
+# once (shear_in, with the steadiness test); the reference and every setting start from there.
+
+
+rule accuracy_paper_shear_in:
+    input:
+        packing=lambda w: PAPER_RUNS[f"{w.group}/shear_in"]["start"],
+        compiled=ancient(rules.compile_kernels.output),
+    output:
+        state="results/accuracy_paper/state/{group}.nc",
+        raw=temp("results/accuracy_paper/state/{group}.raw.nc"),
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
+    log:
+        "results/logs/accuracy_paper/{group}_shear_in.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    threads: 2
+    resources:
+        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/shear_in"),
+        mem_mb=4000,
+    shell:
+        "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
+        " --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
+        " --final-state {output.state} --checkpoint results/checkpoints/paper_{wildcards.group}.npz"
+        " 2> {log}"
+
+
+rule accuracy_paper_reference:
+    input:
+        state="results/accuracy_paper/state/{group}.nc",
+    output:
+        protected("results/accuracy_paper/raw/{group}/lammps.nc"),
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
+    log:
+        "results/logs/accuracy_paper/{group}_lammps.log",
+    conda:
+        "../envs/reference.yaml"
+    threads: 1
+    resources:
+        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/lammps"),
+        mem_mb=4000,
+    shell:
+        "python -m wallfriction reference-dem --spec {params.spec:q} --packing {input.state}"
+        " -o {output} 2> {log}"
+
+
+rule accuracy_paper_simulate:
+    input:
+        state="results/accuracy_paper/state/{group}.nc",
+        compiled=ancient(rules.compile_kernels.output),
+    output:
+        protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
+    log:
+        "results/logs/accuracy_paper/{group}_{setting}.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    threads: 1
+    resources:
+        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/{w.setting}"),
+        mem_mb=4000,
+    shell:
+        "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
+        " --spec {params.spec:q} --packing {input.state} -o {output}"
+        " --checkpoint results/checkpoints/paper_{wildcards.group}_{wildcards.setting}.npz 2> {log}"
+
+
+rule accuracy_paper_reduce:
+    input:
+        raw="results/accuracy_paper/raw/{group}/{name}.nc",
+    output:
+        "results/accuracy_paper/profiles/{group}/{name}.nc",
+    params:
+        spec=wf.as_json(config.get("reduce", {})),
+    log:
+        "results/logs/accuracy_paper/reduce_{group}_{name}.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    resources:
+        runtime=30,
+        mem_mb=8000,
+    shell:
+        "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
+
+
+rule accuracy_paper:
+    input:
+        raw=[f"results/accuracy_paper/raw/{k}.nc" for k, r in PAPER_RUNS.items() if r["kind"] != "shear_in"],
+        profiles=[f"results/accuracy_paper/profiles/{k}.nc" for k, r in PAPER_RUNS.items()
+                  if r["kind"] != "shear_in"],
+    output:
+        csv="results/accuracy_paper/accuracy_paper.csv",
+        plot="results/accuracy_paper/profiles.pdf",
+    params:
+        config=wf.as_json({k: config[k] for k in ("accuracy_paper", "simulate", "solver", "grain_friction")
+                           if k in config}),
+    log:
+        "results/logs/accuracy_paper/accuracy_paper.log",
+    conda:
+        "../envs/wallfriction.yaml"
+    shell:
+        "python -m wallfriction accuracy-paper --config {params.config:q}"
+        " --raw-dir results/accuracy_paper/raw --profile-dir results/accuracy_paper/profiles"
+        " -o {output.csv} --plot {output.plot} 2> {log}"

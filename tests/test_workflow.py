@@ -396,3 +396,27 @@ def test_a_yaml_syntax_error_in_config_yaml_names_its_line(tmp_path):
     err = res.stderr + res.stdout
     assert "config.yaml: not valid YAML at line" in err and "Traceback" not in err, err[-2000:]
     assert f"line {line}" in err or f"line {line + 1}" in err  # where the parser notices it
+
+
+def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
+    from wallfriction import workflow as wf
+
+    config = wf.load_config(["config.yaml"])
+    runs = wf.accuracy_paper_runs(config)
+    acc = config["accuracy_paper"]
+    groups = {r["group"] for r in runs.values()}
+    assert len(groups) == len(acc["cases"]) * len(acc.get("seeds", [1]))
+    assert len(runs) == len(groups) * (2 + len(acc["settings"]))
+    for key, r in runs.items():
+        state = f"results/accuracy_paper/state/{r['group']}.nc"
+        if r["kind"] == "shear_in":
+            assert r["start"].startswith("results/prepared/") and r["spec"]["steady_window"] > 0
+        else:
+            assert r["start"] == state, key
+        if r["kind"] == "run":
+            s, named = r["spec"], acc["settings"][r["setting"]]
+            assert all(s[k] == v for k, v in named.items()), key
+            assert s["warmup_displacement"] == acc["warmup_displacement"] and s["steady_window"] == 0
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper"], capture_output=True, text=True)
+    assert snake.returncode == 0, snake.stderr
+    assert f"accuracy_paper_simulate        {len(groups) * len(acc['settings'])}" in snake.stdout

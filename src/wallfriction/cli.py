@@ -282,6 +282,61 @@ def _accuracy(args) -> int:
     return 0
 
 
+def _reference_dem(args) -> int:
+    from wallfriction.io.packing import read_packing
+    from wallfriction.studies.reference_dem import run_reference
+
+    spec = json.loads(args.spec)
+    run_reference(read_packing(args.packing), args.output, **spec, log=_log,
+                  provenance={"packing": str(args.packing), "reference_spec": args.spec})
+    return 0
+
+
+def _accuracy_paper(args) -> int:
+    from pathlib import Path
+
+    import xarray as xr
+
+    from wallfriction import workflow as wf
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.studies import accuracy_paper as ap
+
+    runs = wf.accuracy_paper_runs(json.loads(args.config))
+    rows = []
+    plots = []
+    for group in dict.fromkeys(k.split("/")[0] for k in runs):
+        ref_key = f"{group}/lammps"
+        spec = runs[ref_key]["spec"]
+        V, mu_pw = spec["V"], spec["mu_pw"]
+        ref = xr.load_dataset(Path(args.profile_dir) / f"{ref_key}.nc")
+        with xr.open_dataset(Path(args.raw_dir) / f"{ref_key}.nc") as raw:
+            ref_cost = ap.cost(dict(raw.attrs), V)
+        rows.append({"group": group, "setting": "lammps", **ref_cost, "regime": ap.regime(ref, V)})
+        profiles = {}
+        for key, run in runs.items():
+            if not key.startswith(group + "/") or run["kind"] != "run":
+                continue
+            prof = xr.load_dataset(Path(args.profile_dir) / f"{key}.nc")
+            with xr.open_dataset(Path(args.raw_dir) / f"{key}.nc") as raw:
+                c = ap.cost(dict(raw.attrs), V)
+            s = run["spec"]
+            rows.append({"group": group, "setting": run["setting"], **c, "tol": s["tol"],
+                         "displacement_per_step": s["displacement_per_step"], "dt": min(
+                             s["displacement_per_step"] / V, s["dt_max"]), "max_sweeps": s["max_sweeps"],
+                         **ap.compare(prof, ref, V, mu_pw)})
+            profiles[run["setting"]] = prof
+        plots.append((group, profiles, ref, V, mu_pw))
+    with atomic_path(args.output) as tmp:
+        ap.table(rows, tmp)
+    for k, (group, profiles, ref, V, mu_pw) in enumerate(plots):
+        path = Path(args.plot) if k == 0 else Path(args.plot).with_name(f"{Path(args.plot).stem}_{group}.pdf")
+        ap.plot(profiles, ref, V, mu_pw, path, title=group)
+    for r in rows:
+        _log(f"{r['group']} {r['setting']}: {r['cpu_s_per_d']:.3g} CPU s per d"
+             + (f", meets the target: {r['meets_target']}" if "meets_target" in r else ""))
+    return 0
+
+
 def _stability_point(args) -> int:
     import xarray as xr
 
@@ -389,6 +444,23 @@ def main(argv=None) -> int:
     p.add_argument("--summary", required=True, help="JSON: the cheapest run within the noise floor")
     p.add_argument("--plot", required=True, help="PDF of cost against error (PNG beside it)")
     p.set_defaults(func=_accuracy)
+    p = sub.add_parser("reference-dem", help="the shear cell in LAMMPS soft-sphere DEM (the lammps "
+                       "extra), raw records in the project's format")
+    p.add_argument("--spec", required=True, help="JSON: case, V, M, mu_pw, mu, warmup_displacement, "
+                   "production_displacement, sample_displacement, kn, dt")
+    p.add_argument("--packing", required=True, help="packing or final-state file to start from")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_reference_dem)
+
+    p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
+    p.add_argument("--config", required=True, help="JSON: the config's accuracy_paper, simulate, "
+                   "solver and grain_friction")
+    p.add_argument("--raw-dir", required=True)
+    p.add_argument("--profile-dir", required=True)
+    p.add_argument("-o", "--output", required=True, help="CSV, one row per run")
+    p.add_argument("--plot", required=True, help="PDF of the first case's profiles (the others beside it)")
+    p.set_defaults(func=_accuracy_paper)
+
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")
     p.add_argument("--spec", required=True, help="JSON: spec, settings, overlap, changed, steps")
     p.add_argument("--packing", required=True)

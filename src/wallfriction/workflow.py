@@ -233,6 +233,51 @@ def accuracy_runs(config: dict) -> dict:
     return out
 
 
+# -- accuracy at paper scale, against the LAMMPS reference --------------------------------------
+def accuracy_paper_runs(config: dict) -> dict:
+    """The paper-scale study's jobs (studies/accuracy_paper.py), by readable id:
+
+    - '<case>_seed<s>/shear_in': the case sheared from the packing into its steady state, once,
+      with config.yaml's settings and the steadiness test (its end state is every other run's
+      start: a plug case is sheared into the plug once);
+    - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
+    - '<case>_seed<s>/<setting>': the project with each named setting from that state.
+
+    Each entry: kind ('shear_in', 'reference', 'run'), case id, seed, spec (simulate's or the
+    reference's) and start (the packing or shear-in state file it starts from).
+    """
+    acc = config.get("accuracy_paper")
+    if not acc:
+        return {}
+    window = {k: acc[k] for k in ("warmup_displacement", "production_displacement", "sample_displacement")}
+    base = {**config["simulate"], **config["solver"], "mu": config["grain_friction"],
+            "progress_seconds": 300, "checkpoint_seconds": 600}
+    out = {}
+    for c in acc["cases"]:
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
+        for seed in acc.get("seeds", [1]):
+            group = f"{cid}_seed{int(seed)}"
+            state = f"results/accuracy_paper/state/{group}.nc"
+            shear = {**base, **acc.get("shear_in", {}), **triple, "case": f"{group}/shear_in"}
+            shear["production_displacement"] = shear["sample_displacement"] = max(
+                shear.get("sample_displacement", 1.0), 1.0)
+            tag = {"group": group, "case": cid, "seed": seed}
+            out[f"{group}/shear_in"] = {"kind": "shear_in", **tag, "spec": shear,
+                                        "start": packing_path(acc["n_grains"], seed)}
+            out[f"{group}/lammps"] = {"kind": "reference", **tag, "start": state,
+                                      "spec": {**triple, "mu": config["grain_friction"],
+                                               **acc.get("reference", {}), **window,
+                                               "case": f"{group}/lammps"}}
+            for name, settings in acc["settings"].items():
+                # dt = min(displacement_per_step / V, dt_max): a setting names both
+                spec = {**base, **settings, **window, **triple, "case": f"{group}/{name}",
+                        "steady_window": 0.0}
+                out[f"{group}/{name}"] = {"kind": "run", **tag, "spec": spec,
+                                          "start": state, "setting": name}
+    return out
+
+
 # -- stability map ---------------------------------------------------------------------------
 STABILITY_FACTORS = {"displacement_per_step": "dps", "V": "V", "M": "M", "mu_pw": "mupw", "mu": "mu",
                      "overlap": "ov"}
@@ -294,29 +339,59 @@ def stability_spec(config: dict, pid: str) -> dict:
 # fixed box) and a sweep's cost as N.
 SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
 SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
+MEASURED_TOL = 1.666e-4
 TWO_THREAD_SPEEDUP = 1.72
 
 
-def sweeps_per_step(n: int, M: float, max_sweeps: int) -> float:
+def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL) -> float:
+    """Median sweeps per step. The warm sheared cell's Quad falls about as 1 / sweeps
+    (benchmarks/convergence.png), so the sweeps scale as MEASURED_TOL / tol: at tol 1e-3 the
+    N = 10000 cell took a median of 61-92 sweeps (docs/notes/2026-12-15.md) where the rule
+    gives 75."""
     base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
-    return min(base * (n / 10000) ** 0.5, float(max_sweeps))
+    return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol, float(max_sweeps))
+
+
+def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
+    """The cost model's estimate for one simulate spec (a case_spec, or a study's run): steps,
+    seconds per step and wall hours on ``threads``. A warm-up until steady is counted at its
+    least (``warmup_displacement``); ``hours_cap`` counts it at its cap."""
+    dt, warm, prod, _ = run_steps(spec["V"], spec["displacement_per_step"], spec["dt_max"],
+                                  spec["warmup_displacement"], spec["production_displacement"],
+                                  spec["sample_displacement"])
+    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec.get("tol", MEASURED_TOL))
+    step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
+    step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
+    cap = warm
+    if spec.get("steady_window", 0.0) > 0:
+        cap = max(warm, round(spec.get("max_warmup_displacement", 2000.0) / (spec["V"] * dt)))
+    return {"steps": warm + prod, "seconds_per_step": step, "hours": (warm + prod) * step / 3600.0,
+            "hours_cap": (cap + prod) * step / 3600.0, "threads": threads}
 
 
 def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:
-    """The cost model's estimate for one case: steps, seconds per step and wall hours on
-    ``threads`` (default: the config's ``threads_per_simulation``)."""
-    c = cases(config)[cid]
-    sim = config["simulate"]
-    _, warm, prod, _ = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
-                                 sim["warmup_displacement"], sim["production_displacement"],
-                                 sim["sample_displacement"])
-    n = int(config["n_grains"])
+    """The cost model's estimate for one case on ``threads`` (default: the config's
+    ``threads_per_simulation``)."""
     threads = int(threads or config.get("threads_per_simulation", 1))
-    step = sweeps_per_step(n, c["M"], config["solver"]["max_sweeps"]) * n * SWEEP_SECONDS_PER_GRAIN
-    step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
-    steps = warm + prod
-    return {"case": cid, "steps": steps, "seconds_per_step": step, "hours": steps * step / 3600.0,
-            "threads": threads}
+    return {"case": cid, **spec_cost(case_spec(config, cid), int(config["n_grains"]), threads)}
+
+
+# LAMMPS's cell at N = 10000 on one core: 13-20 s per time unit sqrt(d / g) (docs/studies.md)
+LAMMPS_SECONDS_PER_TIME_UNIT_N10000 = 20.0
+
+
+def paper_run_minutes(config: dict, key: str, safety: float = 2.0) -> int:
+    """SLURM ``runtime`` of one job of the paper-scale accuracy study (checkpointed jobs resume
+    when a retry follows a kill at the limit)."""
+    run = accuracy_paper_runs(config)[key]
+    n = int(config["accuracy_paper"]["n_grains"])
+    spec = run["spec"]
+    if run["kind"] == "reference":
+        time_units = (spec["warmup_displacement"] + spec["production_displacement"]) / spec["V"]
+        hours = time_units * LAMMPS_SECONDS_PER_TIME_UNIT_N10000 * n / 10000 / 3600.0
+    else:
+        hours = spec_cost(spec, n, 2 if run["kind"] == "shear_in" else 1)["hours"]
+    return max(10, int(60.0 * safety * hours) + 1)
 
 
 def simulate_runtime_minutes(config: dict, cid: str, threads: int | None = None, safety: float = 2.0) -> int:

@@ -194,6 +194,51 @@ properties:
       reduce:
         type: object
         description: "reduce settings of the study's runs (keys as in `reduce`)"
+  accuracy_paper:
+    type: object
+    additionalProperties: false
+    description: >
+      accuracy at paper scale against the LAMMPS reference (`snakemake accuracy_paper`, the
+      lammps extra; studies/accuracy_paper.py): each case sheared into its steady state once,
+      then the reference and each named setting from that state
+    required: [n_grains, cases, warmup_displacement, production_displacement, sample_displacement, settings]
+    properties:
+      n_grains: {type: integer, minimum: 10}
+      seeds: {type: array, minItems: 1, items: {type: integer, minimum: 0}, description: "packings (starting states)"}
+      cases:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties: {V: {type: number, exclusiveMinimum: 0}, M: {type: number, exclusiveMinimum: 0},
+                       mu_pw: {type: number, minimum: 0}}
+      shear_in:
+        type: object
+        description: "simulate and solver keys of the shear-in run (the config's by default), e.g. the steadiness test"
+      warmup_displacement: {type: number, minimum: 0, description: "each run's warm-up from the sheared state"}
+      production_displacement: {type: number, exclusiveMinimum: 0}
+      sample_displacement: {type: number, exclusiveMinimum: 0}
+      reference:
+        type: object
+        additionalProperties: false
+        properties:
+          kn: {type: number, exclusiveMinimum: 0, description: "normal stiffness (m g / d)"}
+          dt: {type: number, exclusiveMinimum: 0, description: "LAMMPS time step (sqrt(d / g))"}
+      settings:
+        type: object
+        minProperties: 1
+        description: "named settings: simulate and solver keys (name both displacement_per_step and dt_max)"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+            dt_max: {type: number, exclusiveMinimum: 0}
+            tol: {type: number, exclusiveMinimum: 0}
+            max_sweeps: {type: integer, minimum: 1}
+            momentum: {type: number, minimum: 0, exclusiveMaximum: 1}
   stability:
     type: object
     additionalProperties: false
