@@ -32,3 +32,24 @@ def test_cached_solvers_run_in_later_processes(tmp_path, threads):
                              text=True, timeout=600)
         assert run.returncode == 0 and "stepped" in run.stdout, (
             f"momentum {momentum}: exit {run.returncode}\n{run.stderr[-2000:]}")
+
+
+def test_without_a_cache_folder_the_kernels_go_to_the_guarded_user_cache(tmp_path):
+    """No NUMBA_CACHE_DIR: the cache is the user's, in a source-hash subfolder, and nothing is
+    written into the package (numba's default __pycache__ has no guard against stale callees)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    pkg = Path(__file__).resolve().parents[1] / "src" / "wallfriction"
+    before = {p for p in pkg.rglob("*.nbi")}
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path)
+    code = ("import numba, numpy as np; from wallfriction.engine import nlgs; "
+            "nlgs.quad_measure(1.0, 4.0, 1); print(numba.config.CACHE_DIR)")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    folder = Path(out.stdout.strip())
+    assert folder.parent == tmp_path / "wallfriction" / "numba" and folder.name.startswith("src-")
+    assert any(folder.rglob("*quad_measure*.nbi"))
+    assert {p for p in pkg.rglob("*.nbi")} == before

@@ -1,12 +1,13 @@
 """The one place for numba options (a test fails on a literal ``fastmath=`` elsewhere).
 
 ``fastmath`` keeps NaN and inf semantics (no ``nnan``/``ninf``), so that NaN detection works.
-Caching is on unless ``WALLFRICTION_NUMBA_CACHE=0``; point ``NUMBA_CACHE_DIR`` at a
-project-local folder when several processes may compile at once.
+Caching is on unless ``WALLFRICTION_NUMBA_CACHE=0``, in ``NUMBA_CACHE_DIR`` or, when that
+is not set, in ``$XDG_CACHE_HOME/wallfriction/numba`` (``~/.cache/...``); point
+``NUMBA_CACHE_DIR`` at a project-local folder when several processes may compile at once.
 
 numba's cache checks a kernel's own source file, not the kernels it calls: after an edit of a
 callee, a cached caller can run stale machine code (it crashed with a segmentation fault here).
-So when a cache folder is set, the kernels are cached in a subfolder named after a hash of the
+So the kernels are cached in a subfolder named after a hash of the
 package's sources and the host CPU's name (:func:`cache_key`): any edit of the package starts
 a fresh cache, and nodes of different CPU types never share one.
 
@@ -56,6 +57,15 @@ def cache_key() -> str:
     return f"src-{source_digest()}-{cpu}"
 
 
+def default_cache_dir() -> str:
+    """Where the kernels are cached when no NUMBA_CACHE_DIR is set: the user's cache folder
+    (not numba's default, the package's __pycache__, which has no source guard)."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "wallfriction", "numba")
+
+
+if CACHE and not numba.config.CACHE_DIR:
+    numba.config.CACHE_DIR = default_cache_dir()
 if numba.config.CACHE_DIR and not os.path.basename(str(numba.config.CACHE_DIR)).startswith("src-"):
     numba.config.CACHE_DIR = os.path.join(numba.config.CACHE_DIR, cache_key())
 
