@@ -21,13 +21,13 @@ rule fit:
         rules.combine.output,
     output:
         report("results/scaling_fit.json", caption="report/fit.rst", category="Analyses"),
-    params:
-        spec=wf.as_json(config.get("fit", {})),
     log:
         "results/logs/fit.log",
     benchmark:
         "results/benchmarks/fit.tsv"
     conda:
         "../envs/wallfriction.yaml"
+    params:
+        spec=wf.as_json(config.get("fit", {})),
     shell:
         "python -m wallfriction fit {input} --spec {params.spec:q} -o {output} 2> {log}"

@@ -1,5 +1,6 @@
 # One rule per figure of the paper; each needs only the cases it shows.
 
+
 rule fig1:
     input:
         profiles=figure_profiles(1),

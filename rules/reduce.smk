@@ -6,8 +6,6 @@ rule reduce:
         raw="results/raw/{case}.nc",
     output:
         "results/profiles/{case}.nc",
-    params:
-        spec=wf.as_json(config.get("reduce", {})),
     log:
         "results/logs/reduce_{case}.log",
     benchmark:
@@ -19,6 +17,8 @@ rule reduce:
         # (benchmarks/reduce.py), 3-9 s
         runtime=30,
         mem_mb=1000,
+    params:
+        spec=wf.as_json(config.get("reduce", {})),
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 

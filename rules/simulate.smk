@@ -21,9 +21,6 @@ rule prepare:
         ancient(rules.compile_kernels.output),
     output:
         "results/prepared/N{n}_seed{seed}.nc",
-    params:
-        spec=lambda w: wf.as_json(wf.packing_spec_for(config, w.n, w.seed)),
-        checkpoint="results/checkpoints/prepare_N{n}_seed{seed}.npz",
     log:
         "results/logs/prepare_N{n}_seed{seed}.log",
     benchmark:
@@ -36,6 +33,9 @@ rule prepare:
         # its limit resumes (profiles/slurm retries it)
         runtime=lambda w: wf.prepare_runtime_minutes(config, int(w.n)),
         mem_mb=2000,
+    params:
+        spec=lambda w: wf.as_json(wf.packing_spec_for(config, w.n, w.seed)),
+        checkpoint="results/checkpoints/prepare_N{n}_seed{seed}.npz",
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache prepare"
         " --spec {params.spec:q} --checkpoint {params.checkpoint} -o {output} 2> {log}"
@@ -48,9 +48,6 @@ rule simulate:
     output:
         # a day of CPU at paper scale: protected from accidental deletion or overwriting
         protected("results/raw/{case}.nc"),
-    params:
-        spec=lambda w: wf.as_json(wf.case_spec(config, w.case)),
-        checkpoint="results/checkpoints/{case}.npz",
     log:
         "results/logs/simulate_{case}.log",
     benchmark:
@@ -65,6 +62,9 @@ rule simulate:
         runtime=lambda w, threads: wf.simulate_runtime_minutes(config, w.case, threads),
         # the records of a 100-sample N = 10000 case (about 75 MB) are held in memory
         mem_mb=4000,
+    params:
+        spec=lambda w: wf.as_json(wf.case_spec(config, w.case)),
+        checkpoint="results/checkpoints/{case}.npz",
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
         " --spec {params.spec:q} --packing {input.packing} --checkpoint {params.checkpoint}"

@@ -9,8 +9,6 @@ rule accuracy_simulate:
         compiled=ancient(rules.compile_kernels.output),
     output:
         "results/accuracy/raw/{run}.nc",
-    params:
-        spec=lambda w: wf.as_json(ACCURACY_RUNS[w.run]["spec"]),
     log:
         "results/logs/accuracy/{run}.log",
     benchmark:
@@ -22,6 +20,8 @@ rule accuracy_simulate:
         # 1000 grains, 10 d of displacement at most (config.yaml's accuracy study): 15-60 min
         runtime=240,
         mem_mb=2000,
+    params:
+        spec=lambda w: wf.as_json(ACCURACY_RUNS[w.run]["spec"]),
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
         " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
@@ -32,8 +32,6 @@ rule accuracy_reduce:
         raw="results/accuracy/raw/{run}.nc",
     output:
         "results/accuracy/profiles/{run}.nc",
-    params:
-        spec=wf.as_json(config.get("accuracy", {}).get("reduce", {})),
     log:
         "results/logs/accuracy/reduce_{run}.log",
     conda:
@@ -41,6 +39,8 @@ rule accuracy_reduce:
     resources:
         runtime=30,
         mem_mb=1000,
+    params:
+        spec=wf.as_json(config.get("accuracy", {}).get("reduce", {})),
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 
@@ -53,13 +53,13 @@ rule accuracy:
         csv=report("results/accuracy/accuracy.csv", caption="report/accuracy.rst", category="Studies"),
         summary="results/accuracy/recommended.json",
         plot=report("results/accuracy/pareto.pdf", caption="report/accuracy.rst", category="Studies"),
-    params:
-        # the config slice that defines the runs (workflow.accuracy_runs)
-        config=wf.as_json({k: config[k] for k in ("accuracy", "simulate", "solver", "grain_friction")}),
     log:
         "results/logs/accuracy/accuracy.log",
     conda:
         "../envs/wallfriction.yaml"
+    params:
+        # the config slice that defines the runs (workflow.accuracy_runs)
+        config=wf.as_json({k: config[k] for k in ("accuracy", "simulate", "solver", "grain_friction")}),
     shell:
         "python -m wallfriction accuracy --config {params.config:q} --raw-dir results/accuracy/raw"
         " --profile-dir results/accuracy/profiles -o {output.csv} --summary {output.summary}"
@@ -68,13 +68,12 @@ rule accuracy:
 
 rule stability_point:
     input:
-        packing=wf.packing_path(config.get("stability", {}).get("n_grains", 300),
-                                config.get("stability", {}).get("seed", 1)),
+        packing=wf.packing_path(
+            config.get("stability", {}).get("n_grains", 300), config.get("stability", {}).get("seed", 1)
+        ),
         compiled=ancient(rules.compile_kernels.output),
     output:
         "results/stability/points/{point}.json",
-    params:
-        spec=lambda w: wf.as_json(wf.stability_spec(config, w.point)),
     log:
         "results/logs/stability/{point}.log",
     conda:
@@ -83,6 +82,8 @@ rule stability_point:
     resources:
         runtime=60,  # 300 steps of a 300-grain packing: minutes, longer at large steps
         mem_mb=1000,
+    params:
+        spec=lambda w: wf.as_json(wf.stability_spec(config, w.point)),
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache stability-point"
         " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
@@ -114,8 +115,6 @@ rule accuracy_paper_shear_in:
     output:
         state="results/accuracy_paper/state/{group}.nc",
         raw=temp("results/accuracy_paper/state/{group}.raw.nc"),
-    params:
-        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
     log:
         "results/logs/accuracy_paper/{group}_shear_in.log",
     conda:
@@ -124,6 +123,8 @@ rule accuracy_paper_shear_in:
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/shear_in"),
         mem_mb=4000,
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
         " --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
@@ -136,8 +137,6 @@ rule accuracy_paper_reference:
         state="results/accuracy_paper/state/{group}.nc",
     output:
         protected("results/accuracy_paper/raw/{group}/lammps.nc"),
-    params:
-        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
     log:
         "results/logs/accuracy_paper/{group}_lammps.log",
     conda:
@@ -146,6 +145,8 @@ rule accuracy_paper_reference:
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/lammps"),
         mem_mb=4000,
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
     shell:
         "python -m wallfriction reference-dem --spec {params.spec:q} --packing {input.state}"
         " -o {output} 2> {log}"
@@ -157,8 +158,6 @@ rule accuracy_paper_simulate:
         compiled=ancient(rules.compile_kernels.output),
     output:
         protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
-    params:
-        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
     log:
         "results/logs/accuracy_paper/{group}_{setting}.log",
     conda:
@@ -167,6 +166,8 @@ rule accuracy_paper_simulate:
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/{w.setting}"),
         mem_mb=4000,
+    params:
+        spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
     shell:
         "python -m wallfriction --threads {threads} --numba-cache .numba_cache simulate"
         " --spec {params.spec:q} --packing {input.state} -o {output}"
@@ -178,8 +179,6 @@ rule accuracy_paper_reduce:
         raw="results/accuracy_paper/raw/{group}/{name}.nc",
     output:
         "results/accuracy_paper/profiles/{group}/{name}.nc",
-    params:
-        spec=wf.as_json(config.get("reduce", {})),
     log:
         "results/logs/accuracy_paper/reduce_{group}_{name}.log",
     conda:
@@ -187,6 +186,8 @@ rule accuracy_paper_reduce:
     resources:
         runtime=30,
         mem_mb=8000,
+    params:
+        spec=wf.as_json(config.get("reduce", {})),
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 
@@ -194,18 +195,22 @@ rule accuracy_paper_reduce:
 rule accuracy_paper:
     input:
         raw=[f"results/accuracy_paper/raw/{k}.nc" for k, r in PAPER_RUNS.items() if r["kind"] != "shear_in"],
-        profiles=[f"results/accuracy_paper/profiles/{k}.nc" for k, r in PAPER_RUNS.items()
-                  if r["kind"] != "shear_in"],
+        profiles=[
+            f"results/accuracy_paper/profiles/{k}.nc"
+            for k, r in PAPER_RUNS.items()
+            if r["kind"] != "shear_in"
+        ],
     output:
         csv="results/accuracy_paper/accuracy_paper.csv",
         plot="results/accuracy_paper/profiles.pdf",
-    params:
-        config=wf.as_json({k: config[k] for k in ("accuracy_paper", "simulate", "solver", "grain_friction")
-                           if k in config}),
     log:
         "results/logs/accuracy_paper/accuracy_paper.log",
     conda:
         "../envs/wallfriction.yaml"
+    params:
+        config=wf.as_json(
+            {k: config[k] for k in ("accuracy_paper", "simulate", "solver", "grain_friction") if k in config}
+        ),
     shell:
         "python -m wallfriction accuracy-paper --config {params.config:q}"
         " --raw-dir results/accuracy_paper/raw --profile-dir results/accuracy_paper/profiles"
