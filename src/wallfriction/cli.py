@@ -196,12 +196,7 @@ def _fit(args) -> int:
     groups, rejected = [], 0
     with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
         for cid in ds["case"].values:
-            c = ds.sel(case=cid)
-            x = (c["vx"] / np.sqrt(c["Tx"])).values
-            y = (c["mu_w"] / c["mu_pw"]).values
-            z = c["z"].values
-            z_top = float(z[np.isfinite(c["vx"].values)].max()) if np.isfinite(c["vx"].values).any() else 0.0
-            ok, out_of_range = sf.select(z, z_top, x, y, c["n_side_contacts"].values, selection)
+            x, y, ok, out_of_range = sf.case_points(ds.sel(case=cid), selection)
             rejected += int(out_of_range.sum())
             if ok.any():
                 groups.append((x[ok], y[ok]))

@@ -32,9 +32,31 @@ def select(z, z_top, x, y, n_contacts, selection=None):
     return ok & in_range, ok & ~in_range
 
 
+def case_points(c, selection=None):
+    """x = v_x / sqrt(T_x), y = mu_w / mu_pw of one case's slices (a combined dataset's
+    ``sel(case=...)``), and which of them the fit uses (``select``)."""
+    x = (c["vx"] / np.sqrt(c["Tx"])).values
+    y = (c["mu_w"] / c["mu_pw"]).values
+    z = c["z"].values
+    finite = np.isfinite(c["vx"].values)
+    z_top = float(z[finite].max()) if finite.any() else 0.0
+    ok, out_of_range = select(z, z_top, x, y, c["n_side_contacts"].values, selection)
+    return x, y, ok, out_of_range
+
+
+# the optimizer's box for (A, B); a value or a confidence limit on it is not a measurement
+BOUNDS = ((1e-6, 0.05), (1e3, 10.0))
+
+
+def at_bound(value: float, k: int) -> bool:
+    """Whether ``value`` of parameter k (0: A, 1: B) sits on the optimizer's box."""
+    lo, hi = BOUNDS[0][k], BOUNDS[1][k]
+    return value <= lo * 1.01 or value >= hi * 0.99
+
+
 def fit(x, y, p0=(1.0, 1.5)):
     """Least-squares (A, B) and the rms residual."""
-    (A, B), _ = curve_fit(law, x, y, p0=p0, bounds=([1e-6, 0.05], [1e3, 10.0]), maxfev=20000)
+    (A, B), _ = curve_fit(law, x, y, p0=p0, bounds=(list(BOUNDS[0]), list(BOUNDS[1])), maxfev=20000)
     resid = y - law(x, A, B)
     return float(A), float(B), float(np.sqrt(np.mean(resid**2)))
 

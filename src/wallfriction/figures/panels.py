@@ -32,20 +32,35 @@ def orientation_pdf(ax, ds, title):
         if not np.isfinite(pdf).any():
             continue
         ax.plot(np.append(theta, theta[0]), np.append(pdf, pdf[0]), label=rf"$z={h:g}d$")
-    ax.set_title(title, fontsize=8)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.set_title(title)
     ax.set_theta_zero_location("E")
+    # three radial ticks along the 157.5 degree ray (clear of the angle labels and the
+    # legend), and the radial quantity named in the free lower left corner
+    ax.yaxis.set_major_locator(MaxNLocator(3))
+    ax.set_rlabel_position(157.5)
+    ax.tick_params(axis="y", labelsize=5, pad=0)
+    ax.tick_params(axis="x", labelsize=6, pad=0)
+    ax.text(0.0, 0.0, "radius: PDF (1/rad)", fontsize=6, ha="left", va="bottom", transform=ax.transAxes)
 
 
-def scatter_groups(ax, ds, x, y, xerr=None, yerr=None):
-    """Points per case and slice: colour per mu_pw, marker per (M~, V~) group."""
+def scatter_groups(ax, ds, x, y, xerr=None, yerr=None, used=None):
+    """Points per case and slice: colour per mu_pw, marker per (M~, V~) group; where ``used``
+    (a function of the case's dataset) is False, hollow and pale."""
     for c in ds["case"].values:
         d = ds.sel(case=c)
         M, V, mu = float(d["M"]), float(d["V"]), float(d["mu_pw"])
         xv, yv = x(d), y(d)
-        ok = np.isfinite(xv) & np.isfinite(yv)
-        ax.errorbar(xv[ok], yv[ok], xerr=None if xerr is None else xerr(d)[ok],
-                    yerr=None if yerr is None else yerr(d)[ok], fmt=style.marker(M, V),
-                    color=style.colour(mu), ms=3, lw=0.6, elinewidth=0.5, alpha=0.85)
+        finite = np.isfinite(xv) & np.isfinite(yv)
+        keep = used(d) if used is not None else np.ones(len(xv), bool)
+        for sel, hollow in ((finite & keep, False), (finite & ~keep, True)):
+            if not sel.any():
+                continue
+            ax.errorbar(xv[sel], yv[sel], xerr=None if xerr is None else xerr(d)[sel],
+                        yerr=None if yerr is None else yerr(d)[sel], fmt=style.marker(M, V),
+                        color=style.colour(mu), ms=3, lw=0.6, elinewidth=0.5,
+                        alpha=0.45 if hollow else 0.85, mfc="none" if hollow else style.colour(mu))
 
 
 def legends(ax, ds):
@@ -62,13 +77,28 @@ def legends(ax, ds):
     ax.legend(handles=h2, loc="center left", frameon=False)
 
 
-def loglog_inset(ax, ds, bounds, x, y, xlabel, ylabel):
+def small_axes(inset, xlabel, ylabel):
+    """An inset's labels and ticks, legible at print size: 6 pt labels, 5 pt tick labels, at
+    most three major ticks per axis, no minor tick labels."""
+    from matplotlib.ticker import LogLocator, MaxNLocator, NullFormatter
+
+    for axis, label in ((inset.xaxis, xlabel), (inset.yaxis, ylabel)):
+        if axis.get_scale() == "log":
+            axis.set_major_locator(LogLocator(base=10, numticks=3))
+            axis.set_minor_formatter(NullFormatter())
+        else:
+            axis.set_major_locator(MaxNLocator(3))
+        if label:
+            axis.set_label_text(label, fontsize=6)
+        axis.labelpad = 1
+    inset.tick_params(labelsize=5, pad=1)
+
+
+def loglog_inset(ax, ds, bounds, x, y, xlabel, ylabel, used=None):
     """A small log-log inset of ``scatter_groups`` points at ``bounds`` (axes fraction)."""
     inset = ax.inset_axes(bounds)
-    scatter_groups(inset, ds, x, y)
+    scatter_groups(inset, ds, x, y, used=used)
     inset.set_xscale("log")
     inset.set_yscale("log")
-    inset.set_xlabel(xlabel, fontsize=6)
-    inset.set_ylabel(ylabel, fontsize=6)
-    inset.tick_params(labelsize=5)
+    small_axes(inset, xlabel, ylabel)
     return inset

@@ -32,14 +32,96 @@ def group_label(M: float, V: float) -> str:
     return rf"$\tilde M={float(M):g}$, $\tilde V={float(V):g}$"
 
 
-def figure(ncols: int, width: float = 3.4, height: float = 3.0):
-    plt.rcParams.update({"font.size": 8, "axes.labelsize": 9, "legend.fontsize": 7,
+# printed widths (inches) of one and two PRL columns, 8.6 cm and 17.8 cm
+SINGLE = 8.6 / 2.54
+DOUBLE = 17.8 / 2.54
+
+
+def setup() -> None:
+    plt.rcParams.update({"font.size": 7, "axes.labelsize": 7, "legend.fontsize": 6,
+                         "xtick.labelsize": 6, "ytick.labelsize": 6, "axes.titlesize": 7,
                          "svg.hashsalt": "wallfriction"})
-    return plt.subplots(1, ncols, figsize=(width * ncols, height), constrained_layout=True)
 
 
-def save(fig, path_pdf: str) -> None:
-    """Write PDF and PNG next to each other with fixed metadata."""
+def figure(ncols: int, width: float = DOUBLE, height: float = 2.4):
+    """``ncols`` panels side by side in a figure ``width`` wide (the whole figure's width)."""
+    setup()
+    return plt.subplots(1, ncols, figsize=(width, height), constrained_layout=True)
+
+
+def save(fig, path_pdf):
+    """Write PDF and PNG next to each other with fixed metadata; with no path, return the
+    figure (for the layout test)."""
+    if path_pdf is None:
+        return fig
     fig.savefig(path_pdf, metadata={"CreationDate": None, "Producer": None, "Creator": None})
     fig.savefig(str(path_pdf)[:-4] + ".png", dpi=150, metadata={"Software": None})
     plt.close(fig)
+    return None
+
+
+def drawn_texts(fig) -> list:
+    """The texts a render of ``fig`` shows: visible and non-empty, and of an axes with its
+    axis switched off only the title and the texts placed on it."""
+    fig.canvas.draw()
+    tick_labels, drawn_ticks = set(), []
+    for ax in fig.findobj(matplotlib.axes.Axes):  # insets too (they are not in fig.axes)
+        for axis in ax._axis_map.values():
+            for tick in axis.majorTicks + axis.minorTicks:
+                tick_labels.update((id(tick.label1), id(tick.label2)))
+            if ax.axison and ax.get_visible():
+                # the ticks inside the view limits: the others exist but are not drawn
+                lo, hi = sorted(axis.get_view_interval())
+                slack = 1e-9 * max(abs(lo), abs(hi), 1e-300)
+                drawn_ticks += [lab for tick in axis._update_ticks() if lo - slack <= tick.get_loc() <= hi + slack
+                                for lab in (tick.label1, tick.label2)]
+    out = []
+    for t in [t for t in fig.findobj(matplotlib.text.Text) if id(t) not in tick_labels] + drawn_ticks:
+        if not t.get_visible() or not t.get_text().strip() or t.get_alpha() == 0:
+            continue
+        ax = t.axes
+        if ax is not None and not ax.get_visible():
+            continue
+        if ax is not None and not ax.axison and t not in (ax.title, ax._left_title, ax._right_title) \
+                and t not in ax.texts:
+            continue
+        out.append(t)
+    return out
+
+
+def text_overlaps(fig, pad: float = 0.5) -> list[tuple[str, str]]:
+    """Pairs of visible, non-empty texts of ``fig`` whose rendered boxes overlap by more than
+    ``pad`` points each way: tick labels, axis labels, titles, legends, annotations."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    px = pad * fig.dpi / 72.0
+    boxes = []
+    for t in drawn_texts(fig):
+        bb = t.get_window_extent(renderer)
+        if bb.width <= 0 or bb.height <= 0:
+            continue
+        boxes.append((t.get_text(), bb))
+    out = []
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            a, b = boxes[i][1], boxes[j][1]
+            if (min(a.x1, b.x1) - max(a.x0, b.x0) > px) and (min(a.y1, b.y1) - max(a.y0, b.y0) > px):
+                out.append((boxes[i][0], boxes[j][0]))
+    return out
+
+
+def outside_figure(fig) -> list[str]:
+    """Visible texts that stick out of the figure (clipped when printed)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    W, H = fig.bbox.width, fig.bbox.height
+    from mpl_toolkits.mplot3d.art3d import Text3D
+
+    out = []
+    for t in drawn_texts(fig):
+        if isinstance(t, Text3D):  # placed after projection: its 2D extent is not where it shows
+            continue
+        bb = t.get_window_extent(renderer)
+        if bb.x0 < -1 or bb.y0 < -1 or bb.x1 > W + 1 or bb.y1 > H + 1:
+            out.append(t.get_text())
+    return out
