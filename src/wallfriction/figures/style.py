@@ -73,8 +73,8 @@ def drawn_texts(fig) -> list:
                 # the ticks inside the view limits: the others exist but are not drawn
                 lo, hi = sorted(axis.get_view_interval())
                 slack = 1e-9 * max(abs(lo), abs(hi), 1e-300)
-                drawn_ticks += [lab for tick in axis._update_ticks() if lo - slack <= tick.get_loc() <= hi + slack
-                                for lab in (tick.label1, tick.label2)]
+                inside = [t for t in axis._update_ticks() if lo - slack <= t.get_loc() <= hi + slack]
+                drawn_ticks += [lab for tick in inside for lab in (tick.label1, tick.label2)]
     out = []
     for t in [t for t in fig.findobj(matplotlib.text.Text) if id(t) not in tick_labels] + drawn_ticks:
         if not t.get_visible() or not t.get_text().strip() or t.get_alpha() == 0:
