@@ -37,6 +37,32 @@ def _run_scene(args) -> int:
     return 0
 
 
+def _export(args) -> int:
+    import xarray as xr
+
+    from wallfriction.io import export
+    from wallfriction.io.packing import read_packing
+
+    with xr.open_dataset(args.raw, engine="netcdf4") as raw:
+        raw = raw.load()
+    packing_path = args.packing or raw.attrs.get("packing")
+    packing = None
+    if packing_path and not args.no_walls:
+        try:
+            packing = read_packing(packing_path)
+        except FileNotFoundError:
+            print(f"error: packing {packing_path} not found (give --packing, or --no-walls)", file=sys.stderr)
+            return 2
+    samples = None if args.samples == "all" else [int(k) for k in args.samples.split(",")]
+    if args.format == "extxyz":
+        n = export.write_extxyz(raw, packing, args.output, samples)
+        _log(f"wrote {args.output}: {n} frames")
+    else:
+        paths = export.write_vtu(raw, packing, args.output, samples)
+        _log(f"wrote {len(paths)} files {paths[0]} ... {paths[-1]}")
+    return 0
+
+
 def _estimate(args) -> int:
     """The cost model's estimate per case and in total, before anything runs."""
     from wallfriction import workflow as wf
@@ -382,6 +408,17 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", required=True, help="NetCDF file to write")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(func=_run_scene)
+    p = sub.add_parser("export", help="grain and wall snapshots of a raw file for OVITO (extxyz) or "
+                       "ParaView (vtu); needs the export extra")
+    p.add_argument("raw", help="raw records of a case (results/raw/<case>.nc)")
+    p.add_argument("--format", choices=("extxyz", "vtu"), default="extxyz")
+    p.add_argument("-o", "--output", required=True, help="extxyz file, or the stem of the vtu files")
+    p.add_argument("--packing", help="packing the case started from, for the walls' spheres "
+                   "(default: the one the raw file names)")
+    p.add_argument("--no-walls", action="store_true", help="grains only")
+    p.add_argument("--samples", default="all", help="'all' or comma-separated sample indices (-1: last)")
+    p.set_defaults(func=_export)
+
     p = sub.add_parser("estimate", help="the cost model's hours per case and in total (nothing runs)")
     p.add_argument("--configfile", nargs="+", default=["config.yaml"],
                    help="config files, merged as Snakemake merges them (default: config.yaml)")
