@@ -40,8 +40,9 @@ def test_extxyz_opens_in_ovito_with_grains_walls_radii_and_velocities(case):
         n = ds.sizes["grain"]
         assert data.particles.count == n + n_walls
         np.testing.assert_allclose(data.particles["Radius"][:n], ds["radius"].values, rtol=1e-6)
-        np.testing.assert_allclose(data.particles["Velocity"][:n], ds["velocity"][1].values, rtol=1e-6, atol=1e-7)
-        np.testing.assert_allclose(data.particles["Position"][:n], ds["position"][1].values, rtol=1e-6, atol=1e-6)
+        close = dict(rtol=1e-6, atol=1e-6)  # float32 records
+        np.testing.assert_allclose(data.particles["Velocity"][:n], ds["velocity"][1].values, **close)
+        np.testing.assert_allclose(data.particles["Position"][:n], ds["position"][1].values, **close)
         kind = np.asarray(data.particles["kind"])
         assert (kind[:n] == 0).all() and (kind[n:] > 0).all()
         # the bottom wall has moved by V t along x (wrapped into the 20 d box)
