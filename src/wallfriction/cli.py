@@ -146,6 +146,7 @@ def _reduce(args) -> int:
     import xarray as xr
 
     from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.cf import conform
     from wallfriction.io.provenance import provenance_attrs
     from wallfriction.reduce.combine import encoding
     from wallfriction.reduce.profiles import reduce_case
@@ -158,6 +159,7 @@ def _reduce(args) -> int:
     with xr.open_dataset(args.raw, engine="netcdf4", cache=False) as raw:
         out = reduce_case(raw, **opts)
     out.attrs.update(provenance_attrs(raw=str(args.raw), reduce_spec=args.spec))
+    conform(out, title=f"Profiles along z of the shear-cell case {out.attrs.get('case', '')}".strip())
     with atomic_path(args.output) as tmp:
         out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
     return 0
@@ -169,6 +171,7 @@ def _combine(args) -> int:
     import xarray as xr
 
     from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.cf import conform
     from wallfriction.io.provenance import provenance_attrs
     from wallfriction.reduce.combine import combine, encoding
 
@@ -178,6 +181,7 @@ def _combine(args) -> int:
             per_case[Path(path).stem] = ds.load()
     out = combine(per_case)
     out.attrs.update(provenance_attrs(inputs=" ".join(args.profiles)))
+    conform(out, title="Profiles along z of every shear-cell case, on (case, z)")
     with atomic_path(args.output) as tmp:
         out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
     return 0

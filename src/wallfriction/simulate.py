@@ -37,6 +37,7 @@ from wallfriction import observe
 from wallfriction.engine import Simulation, SimulationError, SolverSettings
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
+from wallfriction.io.cf import conform
 from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.io.packing import write_packing
 from wallfriction.io.provenance import provenance_attrs
@@ -260,6 +261,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                     wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
     ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
                                      **(provenance or {})))
+    conform(ds, title=f"Raw records of the shear-cell case {spec.case}")
     for k, v in drift(ds).items():
         ds.attrs[f"drift_{k}"] = v
     log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))

@@ -14,15 +14,41 @@ PACKING_DIMS = {"positions": "grain", "radii": "grain", "velocities": "grain",
                 "top_radii": "top_sphere"}
 
 
+# units (reduced: io/cf.py) and long names of a packing's arrays
+PACKING_META = {
+    "positions": ("d", "grain centre"), "radii": ("d", "grain radius"),
+    "velocities": ("sqrt(g d)", "grain velocity"),
+    "angular_velocities": ("sqrt(g / d)", "grain angular velocity"),
+    "bottom_positions": ("d", "centre of a sphere of the bumpy bottom wall"),
+    "bottom_radii": ("d", "radius of a sphere of the bumpy bottom wall"),
+    "top_positions": ("d", "centre of a sphere of the bumpy top wall"),
+    "top_radii": ("d", "radius of a sphere of the bumpy top wall"),
+    "reference_load": ("1", "top wall mass / (N m) the packing was prepared under"),
+    "box_lx": ("d", "periodic length of the box along x"),
+    "box_ly": ("d", "distance between the sidewalls (y)"),
+    "rest_sink_rate": ("sqrt(g d)", "top wall sink rate reached at the end of the rest stage"),
+    "rest_time": ("sqrt(d / g)", "duration of the rest stage"),
+    "rest_reached": ("1", "1 if the rest criterion was met"),
+    "rest_mean_speed": ("sqrt(g d)", "grains' mean speed at the end of the rest stage"),
+}
+
+
 def packing_dataset(packing: dict, attrs: dict | None = None) -> xr.Dataset:
     """A packing (prepare's mapping of arrays) as the dataset its NetCDF file holds."""
+    from wallfriction.io.cf import conform
+
     def dims(name, value):
         base = PACKING_DIMS.get(name)
         return () if base is None else (base, "xyz")[: np.ndim(value)]
 
     ds = xr.Dataset({k: (dims(k, v), np.asarray(v)) for k, v in packing.items()})
+    for name, (units, long_name) in PACKING_META.items():
+        if name in ds:
+            ds[name].attrs.update(units=units, long_name=long_name)
+    if "xyz" in ds.dims:
+        ds = ds.assign_coords(xyz=("xyz", ["x", "y", "z"], {"long_name": "component"}))
     ds.attrs.update(attrs or {})
-    return ds
+    return conform(ds, title="Shear-cell packing: grains and bumpy walls")
 
 
 def write_packing(packing: dict, path, attrs: dict | None = None) -> None:

@@ -14,6 +14,7 @@ import xarray as xr
 from wallfriction.engine import Simulation
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
+from wallfriction.io.cf import conform
 from wallfriction.io.provenance import provenance_attrs
 
 
@@ -51,6 +52,7 @@ def run_scene(sim: Simulation, steps: int, dt: float, sample_every: int, out, lo
     ds = _dataset(sim, samples, stats, dt)
     ds.attrs.update(provenance_attrs(dt=dt, steps=steps, sample_every=sample_every,
                                      **(attrs or {})))
+    conform(ds, title="Sampled states of a scene run")
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
     return ds

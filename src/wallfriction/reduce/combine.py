@@ -40,4 +40,6 @@ def encoding(ds: xr.Dataset) -> dict:
     """No fill value on coordinates (CF); compact floats."""
     enc = {name: {"_FillValue": None} for name in ds.coords
            if np.issubdtype(ds[name].dtype, np.floating)}
+    if "z_bounds" in ds:
+        enc["z_bounds"] = {"_FillValue": None}  # CF: boundary variables carry no fill value
     return enc

@@ -239,6 +239,10 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
         warmup_steps=0, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
         box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=1)
+    from wallfriction.io.cf import conform
+
+    conform(ds, title=f"Raw records of the shear-cell case {case} in LAMMPS (reference)",
+            source=f"LAMMPS {import_lammps().__version__} soft-sphere DEM, driven by wallfriction")
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
     log(f"wrote {out}: {cpu:.0f} CPU s, {ds.attrs['cpu_seconds_per_d']:.1f} CPU s per d")

@@ -1,0 +1,61 @@
+"""Every NetCDF file the project writes passes the CF checker (compliance-checker, cf:1.10)
+with no error, and says how its reduced units read (io/cf.py)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+pytest.importorskip("compliance_checker")
+
+
+def _cf_problems(path, tmp_path):
+    """compliance-checker's failed CF checks of high and medium priority (errors, warnings)."""
+    report = tmp_path / (path.stem + ".json")
+    subprocess.run(["cchecker.py", "--test", "cf:1.10", "--format", "json", "--output", str(report),
+                    str(path)], capture_output=True, text=True)
+    result = json.loads(report.read_text())["cf:1.10"]
+    bad = []
+    for priority in ("high_priorities", "medium_priorities"):
+        for check in result.get(priority, []):
+            if check["value"][0] < check["value"][1]:
+                bad.append(f"{check['name']}: {check['msgs']}")
+    return bad
+
+
+@pytest.fixture(scope="module")
+def files(packing, tmp_path_factory):
+    from wallfriction.io.packing import write_packing
+    from wallfriction.simulate import CaseSpec, run_case
+
+    tmp = tmp_path_factory.mktemp("cf")
+    write_packing(packing, tmp / "packing.nc")
+    spec = CaseSpec(case="V1_M0.2_mu0.3", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3, dt_max=5e-3,
+                    warmup_displacement=0.1, production_displacement=0.5, sample_displacement=0.25)
+    raw = run_case(spec, packing, tmp / "V1_M0.2_mu0.3.nc", log=lambda *_: None)
+    prof = tmp / "profiles" / "V1_M0.2_mu0.3.nc"
+    prof.parent.mkdir()
+    run = [sys.executable, "-m", "wallfriction"]
+    reduce_spec = '{"width": 1.0, "n_blocks": 2, "pdf_heights": [1.0], "pdf_width": 1.0}'
+    subprocess.run(run + ["reduce", "--raw", str(raw), "-o", str(prof), "--spec", reduce_spec], check=True)
+    subprocess.run(run + ["combine", str(prof), "-o", str(tmp / "profiles.nc")], check=True)
+    return {"packing": tmp / "packing.nc", "raw": raw, "profile": prof, "combined": tmp / "profiles.nc"}
+
+
+@pytest.mark.parametrize("kind", ["packing", "raw", "profile", "combined"])
+def test_outputs_pass_the_cf_checker(files, kind, tmp_path):
+    path = files[kind]
+    assert _cf_problems(path, tmp_path) == []
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        assert ds.attrs["Conventions"] == "CF-1.10" and "Artoni" in ds.attrs["references"]
+        bounds = {ds[v].attrs["bounds"] for v in ds.variables if "bounds" in ds[v].attrs}
+        for name in set(ds.variables) - bounds:  # a boundary variable takes its coordinate's
+            assert "long_name" in ds[name].attrs, name
+            if ds[name].dtype.kind == "f":
+                assert ds[name].attrs["units"] in ("1", "rad", "1/rad"), name
+        if kind != "packing":
+            # a velocity says its reduced unit
+            v = ds["velocity"] if kind == "raw" else ds["vx"]
+            assert v.attrs["units"] == "1" and v.attrs["reduced_units"] == "sqrt(g d)"
