@@ -1,8 +1,9 @@
 # The paper's 16 cases at N = 10000: (M~, V~) in {(0.2, 0.1), (0.2, 1), (0.2, 10), (2, 1)}
 # times mu_pw in {0.05, 0.1, 0.2, 0.3}. Keys are documented in
 # src/wallfriction/schemas/config.schema.yaml. The numerical defaults (displacement per step,
-# tol, sweep cap) are the setting closest to the noise floor in both cases of the accuracy
-# study (`snakemake accuracy`; docs/studies.md, "Run time against error").
+# dt_max, tol) come from the paper-scale study against LAMMPS (docs/studies.md, "Accuracy at
+# paper scale"): at N = 10000 they gave the same v_x profiles as the reference within 2 % of V
+# for a twentieth of the old settings' CPU time.
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -37,15 +38,22 @@ preparation:
   rest_mean_speed: 1.0e-4
   rest_max_time: 100.0
 simulate:
-  displacement_per_step: 2.0e-3
-  dt_max: 2.0e-3
+  displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies.md, "Accuracy at paper scale")
+  dt_max: 5.0e-3  # so dt = 5e-3 at V~ = 1, 5e-4 at V~ = 10; V~ = 0.1 is capped here (not yet measured beyond)
+  # warm up until steady (steadiness.py): at least 100 d, windows of 50 d compared pairwise, at
+  # most 2000 d (a plug case can need more than 1000 d); the window-to-window noise of the test
+  # at N = 10000 is about 0.01 V for 50 d windows (docs/studies.md, "Steadiness")
   warmup_displacement: 100.0
+  steady_window: 50.0
+  steady_velocity_tol: 0.03
+  steady_top_tol: 0.1
+  max_warmup_displacement: 2000.0
   production_displacement: 200.0
   sample_displacement: 2.0
   progress_seconds: 60
   checkpoint_seconds: 600
 solver:
-  tol: 1.666e-4
+  tol: 1.0e-3  # was 1.666e-4: a median of 75 sweeps per step instead of 450-640 at N = 10000
   max_sweeps: 1000
   theta: 0.5
   momentum: 0.9  # heavy ball on the sweeps, 0 = plain NLGS (docs/studies.md, "Solver convergence")

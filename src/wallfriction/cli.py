@@ -75,11 +75,19 @@ def _estimate(args) -> int:
         return 1
     rows = [wf.case_cost(config, cid) for cid in wf.cases(config)]
     threads = rows[0]["threads"]
-    print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}")
+    steady = config["simulate"].get("steady_window", 0.0) > 0
+    print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}"
+          + (f" {'hours, warm-up at its cap':>26}" if steady else ""))
     for r in rows:
         print(f"{r['case']:<20} {r['steps']:>9} {r['seconds_per_step']:>7.3f} {r['hours']:>8.2f} "
-              f"{wf.simulate_runtime_minutes(config, r['case']):>20}")
+              f"{wf.simulate_runtime_minutes(config, r['case']):>20}"
+              + (f" {r['hours_cap']:>26.2f}" if steady else ""))
     total = sum(r["hours"] for r in rows)
+    if steady:
+        sim = config["simulate"]
+        print(f"warm-ups until steady are counted at their least ({sim['warmup_displacement']:g} d); at "
+              f"their cap ({sim.get('max_warmup_displacement', 2000.0):g} d) the total would be "
+              f"{sum(r['hours_cap'] for r in rows):.3g} hours")
     prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
     print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "
           f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the packing's "

@@ -148,7 +148,7 @@ def pareto_plot(rows: list[dict], path) -> None:
     from wallfriction.figures import style
 
     cases = list(dict.fromkeys(r["case"] for r in rows))
-    fig, axes = style.figure(len(cases), width=3.6, height=3.2)
+    fig, axes = style.figure(len(cases), width=3.6 * len(cases), height=3.2)
     axes = np.atleast_1d(axes)
     for ax, case in zip(axes, cases, strict=True):
         rs = [r for r in rows if r["case"] == case and r["factor"] != "reference"]

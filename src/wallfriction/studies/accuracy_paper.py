@@ -122,8 +122,11 @@ def plot(profiles: dict, reference: xr.Dataset, V: float, mu_pw: float, path, ti
     """The compared profiles of every setting over the reference's, one panel per quantity."""
     from wallfriction.figures import style
 
+    import matplotlib.pyplot as plt
+
     names = list(TARGETS)
-    fig, axes = style.figure(len(names), width=2.2, height=2.6)
+    style.setup()
+    fig, axes = plt.subplots(2, 4, figsize=(style.DOUBLE, 4.6), constrained_layout=True)
     axes = np.atleast_1d(axes).ravel()
     ref = observables(reference, V, mu_pw)
     for ax, name in zip(axes, names, strict=True):
@@ -134,7 +137,9 @@ def plot(profiles: dict, reference: xr.Dataset, V: float, mu_pw: float, path, ti
             ax.plot(observables(prof, V, mu_pw)[name][0], prof["z"], lw=0.8, label=label)
         ax.set_xlabel(TARGETS[name][0])
         ax.set_ylabel("z / d")
-    axes[0].legend(fontsize=5, loc="best")
+        if name in ("sqrt_Tx", "x"):
+            ax.set_xscale("log")
+    axes[0].legend(fontsize=5, loc="upper right")
     if title:
         fig.suptitle(title, fontsize=8)
     style.save(fig, str(path))

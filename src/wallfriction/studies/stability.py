@@ -106,7 +106,7 @@ def plot(rows: list[dict], path) -> None:
     from wallfriction.figures import style
 
     factors = ["displacement_per_step", "V", "M", "mu_pw", "mu", "overlap"]
-    fig, axes = style.figure(len(factors) + 1, width=2.6, height=2.6)
+    fig, axes = style.figure(len(factors) + 1, width=2.6 * (len(factors) + 1), height=2.6)
     for ax, f in zip(axes[:-1], factors, strict=True):
         rs = sorted((r for r in rows if r["changed"] in (f, "base")), key=lambda r: r[f])
         x = np.array([r[f] for r in rs], float)
