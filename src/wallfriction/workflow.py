@@ -338,6 +338,10 @@ def stability_spec(config: dict, pid: str) -> dict:
 # on two (1.72x); M~ = 2 needs 557 sweeps. Sweeps grow as the bed height^0.5 (so N^0.5 at a
 # fixed box) and a sweep's cost as N.
 SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
+# the rest of a step (contacts, Delassus blocks, records): 24-37 ms at N = 10000 at tol 1e-3
+# (99 ms per step at 75 sweeps, 123 ms at 86: docs/studies.md, "Accuracy at paper scale");
+# negligible against 450 sweeps, a quarter of the step at 75
+STEP_SECONDS_PER_GRAIN = 3.0e-6
 SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
 MEASURED_TOL = 1.666e-4
 TWO_THREAD_SPEEDUP = 1.72
@@ -362,6 +366,7 @@ def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec.get("tol", MEASURED_TOL))
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
     step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
+    step += n * STEP_SECONDS_PER_GRAIN
     cap = warm
     if spec.get("steady_window", 0.0) > 0:
         cap = max(warm, round(spec.get("max_warmup_displacement", 2000.0) / (spec["V"] * dt)))
