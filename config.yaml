@@ -84,8 +84,8 @@ accuracy:
   sample_displacement: 0.2
   reference: {displacement_per_step: 1.0e-3, tol: 5.0e-5, max_sweeps: 20000}
   vary:
-    displacement_per_step: [5.0e-3, 1.0e-2]
-    tol: [1.0e-3, 3.0e-3]
+    displacement_per_step: [2.0e-3, 1.0e-2]
+    tol: [3.0e-4, 3.0e-3]
     max_sweeps: [100, 300]
     production_displacement: [2.0, 4.0]
     momentum: [0.0]

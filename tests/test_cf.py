@@ -44,6 +44,7 @@ def files(packing, tmp_path_factory):
     return {"packing": tmp / "packing.nc", "raw": raw, "profile": prof, "combined": tmp / "profiles.nc"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["packing", "raw", "profile", "combined"])
 def test_outputs_pass_the_cf_checker(files, kind, tmp_path):
     path = files[kind]

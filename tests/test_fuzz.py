@@ -93,6 +93,7 @@ def _reduced_config():
     return wf.load_config([ROOT / "config.yaml", ROOT / "tests/config/ci.yaml"])
 
 
+@pytest.mark.slow
 def test_mutated_configs_are_refused_cleanly_or_valid_for_every_job():
     """300 mutated reduced configs: validate_config raises ValueError (one line, naming a key)
     or accepts; an accepted one must give every job valid inputs: each case's spec builds a

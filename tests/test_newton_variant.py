@@ -81,6 +81,7 @@ def test_jacobian_equals_finite_differences(sheared_step):
     assert err <= 1e-5 * np.abs(Jx).max()
 
 
+@pytest.mark.slow
 def test_newton_hybrid_solves_the_contact_law(sheared_step):
     """Run to Quad 1e-10 with a Newton step every 3 sweeps, the impulses satisfy the
     Signorini-Coulomb law: the natural-map residual (nlgs.diagnose, relative) is of the order of

@@ -70,6 +70,7 @@ def rest_bed():
                                       ly=6.0, rest_max_time=60.0)
 
 
+@pytest.mark.slow
 def test_preparation_ends_at_rest(rest_bed):
     """The packing meets its stated criterion, and its own velocities say so (independently of
     what settle_to_rest reports)."""

@@ -228,6 +228,7 @@ def test_sigterm_stops_the_case_with_its_checkpoint_and_a_rerun_resumes(packing,
         _compare(a, b)
 
 
+@pytest.mark.slow
 def test_prepare_stopped_by_sigterm_resumes_to_the_same_packing(tmp_path):
     """`prepare` stopped by SIGTERM in its rest stage exits 143 with its checkpoint; run again,
     it resumes from the last window and writes the packing an uninterrupted run gives."""
@@ -298,6 +299,7 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
         assert "_FillValue" not in ds["time"].encoding  # CF: no fill value on coordinates
 
 
+@pytest.mark.slow
 def test_reduced_config_runs_end_to_end(tmp_path):
     # its own results tree, without a copy of the workflow
     res = _snakemake("-d", str(tmp_path), "-j1", "--configfile", str(ROOT / "tests/config/ci.yaml"))
