@@ -120,9 +120,9 @@ def table(rows: list[dict], path) -> None:
 
 def plot(profiles: dict, reference: xr.Dataset, V: float, mu_pw: float, path, title: str = "") -> None:
     """The compared profiles of every setting over the reference's, one panel per quantity."""
-    from wallfriction.figures import style
-
     import matplotlib.pyplot as plt
+
+    from wallfriction.figures import style
 
     names = list(TARGETS)
     style.setup()
