@@ -26,22 +26,16 @@ def _cf_problems(path, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def files(packing, tmp_path_factory):
-    from wallfriction.io.packing import write_packing
-    from wallfriction.simulate import CaseSpec, run_case
-
+def files(short_run, tmp_path_factory):
+    run_dir, raw = short_run
     tmp = tmp_path_factory.mktemp("cf")
-    write_packing(packing, tmp / "packing.nc")
-    spec = CaseSpec(case="V1_M0.2_mu0.3", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3, dt_max=5e-3,
-                    warmup_displacement=0.1, production_displacement=0.5, sample_displacement=0.25)
-    raw = run_case(spec, packing, tmp / "V1_M0.2_mu0.3.nc", log=lambda *_: None)
     prof = tmp / "profiles" / "V1_M0.2_mu0.3.nc"
     prof.parent.mkdir()
     run = [sys.executable, "-m", "wallfriction"]
     reduce_spec = '{"width": 1.0, "n_blocks": 2, "pdf_heights": [1.0], "pdf_width": 1.0}'
     subprocess.run(run + ["reduce", "--raw", str(raw), "-o", str(prof), "--spec", reduce_spec], check=True)
     subprocess.run(run + ["combine", str(prof), "-o", str(tmp / "profiles.nc")], check=True)
-    return {"packing": tmp / "packing.nc", "raw": raw, "profile": prof, "combined": tmp / "profiles.nc"}
+    return {"packing": run_dir / "packing.nc", "raw": raw, "profile": prof, "combined": tmp / "profiles.nc"}
 
 
 @pytest.mark.slow

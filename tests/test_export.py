@@ -13,17 +13,9 @@ pytest.importorskip("meshio")
 
 
 @pytest.fixture(scope="module")
-def case(packing, tmp_path_factory):
+def case(packing, short_run):
     """A short real run (simulate's own records) and the packing it started from."""
-    from wallfriction.io.packing import write_packing
-    from wallfriction.simulate import CaseSpec, run_case
-
-    tmp = tmp_path_factory.mktemp("export")
-    write_packing(packing, tmp / "packing.nc")
-    spec = CaseSpec(case="V1_M0.2_mu0.3", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3, dt_max=5e-3,
-                    warmup_displacement=0.1, production_displacement=0.5, sample_displacement=0.25)
-    raw = run_case(spec, packing, tmp / "raw.nc", log=lambda *_: None,
-                   provenance={"packing": str(tmp / "packing.nc")})
+    tmp, raw = short_run
     return tmp, raw, packing
 
 
