@@ -32,6 +32,7 @@ import numpy as np
 import xarray as xr
 
 from wallfriction.analysis.regimes import classify
+from wallfriction.studies import accuracy
 
 # name: (label, kind, target): kind "abs" compares differences, "rel" differences / |reference|
 TARGETS = {
@@ -47,19 +48,20 @@ TARGETS = {
 
 
 def observables(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
-    """(profile, standard error) along z of every compared quantity."""
+    """(profile, standard error) along z of every compared quantity: the accuracy study's
+    (studies/accuracy.py: v_x, mu_w, sqrt(T_x), mu_xz) and the bulk v_x, phi, sigma_zz and x."""
+    out = accuracy.observables_with_errors(prof, V, mu_pw)
+
     def err(name):
         return prof[f"{name}_err"] if f"{name}_err" in prof else xr.zeros_like(prof[name])
 
-    sqrt_t = np.sqrt(prof["Tx"].clip(min=0.0)).where(prof["Tx"] > 0)
-    se_sqrt_t = err("Tx") / (2.0 * sqrt_t)
-    x = prof["vx"] / sqrt_t
-    se_x = abs(x) * np.sqrt((err("vx") / prof["vx"]) ** 2 + (se_sqrt_t / sqrt_t) ** 2)
-    w = mu_pw if mu_pw > 0 else 1.0
-    return {"vx": (prof["vx"] / V, err("vx") / V), "vx_bulk": (prof["vx_bulk"] / V, err("vx_bulk") / V),
-            "mu_w": (prof["mu_w"] / w, err("mu_w") / w), "phi": (prof["phi"], err("phi")),
-            "sqrt_Tx": (sqrt_t / V, se_sqrt_t / V), "sigma_zz": (prof["sigma_zz"], err("sigma_zz")),
-            "mu_xz": (prof["mu_xz"], err("mu_xz")), "x": (x, se_x)}
+    (vx, se_vx), (sqrt_t, se_sqrt_t) = out["vx"], out["sqrt_Tx"]
+    x = vx / sqrt_t.where(sqrt_t > 0)
+    out["x"] = (x, abs(x) * np.sqrt((se_vx / vx) ** 2 + (se_sqrt_t / sqrt_t) ** 2))
+    out["vx_bulk"] = (prof["vx_bulk"] / V, err("vx_bulk") / V)
+    out["phi"] = (prof["phi"], err("phi"))
+    out["sigma_zz"] = (prof["sigma_zz"], err("sigma_zz"))
+    return out
 
 
 def regime(prof: xr.Dataset, V: float) -> str:
