@@ -28,6 +28,6 @@ rule fit:
     conda:
         "../envs/wallfriction.yaml"
     params:
-        spec=wf.as_json(config.get("fit", {})),
+        spec=wf.as_json(config["fit"]),
     shell:
         "python -m wallfriction fit {input} --spec {params.spec:q} -o {output} 2> {log}"

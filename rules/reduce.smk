@@ -18,7 +18,7 @@ rule reduce:
         runtime=30,
         mem_mb=1000,
     params:
-        spec=wf.as_json(config.get("reduce", {})),
+        spec=wf.as_json(config["reduce"]),
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 

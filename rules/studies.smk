@@ -187,7 +187,7 @@ rule accuracy_paper_reduce:
         runtime=30,
         mem_mb=8000,
     params:
-        spec=wf.as_json(config.get("reduce", {})),
+        spec=wf.as_json(config["reduce"]),
     shell:
         "python -m wallfriction reduce --spec {params.spec:q} --raw {input.raw} -o {output} 2> {log}"
 

@@ -10,7 +10,7 @@ from wallfriction.reduce.profiles import reduce_case
 from wallfriction.reduce.slabs import slice_edges, volume_fractions
 
 
-def raw_dataset(pos, vel, radius, moment=None, side=None):
+def raw_dataset(pos, vel, radius, moment=None, side=None, box=(20.0, 10.0)):
     """A raw-record dataset as the simulate step writes it. ``side``: per sample, a tuple
     (grain, wall, point, force) of the sidewall contacts."""
     S, N, _ = pos.shape
@@ -25,7 +25,7 @@ def raw_dataset(pos, vel, radius, moment=None, side=None):
         "side_point": (("side_contact", "xyz"), cat[2].reshape(-1, 3)),
         "side_force": (("side_contact", "xyz"), cat[3].reshape(-1, 3)),
         "V": 1.0, "M": 0.2, "mu_pw": 0.3,
-    })
+    }, attrs={"box_lx": float(box[0]), "box_ly": float(box[1])})
 
 
 def lattice(nz, r, z0=0.5):
@@ -50,6 +50,21 @@ def test_solid_fraction_of_a_lattice_is_exact(offset):
     out = reduce_case(ds, n_blocks=1)
     inside = (out["z"] > 2 + offset) & (out["z"] < 10 + offset)
     assert np.allclose(out["phi"].where(inside, drop=True), 4 / 3 * np.pi * 0.45**3, rtol=1e-12)
+
+
+def test_the_box_comes_from_the_file():
+    """The same lattice in half the sidewall gap (a 20 x 5 d box, half the columns): phi is the
+    same only if the reduction divides by the box the file states; a file without one is
+    refused rather than read as the paper's 20 x 10 d."""
+    pos, radius = lattice(12, 0.45)
+    narrow = pos[:, 1] < 5.0
+    ds = raw_dataset(pos[narrow][None], np.zeros((1, int(narrow.sum()), 3)), radius[narrow], box=(20.0, 5.0))
+    out = reduce_case(ds, n_blocks=1)
+    inside = (out["z"] > 2) & (out["z"] < 10)
+    assert np.allclose(out["phi"].where(inside, drop=True), 4 / 3 * np.pi * 0.45**3, rtol=1e-12)
+    ds.attrs.clear()
+    with pytest.raises(ValueError, match="box_lx"):
+        reduce_case(ds, n_blocks=1)
 
 
 def test_hydrostatic_column():

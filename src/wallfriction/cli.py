@@ -75,7 +75,7 @@ def _estimate(args) -> int:
         return 1
     rows = [wf.case_cost(config, cid) for cid in wf.cases(config)]
     threads = rows[0]["threads"]
-    steady = config["simulate"].get("steady_window", 0.0) > 0
+    steady = config["simulate"]["steady_window"] > 0
     print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}"
           + (f" {'hours, warm-up at its cap':>26}" if steady else ""))
     for r in rows:
@@ -86,7 +86,7 @@ def _estimate(args) -> int:
     if steady:
         sim = config["simulate"]
         print(f"warm-ups until steady are counted at their least ({sim['warmup_displacement']:g} d); at "
-              f"their cap ({sim.get('max_warmup_displacement', 2000.0):g} d) the total would be "
+              f"their cap ({sim['max_warmup_displacement']:g} d) the total would be "
               f"{sum(r['hours_cap'] for r in rows):.3g} hours")
     prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
     print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "

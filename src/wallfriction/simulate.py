@@ -23,18 +23,16 @@ state, the records so far and the error) instead of an output.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from wallfriction import observe
-from wallfriction.engine import Simulation, SimulationError, SolverSettings
+from wallfriction.engine import Simulation, SimulationError
 from wallfriction.engine.step import STEP_FIELDS
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.cf import conform
@@ -43,71 +41,14 @@ from wallfriction.io.packing import write_packing
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
+from wallfriction.settings import CaseSpec
 from wallfriction.steadiness import SteadinessTest
-from wallfriction.workflow import run_steps
-
-
-@dataclass
-class CaseSpec:
-    """What defines one case (read from the workflow config)."""
-
-    case: str
-    V: float
-    M: float
-    mu_pw: float
-    mu: float = 0.5
-    displacement_per_step: float = 2e-3
-    dt_max: float = 2e-3
-    warmup_displacement: float = 100.0
-    production_displacement: float = 200.0
-    sample_displacement: float = 2.0
-    tol: float = 1.666e-4
-    max_sweeps: int = 1000
-    theta: float = 0.5
-    omega: float = 1.0
-    anderson_depth: int = 0
-    momentum: float = 0.9
-    slabs: int = 2
-    # warm-up until steady (steadiness.py): windows of steady_window d (0: a fixed warm-up of
-    # warmup_displacement), at least warmup_displacement, at most max_warmup_displacement
-    steady_window: float = 0.0
-    steady_velocity_tol: float = 0.02
-    steady_top_tol: float = 0.05
-    max_warmup_displacement: float = 2000.0
-
-    @property
-    def dt(self) -> float:
-        return self._run_steps()[0]
-
-    def steps(self) -> tuple[int, int, int]:
-        """(warm-up steps, production steps, steps between samples)."""
-        return self._run_steps()[1:]
-
-    def _run_steps(self):
-        return run_steps(self.V, self.displacement_per_step, self.dt_max, self.warmup_displacement,
-                         self.production_displacement, self.sample_displacement)
-
-    def warmup_bounds(self) -> tuple[int, int, int]:
-        """(least, most, window) warm-up steps; all three equal the fixed warm-up without a
-        steadiness test."""
-        dt, n_warm, _, _ = self._run_steps()
-        if self.steady_window <= 0:
-            return n_warm, n_warm, n_warm
-        disp = self.V * dt
-        window = max(1, round(self.steady_window / disp))
-        most = max(n_warm, round(self.max_warmup_displacement / disp))
-        return n_warm, most, window
-
-    def digest(self) -> str:
-        return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
     """The case's simulation from a prepared packing (a mapping of arrays)."""
     scene = shear_cell.scene_from_packing(packing, spec.mu, spec.mu_pw, V=spec.V, M=spec.M)
-    return Simulation(scene, SolverSettings(tol=spec.tol, max_sweeps=spec.max_sweeps, theta=spec.theta,
-                                            omega=spec.omega, anderson_depth=spec.anderson_depth,
-                                            momentum=spec.momentum, slabs=spec.slabs))
+    return Simulation(scene, spec.solver_settings())
 
 
 class Records:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 from importlib import resources
 
+from wallfriction.settings import CASE_OPTIONS, CASE_SOLVER_KEYS, SIMULATE_KEYS, SOLVER_OPTIONS, run_steps
+
 
 def fmt(x: float) -> str:
     """Shortest readable decimal for a config value: 0.1 -> '0.1', 10.0 -> '10' (never a float
@@ -52,21 +54,58 @@ def check_yaml_file(path) -> None:
 
 
 def config_schema() -> dict:
+    """The config schema: schemas/config.schema.yaml, with the ``solver`` properties and the
+    ``simulate`` properties of the case filled in from settings.py's tables (each setting is
+    declared there once; the YAML names none of them)."""
     import yaml
 
     text = resources.files("wallfriction").joinpath("schemas/config.schema.yaml").read_text()
-    return yaml.safe_load(text)
+    schema = yaml.safe_load(text)
+    for section, table, keys in (("solver", SOLVER_OPTIONS, CASE_SOLVER_KEYS),
+                                 ("simulate", CASE_OPTIONS, SIMULATE_KEYS)):
+        node = schema["properties"][section]
+        required = set(node.get("required", []))
+        for k in keys:
+            if k in node["properties"]:
+                raise ValueError(f"config schema: {section}.{k} is declared in the YAML and in settings.py")
+            # a required key has no default: the config must say it
+            node["properties"][k] = table[k].schema(with_default=k not in required)
+    # the studies' settings override any of them (no defaults: the config's apply)
+    overrides = {k: o.schema(with_default=False) for table, keys in ((CASE_OPTIONS, SIMULATE_KEYS),
+                                                                      (SOLVER_OPTIONS, CASE_SOLVER_KEYS))
+                 for k, o in table.items() if k in keys}
+    acc = schema["properties"]["accuracy"]["properties"]
+    acc["reference"]["properties"] = dict(overrides)
+    acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in ACCURACY_FACTORS}
+    paper = schema["properties"]["accuracy_paper"]["properties"]
+    paper["shear_in"]["properties"] = dict(overrides)
+    paper["settings"]["additionalProperties"]["properties"] = dict(overrides)
+    return schema
 
 
-def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_displacement: float,
-              production_displacement: float, sample_displacement: float) -> tuple[float, int, int, int]:
-    """(dt, warm-up steps, production steps, steps between samples) of a case: dt =
-    min(displacement_per_step / V, dt_max), and every length rounded to whole steps."""
-    dt = min(displacement_per_step / V, dt_max)
-    disp = V * dt
-    every = max(1, round(sample_displacement / disp))
-    n_samples = max(1, round(production_displacement / (every * disp)))
-    return dt, round(warmup_displacement / disp), n_samples * every, every
+def fill_defaults(config: dict, schema: dict | None = None) -> dict:
+    """Fill the schema's defaults into ``config`` in place, once, after validation: every
+    missing key that has a default, in every section present, and sections that are missing but
+    need nothing (``reduce``, ``fit``, ``figures``). Returns ``config``."""
+    import copy
+
+    def fill(node: dict, value: dict) -> None:
+        for k, sub in node.get("properties", {}).items():
+            if k not in value:
+                if "default" in sub:
+                    value[k] = copy.deepcopy(sub["default"])
+                elif sub.get("type") == "object" and not sub.get("required") and _has_defaults(sub):
+                    value[k] = {}
+            if isinstance(value.get(k), dict) and sub.get("type") == "object":
+                fill(sub, value[k])
+
+    fill(schema or config_schema(), config)
+    return config
+
+
+def _has_defaults(node: dict) -> bool:
+    return any("default" in s or (s.get("type") == "object" and _has_defaults(s))
+               for s in node.get("properties", {}).values())
 
 
 # A step may move the bottom wall by at most this (d): the largest overlap grows as about
@@ -79,7 +118,7 @@ def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
     sim = config["simulate"]
-    n_blocks = int(config.get("reduce", {}).get("n_blocks", 10))
+    n_blocks = int(config["reduce"]["n_blocks"])
     for cid, c in cases(config).items():
         dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
                                          sim["warmup_displacement"], sim["production_displacement"],
@@ -106,18 +145,18 @@ GRAINS_PER_D_OF_HEIGHT = 227.0
 def check_figures(config: dict) -> None:
     """The figures' case selections match configured cases, and the bed is tall enough for
     slices beyond the fit's wall margin (ValueError naming the key)."""
-    fig = config.get("figures", {})
-    group = fig.get("velocity_group", DEFAULT_VELOCITY_GROUP)
+    fig = config["figures"]
+    group = fig["velocity_group"]
     if not matching_cases(config, **group):
         raise ValueError(f"config: figures.velocity_group: V = {fmt(group['V'])}, M = {fmt(group['M'])} "
                          "matches no configured case (figures 1 and 2 show its mu_pw)")
-    for k, c in enumerate(fig.get("pdf_cases", DEFAULT_PDF_CASES)):
+    for k, c in enumerate(fig["pdf_cases"]):
         if not matching_cases(config, **c):
             raise ValueError(f"config: figures.pdf_cases.{k}: {case_id(c['V'], c['M'], c['mu_pw'])} is "
                              "not a configured case (figure 3 shows it)")
     height = config["n_grains"] / GRAINS_PER_D_OF_HEIGHT
-    margin = float(config.get("fit", {}).get("wall_margin", 3.0))
-    width = float(config.get("reduce", {}).get("width", 2.0))
+    margin = float(config["fit"]["wall_margin"])
+    width = float(config["reduce"]["width"])
     if height - 2.0 * margin < width:
         raise ValueError(f"config: n_grains: {config['n_grains']} grains make a bed of about {height:.1f} d, "
                          f"too thin for one {width:g} d slice farther than fit.wall_margin = {margin:g} d "
@@ -125,20 +164,18 @@ def check_figures(config: dict) -> None:
 
 
 def validate_config(config: dict) -> None:
-    """Raise ValueError naming the key path of the first problem."""
+    """Raise ValueError naming the key path of the first problem; then fill in the schema's
+    defaults (fill_defaults), so that every later reader finds every key."""
     from wallfriction.validation import first_nonfinite, first_schema_error
 
-    message = first_schema_error(config_schema(), config) or first_nonfinite(config)
+    schema = config_schema()
+    message = first_schema_error(schema, config) or first_nonfinite(config)
     if message:
         raise ValueError(f"config: {message}")
+    fill_defaults(config, schema)
     cases(config)
     check_settings(config)
     check_figures(config)
-
-
-# The paper's choices, when the config's figures section does not say
-DEFAULT_VELOCITY_GROUP = {"V": 10, "M": 0.2}
-DEFAULT_PDF_CASES = [{"V": 1, "M": 0.2, "mu_pw": 0.1}, {"V": 1, "M": 0.2, "mu_pw": 0.3}]
 
 
 def matching_cases(config: dict, **values) -> list[str]:
@@ -152,13 +189,13 @@ def matching_cases(config: dict, **values) -> list[str]:
 
 def figure_cases(config: dict, number: int) -> list[str]:
     """The cases a figure shows: 1 and 2 the velocity group (all its mu_pw), 3 the PDF cases,
-    4 and 5 every case."""
-    fig = config.get("figures", {})
+    4 and 5 every case (``config`` validated, so with the schema's defaults)."""
+    fig = config["figures"]
     if number in (1, 2):
-        return matching_cases(config, **fig.get("velocity_group", DEFAULT_VELOCITY_GROUP))
+        return matching_cases(config, **fig["velocity_group"])
     if number == 3:
         picked = []
-        for c in fig.get("pdf_cases", DEFAULT_PDF_CASES):
+        for c in fig["pdf_cases"]:
             picked += matching_cases(config, **c)
         return picked
     return list(cases(config))
@@ -363,13 +400,13 @@ def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     dt, warm, prod, _ = run_steps(spec["V"], spec["displacement_per_step"], spec["dt_max"],
                                   spec["warmup_displacement"], spec["production_displacement"],
                                   spec["sample_displacement"])
-    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec.get("tol", MEASURED_TOL))
+    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec["tol"])
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
     step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
     step += n * STEP_SECONDS_PER_GRAIN
     cap = warm
-    if spec.get("steady_window", 0.0) > 0:
-        cap = max(warm, round(spec.get("max_warmup_displacement", 2000.0) / (spec["V"] * dt)))
+    if spec["steady_window"] > 0:
+        cap = max(warm, round(spec["max_warmup_displacement"] / (spec["V"] * dt)))
     return {"steps": warm + prod, "seconds_per_step": step, "hours": (warm + prod) * step / 3600.0,
             "hours_cap": (cap + prod) * step / 3600.0, "threads": threads}
 
@@ -377,7 +414,7 @@ def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
 def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:
     """The cost model's estimate for one case on ``threads`` (default: the config's
     ``threads_per_simulation``)."""
-    threads = int(threads or config.get("threads_per_simulation", 1))
+    threads = int(threads or config["threads_per_simulation"])
     return {"case": cid, **spec_cost(case_spec(config, cid), int(config["n_grains"]), threads)}
 
 
@@ -433,6 +470,6 @@ def prepare_runtime_minutes(config: dict, n: int, safety: float = 2.0) -> int:
     so a job killed at its limit resumes when retried."""
     prep = config["preparation"]
     step = sweeps_per_step(n, 0.2, 10000) * n * SWEEP_SECONDS_PER_GRAIN * 2.5
-    rest_steps = min(30.0, float(prep.get("rest_max_time", 100.0))) / float(prep["fine_dt"])
+    rest_steps = min(30.0, float(prep["rest_max_time"])) / float(prep["fine_dt"])
     seconds = 0.02 * n + (rest_steps + prep["fine_steps"]) * step
     return max(10, int(safety * seconds / 60.0) + 1)

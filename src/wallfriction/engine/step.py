@@ -27,75 +27,11 @@ from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
 from wallfriction.engine.threads import ThreadChoice
+from wallfriction.settings import SolverSettings  # the table of options: settings.SOLVER_OPTIONS
 
 
 class SimulationError(RuntimeError):
     """The run cannot go on (NaN, or a state the scheme cannot handle)."""
-
-
-@dataclass
-class SolverSettings:
-    """Numerical settings of the time step and of the NLGS solver.
-
-    tol : Quad convergence threshold (LMGC90's default 1.666e-4).
-    max_sweeps : cap on NLGS sweeps per step; hitting it is counted as non-convergence.
-    theta : theta of the Moreau-Jean scheme, in [0.5, 1].
-    warm_start : start each solve from the previous step's impulses (matched by pair).
-    alert : contacts with a gap below this distance enter the solver; raised automatically
-        to 2 h v_max so that no closing contact is missed.
-    skin : extra distance of the Verlet candidate lists.
-    omega : relaxation of each local solve, P + omega (P_local - P) projected onto the cone
-        (1: plain Gauss-Seidel; over-relaxation keeps the fixed point, hence the exact law).
-    anderson_depth : 0 (off), or the depth of Anderson mixing of the sweep map, applied every
-        ``anderson_every`` sweeps (engine/anderson.py: faster in beds of about 10 layers, no
-        gain in the 48 d paper cell; it falls back to plain sweeps when it stalls).
-    momentum : the heavy-ball factor beta applied after each sweep whose Quad measure fell,
-        restarted when it rises (engine/momentum.py; 0: plain NLGS). The default 0.9 needs
-        2-4x fewer sweeps in the sheared cell (docs/studies.md, "Solver convergence"). Set it to 0 to
-        use Anderson mixing or over-relaxation instead.
-    slabs : the sweep is split into this many slabs along x, swept at the same time on numba's
-        threads (NUMBA_NUM_THREADS); results depend on the slab count, never on the threads.
-        1 gives the plain serial order.
-    adaptive_threads : run each solve on all of numba's threads or on one, whichever is
-        measured faster per sweep now (engine/threads.py: on a machine where another process
-        holds a core, two threads were 8-200x slower than one). The results are the same.
-    """
-
-    tol: float = 1.666e-4
-    max_sweeps: int = 1000
-    theta: float = 0.5
-    warm_start: bool = True
-    alert: float = 0.02
-    skin: float = 0.25
-    slabs: int = 2
-    omega: float = 1.0
-    anderson_depth: int = 0
-    anderson_every: int = 3
-    momentum: float = 0.9
-    adaptive_threads: bool = True
-
-    def __post_init__(self):
-        checks = [
-            ("tol", self.tol > 0.0),
-            ("max_sweeps", int(self.max_sweeps) >= 1),
-            ("theta", 0.5 <= self.theta <= 1.0),
-            ("alert", self.alert >= 0.0),
-            ("skin", self.skin > 0.0),
-            ("slabs", int(self.slabs) >= 1),
-            ("omega", 0.0 < self.omega < 2.0),
-            ("anderson_depth", 0 <= int(self.anderson_depth) <= 50),
-            ("anderson_every", int(self.anderson_every) >= 1),
-            ("momentum", 0.0 <= self.momentum < 1.0),
-        ]
-        for name, ok in checks:
-            if not ok:
-                raise ValueError(f"solver setting {name} = {getattr(self, name)!r} is out of range")
-        if self.momentum > 0.0 and (self.anderson_depth > 0 or self.omega != 1.0):
-            raise ValueError("solver setting momentum > 0 cannot be combined with anderson_depth > 0 "
-                             "or omega != 1 (measured: the combination with omega diverges); "
-                             "set momentum to 0 to use them")
-        self.max_sweeps = int(self.max_sweeps)
-        self.slabs = int(self.slabs)
 
 
 @dataclass

@@ -21,11 +21,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from wallfriction.io.packing import box_of
+
 
 def frames(raw: xr.Dataset, packing: dict | None, samples=None):
     """Per selected sample: (time, positions, radii, velocities, kind index), walls included
     when ``packing`` is given."""
-    lx = float(raw.attrs.get("box_lx", 20.0))
+    lx = box_of(raw.attrs)[0]
     n_samples = raw.sizes["sample"]
     picks = range(n_samples) if samples is None else [range(n_samples)[k] for k in samples]
     V = float(raw["V"]) if "V" in raw else 0.0
@@ -53,8 +55,7 @@ def frames(raw: xr.Dataset, packing: dict | None, samples=None):
 
 
 def box(raw: xr.Dataset, positions: np.ndarray) -> np.ndarray:
-    lx = float(raw.attrs.get("box_lx", 20.0))
-    ly = float(raw.attrs.get("box_ly", 10.0))
+    lx, ly = box_of(raw.attrs)
     return np.diag([lx, ly, float(positions[:, 2].max()) + 1.0])
 
 

@@ -33,6 +33,18 @@ PACKING_META = {
 }
 
 
+def box_of(record) -> tuple[float, float]:
+    """(l_x, l_y) in d of a packing, a final state or a raw or profile file's attributes: the
+    periodic length along x and the sidewall gap, which every writer stores as numbers. A record
+    without them is refused, so that a study that varies the box cannot be reduced with the
+    paper's 20 x 10 d by mistake."""
+    try:
+        return float(record["box_lx"]), float(record["box_ly"])
+    except KeyError:
+        raise ValueError("the record has no box size (box_lx, box_ly); it was written by a version "
+                         "before the box was stored: prepare or run it again") from None
+
+
 def packing_dataset(packing: dict, attrs: dict | None = None) -> xr.Dataset:
     """A packing (prepare's mapping of arrays) as the dataset its NetCDF file holds."""
     from wallfriction.io.cf import conform

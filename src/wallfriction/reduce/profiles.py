@@ -28,9 +28,8 @@ import numpy as np
 import xarray as xr
 
 from wallfriction import units
+from wallfriction.io.packing import box_of
 from wallfriction.reduce.slabs import bin_sum, centre_slice, slice_edges, volume_fractions
-
-LX, LY = 20.0, 10.0  # the paper's cell, for raw files that do not record their box
 
 
 class Sums:
@@ -96,7 +95,7 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
     edges = slice_edges(z_max, width)
     centres = 0.5 * (edges[:-1] + edges[1:])
     ns = len(centres)
-    lx, ly = float(ds.attrs.get("box_lx", LX)), float(ds.attrs.get("box_ly", LY))
+    lx, ly = box_of(ds.attrs)
     slice_volume = lx * ly * width
     sums = Sums(n_blocks, ns)
     angle_edges = np.linspace(-np.pi, np.pi, n_angles + 1)

@@ -30,6 +30,7 @@ import numpy as np
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.checkpoint import read_checkpoint
+from wallfriction.io.packing import box_of as packing_box
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
 
 LX, LY = 20.0, 10.0
@@ -63,9 +64,8 @@ def cell_scene(grains: Grains, mu: float, mu_pw: float, bottom, top=None, V: flo
 
 
 def box_of(packing) -> tuple[float, float]:
-    """(l_x, l_y) of a packing (the paper's 20 x 10 d for packings that do not say)."""
-    return (float(packing["box_lx"]) if "box_lx" in packing else LX,
-            float(packing["box_ly"]) if "box_ly" in packing else LY)
+    """(l_x, l_y) of a packing (io/packing.py: a packing without them is refused)."""
+    return packing_box(packing)
 
 
 def scene_from_packing(packing, mu: float, mu_pw: float, V: float = 0.0,

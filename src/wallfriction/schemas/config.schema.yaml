@@ -72,24 +72,9 @@ properties:
     type: object
     additionalProperties: false
     required: [displacement_per_step, dt_max, warmup_displacement, production_displacement, sample_displacement]
+    # the run lengths, time step and warm-up test are filled in from wallfriction/settings.py
+    # (CASE_OPTIONS: each declared once, with its default, range and meaning)
     properties:
-      displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "bottom wall displacement per step (sets dt = this / V); at most 0.1 d, since the largest overlap grows as 0.45 V dt"}
-      dt_max: {type: number, exclusiveMinimum: 0, description: "cap on the time step"}
-      warmup_displacement: {type: number, minimum: 0, description: "bottom wall displacement before measuring (the least, with steady_window)"}
-      steady_window:
-        type: number
-        minimum: 0
-        default: 0.0
-        description: >
-          warm up until steady (wallfriction/steadiness.py): windows of this displacement (d),
-          compared pairwise; 0 = a fixed warm-up of warmup_displacement. The output's
-          attributes warmup_done_displacement and warmup_steady (1 met, 0 not met at the cap)
-          say what happened
-      steady_velocity_tol: {type: number, exclusiveMinimum: 0, default: 0.02, description: "steady: the sidewall v_x profile (2 d slices) changes by at most this times V between two windows"}
-      steady_top_tol: {type: number, exclusiveMinimum: 0, default: 0.05, description: "steady: the mean top wall height changes by at most this (d) between two windows"}
-      max_warmup_displacement: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "cap on a warm-up until steady (d)"}
-      production_displacement: {type: number, exclusiveMinimum: 0, description: "length of the measurement window"}
-      sample_displacement: {type: number, exclusiveMinimum: 0, description: "displacement between samples"}
       progress_seconds: {type: number, exclusiveMinimum: 0, default: 60}
       checkpoint_seconds: {type: number, exclusiveMinimum: 0, default: 600}
       on_failed_balance:
@@ -127,10 +112,12 @@ properties:
         additionalProperties: false
         required: [V, M]
         description: "figures 1 and 2: the (V~, M~) group, all its mu_pw (paper: V~ = 10, M~ = 0.2)"
+        default: {V: 10, M: 0.2}
         properties: {V: {type: number}, M: {type: number}}
       pdf_cases:
         type: array
         description: "figure 3: the cases of the force-orientation PDFs (paper: V~ = 1, M~ = 0.2, mu_pw = 0.1 and 0.3)"
+        default: [{V: 1, M: 0.2, mu_pw: 0.1}, {V: 1, M: 0.2, mu_pw: 0.3}]
         items:
           type: object
           additionalProperties: false
@@ -140,14 +127,8 @@ properties:
     type: object
     additionalProperties: false
     required: [tol, max_sweeps]
-    properties:
-      tol: {type: number, exclusiveMinimum: 0, description: "Quad tolerance (LMGC90 default 1.666e-4)"}
-      max_sweeps: {type: integer, minimum: 1}
-      theta: {type: number, minimum: 0.5, maximum: 1, default: 0.5}
-      omega: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 1.0, description: "over-relaxation of the local solves (1: plain NLGS)"}
-      anderson_depth: {type: integer, minimum: 0, maximum: 50, default: 0, description: "Anderson mixing depth (0: off)"}
-      momentum: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.9, description: "heavy-ball factor after each sweep whose Quad fell, restarted when it rises (0: off); not with omega != 1 or anderson_depth > 0"}
-      slabs: {type: integer, minimum: 1, default: 2, description: "x slabs of the parallel sweep; results depend on this, not on threads"}
+    # filled in from wallfriction/settings.py (SOLVER_OPTIONS: each option declared once)
+    properties: {}
   accuracy:
     type: object
     additionalProperties: false
@@ -176,21 +157,13 @@ properties:
       reference:
         type: object
         additionalProperties: false
-        description: "the tight settings of the reference runs"
-        properties:
-          displacement_per_step: {type: number, exclusiveMinimum: 0}
-          tol: {type: number, exclusiveMinimum: 0}
-          max_sweeps: {type: integer, minimum: 1}
+        description: "the tight settings of the reference runs: simulate and solver keys"
+        properties: {}  # filled in from wallfriction/settings.py
       vary:
         type: object
         additionalProperties: false
         description: "values tried for each factor, the others at config.yaml's defaults"
-        properties:
-          displacement_per_step: {type: array, items: {type: number, exclusiveMinimum: 0}}
-          tol: {type: array, items: {type: number, exclusiveMinimum: 0}}
-          max_sweeps: {type: array, items: {type: integer, minimum: 1}}
-          production_displacement: {type: array, items: {type: number, exclusiveMinimum: 0}}
-          momentum: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}}
+        properties: {}  # workflow.ACCURACY_FACTORS, with their ranges from wallfriction/settings.py
       reduce:
         type: object
         description: "reduce settings of the study's runs (keys as in `reduce`)"
@@ -216,7 +189,9 @@ properties:
                        mu_pw: {type: number, minimum: 0}}
       shear_in:
         type: object
+        additionalProperties: false
         description: "simulate and solver keys of the shear-in run (the config's by default), e.g. the steadiness test"
+        properties: {}  # filled in from wallfriction/settings.py
       warmup_displacement: {type: number, minimum: 0, description: "each run's warm-up from the sheared state"}
       production_displacement: {type: number, exclusiveMinimum: 0}
       sample_displacement: {type: number, exclusiveMinimum: 0}
@@ -233,12 +208,7 @@ properties:
         additionalProperties:
           type: object
           additionalProperties: false
-          properties:
-            displacement_per_step: {type: number, exclusiveMinimum: 0, maximum: 0.1}
-            dt_max: {type: number, exclusiveMinimum: 0}
-            tol: {type: number, exclusiveMinimum: 0}
-            max_sweeps: {type: integer, minimum: 1}
-            momentum: {type: number, minimum: 0, exclusiveMaximum: 1}
+          properties: {}  # filled in from wallfriction/settings.py
   stability:
     type: object
     additionalProperties: false

@@ -32,6 +32,7 @@ import xarray as xr
 
 from wallfriction import units
 from wallfriction.io.atomic import atomic_path
+from wallfriction.io.packing import box_of
 from wallfriction.io.provenance import provenance_attrs
 
 KN = 2.0e5        # m g / d: stiffness number 2e5 / 60 = 3.3e3 at the bottom of the N = 10000 bed
@@ -86,8 +87,7 @@ class Cell:
         bottom_r = np.asarray(packing["bottom_radii"], float)
         top = np.asarray(packing["top_positions"], float)
         top_r = np.asarray(packing["top_radii"], float)
-        self.lx = float(packing.get("box_lx", 20.0))
-        self.ly = float(packing.get("box_ly", 10.0))
+        self.lx, self.ly = box_of(packing)
         self.n = n = len(self.radii)
         self.V, self.M, self.mu_pw, self.mu, self.kn, self.dt = V, M, mu_pw, mu, kn, dt
         zlo = float(bottom[:, 2].min() - 2.0)

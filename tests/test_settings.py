@@ -1,0 +1,97 @@
+"""Each numerical setting is declared once (settings.py) and reaches the engine, the case spec and
+the config schema from there; the schema's defaults are filled in once, at validation."""
+
+import copy
+import dataclasses
+
+import pytest
+import yaml
+
+from wallfriction import settings, workflow
+from wallfriction.settings import CASE_SOLVER_KEYS, SOLVER_OPTIONS, CaseSpec, SolverSettings
+
+
+def _config():
+    with open("config.yaml") as f:
+        return yaml.safe_load(f)
+
+
+def test_every_configurable_solver_option_flows_from_config_to_engine():
+    # a value other than the default for every row: each must arrive in SolverSettings
+    changed = {}
+    for k in CASE_SOLVER_KEYS:
+        opt = SOLVER_OPTIONS[k]
+        changed[k] = opt.default + 1 if opt.type is int else opt.default * 0.5 if opt.default else 0.5
+    changed["momentum"], changed["omega"], changed["theta"] = 0.0, 1.2, 0.75  # a valid combination
+    spec = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **changed)
+    solver = spec.solver_settings()
+    assert {k: getattr(solver, k) for k in CASE_SOLVER_KEYS} == changed
+    # and the config schema knows each of them, with the table's default
+    props = workflow.config_schema()["properties"]["solver"]["properties"]
+    assert set(props) == set(CASE_SOLVER_KEYS)
+    assert all(props[k].get("default", SOLVER_OPTIONS[k].default) == SOLVER_OPTIONS[k].default for k in props)
+
+
+@pytest.mark.parametrize("name, value", [("tol", 0.0), ("theta", 0.4), ("max_sweeps", 0), ("omega", 2.0),
+                                         ("momentum", 1.0), ("slabs", 0), ("max_sweeps", 2.5)])
+def test_out_of_range_settings_are_refused_by_the_engine_the_case_and_the_config(name, value):
+    with pytest.raises(ValueError, match=name):
+        SolverSettings(**{name: value})
+    with pytest.raises(ValueError, match=name):
+        CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **{name: value})
+    config = _config()
+    config["solver"][name] = value
+    with pytest.raises(ValueError, match=f"solver.{name}|solver"):
+        workflow.validate_config(config)
+
+
+def test_case_option_ranges_hold_in_the_case_spec():
+    with pytest.raises(ValueError, match="steady_velocity_tol"):
+        CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, steady_velocity_tol=0.0)
+    # the workflow's tighter bound on the step is the config's only (the stability map goes beyond)
+    CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=0.3)
+    config = _config()
+    config["simulate"]["displacement_per_step"] = 0.3
+    with pytest.raises(ValueError, match="displacement_per_step"):
+        workflow.validate_config(config)
+
+
+def test_defaults_are_filled_once_at_validation():
+    config = _config()
+    for k in ("steady_window", "steady_velocity_tol", "steady_top_tol", "max_warmup_displacement",
+              "progress_seconds"):
+        config["simulate"].pop(k, None)
+    for k in ("theta", "momentum", "slabs"):
+        config["solver"].pop(k, None)
+    for k in ("reduce", "fit", "figures", "threads_per_simulation"):
+        config.pop(k, None)
+    accuracy = config.pop("accuracy")
+    before = copy.deepcopy(config)
+    workflow.validate_config(config)
+    case_defaults = {f.name: f.default for f in dataclasses.fields(CaseSpec)
+                     if f.default is not dataclasses.MISSING}
+    for k in ("steady_window", "steady_velocity_tol", "steady_top_tol", "max_warmup_displacement"):
+        assert config["simulate"][k] == case_defaults[k] == settings.CASE_OPTIONS[k].default
+    assert config["simulate"]["progress_seconds"] == 60
+    assert {k: config["solver"][k] for k in ("theta", "momentum", "slabs")} == {
+        k: SOLVER_OPTIONS[k].default for k in ("theta", "momentum", "slabs")}
+    assert config["reduce"]["n_blocks"] == 10 and config["fit"]["wall_margin"] == 3.0
+    assert config["figures"]["velocity_group"] == {"V": 10, "M": 0.2}
+    assert config["threads_per_simulation"] == 1
+    # what was given stays as given; a study that is not configured is not switched on
+    assert config["simulate"]["displacement_per_step"] == before["simulate"]["displacement_per_step"]
+    assert "accuracy" not in config and accuracy
+    # and a case's spec then carries every simulate key
+    spec = workflow.case_spec(config, next(iter(workflow.cases(config))))
+    CaseSpec(**{k: v for k, v in spec.items() if k not in ("progress_seconds", "checkpoint_seconds",
+                                                           "on_failed_balance")})
+
+
+def test_the_studies_take_any_setting_of_the_tables():
+    config = _config()
+    config["accuracy_paper"]["settings"]["anderson"] = {"momentum": 0.0, "anderson_depth": 5,
+                                                        "displacement_per_step": 5.0e-3, "dt_max": 5.0e-3}
+    workflow.validate_config(config)
+    config["accuracy_paper"]["settings"]["typo"] = {"tolerance": 1.0e-3}
+    with pytest.raises(ValueError, match="tolerance"):
+        workflow.validate_config(config)
