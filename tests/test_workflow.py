@@ -1,6 +1,7 @@
 """The workflow: case ids, config validation, the DAG of the full config, resume after a kill,
 and the reduced config end to end."""
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -301,8 +302,12 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
 
 @pytest.mark.slow
 def test_reduced_config_runs_end_to_end(tmp_path):
-    # its own results tree, without a copy of the workflow
-    res = _snakemake("-d", str(tmp_path), "-j1", "--configfile", str(ROOT / "tests/config/ci.yaml"))
+    # its own results tree, without a copy of the workflow; WALLFRICTION_E2E_DIR names a lasting
+    # one (.ci/run builds the studies and the report on it instead of running the workflow twice)
+    if os.environ.get("WALLFRICTION_E2E_DIR"):
+        tmp_path = Path(os.environ["WALLFRICTION_E2E_DIR"]).resolve()
+        tmp_path.mkdir(parents=True, exist_ok=True)
+    res = _snakemake("-d", str(tmp_path), "-j2", "--configfile", str(ROOT / "tests/config/ci.yaml"))
     assert res.returncode == 0, res.stderr[-3000:]
     raw = sorted((tmp_path / "results/raw").glob("*.nc"))
     assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
