@@ -18,6 +18,10 @@ simulate:
   displacement_per_step: 5.0e-3
   dt_max: 5.0e-3
   warmup_displacement: 2.0
+  # the warm-up until steady, on a small scale: windows of 1 d, at most 4 d (config.yaml's
+  # 50 d windows would warm this bed up for 100 d or more)
+  steady_window: 1.0
+  max_warmup_displacement: 4.0
   production_displacement: 4.0
   sample_displacement: 0.5
   progress_seconds: 10
