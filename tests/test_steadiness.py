@@ -62,7 +62,8 @@ def test_warmup_stops_at_its_cap_unsteady_and_says_so(packing, tmp_path):
     from wallfriction.simulate import run_case
 
     lines = []
-    out = run_case(_spec(steady_velocity_tol=0.0, steady_top_tol=0.0), packing, tmp_path / "b.nc",
+    # tolerances far below any window-to-window noise: never steady
+    out = run_case(_spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12), packing, tmp_path / "b.nc",
                    log=lines.append)
     with xr.open_dataset(out, engine="netcdf4") as ds:
         assert ds.attrs["warmup_steady"] == 0
@@ -77,7 +78,7 @@ def test_warmup_stops_at_its_cap_unsteady_and_says_so(packing, tmp_path):
 def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
     from wallfriction.simulate import run_case
 
-    spec = _spec(steady_velocity_tol=0.0, steady_top_tol=0.0)
+    spec = _spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12)
     quiet = lambda *_: None  # noqa: E731
     ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet)
     ckpt = tmp_path / "case.npz"
