@@ -7,6 +7,7 @@ dry runs stay fast.
 from __future__ import annotations
 
 import json
+import math
 from importlib import resources
 
 from wallfriction.settings import CASE_OPTIONS, CASE_SOLVER_KEYS, SIMULATE_KEYS, SOLVER_OPTIONS, run_steps
@@ -382,15 +383,29 @@ STEP_SECONDS_PER_GRAIN = 3.0e-6
 SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
 MEASURED_TOL = 1.666e-4
 TWO_THREAD_SPEEDUP = 1.72
+# Slow shear needs fewer sweeps per step: at N = 10000, tol 1e-3, dt 5e-3, a median of 36 at
+# V~ = 0.1 against 75 at V~ = 1 (docs/notes/2026-12-16-slow-shear.md); between the two the
+# factor is interpolated in log V, and taken as 1 above V~ = 1 (V~ = 10: not measured)
+SWEEP_FACTOR_BY_V = {0.1: 36.0 / 75.0, 1.0: 1.0}
 
 
-def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL) -> float:
+def sweep_factor(V: float) -> float:
+    (v0, f0), (v1, f1) = sorted(SWEEP_FACTOR_BY_V.items())
+    if V <= v0:
+        return f0
+    if V >= v1:
+        return f1
+    w = math.log(V / v0) / math.log(v1 / v0)
+    return f0 + w * (f1 - f0)
+
+
+def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL, V: float = 1.0) -> float:
     """Median sweeps per step. The warm sheared cell's Quad falls about as 1 / sweeps
     (benchmarks/convergence.png), so the sweeps scale as MEASURED_TOL / tol: at tol 1e-3 the
     N = 10000 cell took a median of 61-92 sweeps (docs/notes/2026-12-15.md) where the rule
-    gives 75."""
+    gives 75; times ``sweep_factor(V)`` for slow shear."""
     base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
-    return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol, float(max_sweeps))
+    return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol * sweep_factor(V), float(max_sweeps))
 
 
 def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
@@ -400,7 +415,7 @@ def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     dt, warm, prod, _ = run_steps(spec["V"], spec["displacement_per_step"], spec["dt_max"],
                                   spec["warmup_displacement"], spec["production_displacement"],
                                   spec["sample_displacement"])
-    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec["tol"])
+    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec["tol"], spec["V"])
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
     step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
     step += n * STEP_SECONDS_PER_GRAIN
