@@ -39,7 +39,11 @@ preparation:
   rest_max_time: 100.0
 simulate:
   displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies.md, "Accuracy at paper scale")
-  dt_max: 5.0e-3  # so dt = 5e-3 at V~ = 1, 5e-4 at V~ = 10; V~ = 0.1 is capped here (not yet measured beyond)
+  # so dt = 5e-3 at V~ = 1, 5e-4 at V~ = 10 and 1e-2 at V~ = 0.1 (the cap; was 5e-3): against
+  # LAMMPS at N = 10000, V~ = 0.1, dt 1e-2 is as close as 5e-3 in v_x (0.016 V) and mu_w and
+  # closer in phi, at 38 CPU s per d instead of 105; 2e-2 misses v_x (0.055 V) (docs/studies.md,
+  # "Accuracy at paper scale")
+  dt_max: 1.0e-2
   # warm up until steady (steadiness.py): at least 100 d, windows of 50 d compared pairwise, at
   # most 2000 d (a plug case can need more than 1000 d); the window-to-window noise of the test
   # at N = 10000 is about 0.01 V for 50 d windows (docs/studies.md, "Steadiness")

@@ -375,15 +375,15 @@ def test_estimate_prints_every_case_and_the_total(capsys):
     total = sum(wf.case_cost(config, cid)["hours"] for cid in wf.cases(config))
     assert all(cid in out for cid in wf.cases(config))
     assert f"total: {total:.3g} hours" in out
-    # the model: per-case hours are steps x seconds per step; V~ = 0.1 takes 10x the steps of
-    # V~ = 1 (dt_max), each with the measured share of sweeps (SWEEP_FACTOR_BY_V)
+    # the model: per-case hours are steps x seconds per step; V~ = 0.1 takes 5x the steps of
+    # V~ = 1 (dt is capped at dt_max = 2 x V~ = 1's), each with the measured share of sweeps
     slow, fast = wf.case_cost(config, "V0.1_M0.2_mu0.3"), wf.case_cost(config, "V1_M0.2_mu0.3")
-    assert slow["steps"] == 10 * fast["steps"]
+    assert slow["steps"] == 5 * fast["steps"]
     for c in (slow, fast):
         assert c["hours"] == pytest.approx(c["steps"] * c["seconds_per_step"] / 3600)
     n, spec = config["n_grains"], wf.case_spec(config, "V0.1_M0.2_mu0.3")
     sweeps = wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"], 0.1)
-    assert sweeps == pytest.approx(wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"]) * 36 / 75)
+    assert sweeps == pytest.approx(wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"]) * 22 / 75)
     assert slow["seconds_per_step"] == pytest.approx(n * (sweeps * wf.SWEEP_SECONDS_PER_GRAIN
                                                           + wf.STEP_SECONDS_PER_GRAIN))
     assert wf.case_cost(config, "V1_M0.2_mu0.3", threads=2)["hours"] < fast["hours"]

@@ -383,10 +383,11 @@ STEP_SECONDS_PER_GRAIN = 3.0e-6
 SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
 MEASURED_TOL = 1.666e-4
 TWO_THREAD_SPEEDUP = 1.72
-# Slow shear needs fewer sweeps per step: at N = 10000, tol 1e-3, dt 5e-3, a median of 36 at
-# V~ = 0.1 against 75 at V~ = 1 (docs/notes/2026-12-16-slow-shear.md); between the two the
-# factor is interpolated in log V, and taken as 1 above V~ = 1 (V~ = 10: not measured)
-SWEEP_FACTOR_BY_V = {0.1: 36.0 / 75.0, 1.0: 1.0}
+# Slow shear needs fewer sweeps per step: at N = 10000, tol 1e-3, a median of 22 at V~ = 0.1
+# with config.yaml's dt there (1e-2; 36 at dt 5e-3) against 75 at V~ = 1 with dt 5e-3
+# (docs/notes/2026-12-16-slow-shear.md); between the two the factor is interpolated in log V,
+# and taken as 1 above V~ = 1 (V~ = 10: not measured)
+SWEEP_FACTOR_BY_V = {0.1: 22.0 / 75.0, 1.0: 1.0}
 
 
 def sweep_factor(V: float) -> float:
