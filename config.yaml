@@ -127,3 +127,5 @@ accuracy_paper:
     tol1e-3_dps1e-2: {tol: 1.0e-3, displacement_per_step: 1.0e-2, dt_max: 1.0e-2}
     tol3e-4_dps5e-3: {tol: 3.0e-4, displacement_per_step: 5.0e-3, dt_max: 5.0e-3}
     tol1e-3_dt2e-2: {tol: 1.0e-3, displacement_per_step: 2.0e-3, dt_max: 2.0e-2}
+    # the defaults since 2026-12-16 (dt 1e-2 at V~ = 0.1; the same as tol1e-3_dps5e-3 elsewhere)
+    tol1e-3_dps5e-3_dt1e-2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2}
