@@ -41,7 +41,7 @@ def test_out_of_range_settings_are_refused_by_the_engine_the_case_and_the_config
         CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **{name: value})
     config = _config()
     config["solver"][name] = value
-    with pytest.raises(ValueError, match=f"solver.{name}|solver"):
+    with pytest.raises(ValueError, match=f"solver.{name}"):
         workflow.validate_config(config)
 
 
@@ -81,7 +81,8 @@ def test_defaults_are_filled_once_at_validation():
     # what was given stays as given; a study that is not configured is not switched on
     assert config["simulate"]["displacement_per_step"] == before["simulate"]["displacement_per_step"]
     assert "accuracy" not in config and accuracy
-    # and a case's spec then carries every simulate key
+    # and a case's spec then carries every simulate key (CaseSpec raises TypeError on an unknown
+    # one and checks the ranges of all)
     spec = workflow.case_spec(config, next(iter(workflow.cases(config))))
     CaseSpec(**{k: v for k, v in spec.items() if k not in ("progress_seconds", "checkpoint_seconds",
                                                            "on_failed_balance")})

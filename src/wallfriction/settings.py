@@ -117,6 +117,8 @@ CASE_OPTIONS: dict[str, Option] = {
 # CASE_OPTIONS rows that the config's simulate section holds (mu is grain_friction there)
 SIMULATE_KEYS = tuple(k for k in CASE_OPTIONS if k != "mu")
 CASE_SOLVER_KEYS = tuple(k for k, o in SOLVER_OPTIONS.items() if o.config)
+# what a case spec checks: its own rows and the configurable solver rows
+_CASE_CHECKS = {**CASE_OPTIONS, **{k: SOLVER_OPTIONS[k] for k in CASE_SOLVER_KEYS}}
 
 
 def _check_all(obj, table: dict) -> None:
@@ -163,8 +165,7 @@ def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_disp
 
 class _CaseMethods:
     def __post_init__(self):
-        _check_all(self, CASE_OPTIONS)
-        _check_all(self, {k: SOLVER_OPTIONS[k] for k in CASE_SOLVER_KEYS})
+        _check_all(self, _CASE_CHECKS)
 
     @property
     def dt(self) -> float:

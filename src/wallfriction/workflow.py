@@ -72,9 +72,8 @@ def config_schema() -> dict:
             # a required key has no default: the config must say it
             node["properties"][k] = table[k].schema(with_default=k not in required)
     # the studies' settings override any of them (no defaults: the config's apply)
-    overrides = {k: o.schema(with_default=False) for table, keys in ((CASE_OPTIONS, SIMULATE_KEYS),
-                                                                      (SOLVER_OPTIONS, CASE_SOLVER_KEYS))
-                 for k, o in table.items() if k in keys}
+    overrides = {**{k: CASE_OPTIONS[k].schema(with_default=False) for k in SIMULATE_KEYS},
+                 **{k: SOLVER_OPTIONS[k].schema(with_default=False) for k in CASE_SOLVER_KEYS}}
     acc = schema["properties"]["accuracy"]["properties"]
     acc["reference"]["properties"] = dict(overrides)
     acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in ACCURACY_FACTORS}

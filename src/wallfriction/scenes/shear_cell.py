@@ -30,7 +30,7 @@ import numpy as np
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.checkpoint import read_checkpoint
-from wallfriction.io.packing import box_of as packing_box
+from wallfriction.io.packing import box_of
 from wallfriction.scenes.builders import lattice_grains, sphere_layer
 
 LX, LY = 20.0, 10.0
@@ -61,11 +61,6 @@ def cell_scene(grains: Grains, mu: float, mu_pw: float, bottom, top=None, V: flo
     planes = [Plane([0, 0, 0], [0, 1, 0], mu_pw, "sidewall_y0"),
               Plane([0, ly, 0], [0, -1, 0], mu_pw, "sidewall_y1")]
     return Scene(grains, periodic={"x": lx}, planes=planes, walls=walls, grain_friction=mu)
-
-
-def box_of(packing) -> tuple[float, float]:
-    """(l_x, l_y) of a packing (io/packing.py: a packing without them is refused)."""
-    return packing_box(packing)
 
 
 def scene_from_packing(packing, mu: float, mu_pw: float, V: float = 0.0,
