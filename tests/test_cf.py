@@ -54,3 +54,27 @@ def test_outputs_pass_the_cf_checker(files, kind, tmp_path):
             # a velocity says its reduced unit
             v = ds["velocity"] if kind == "raw" else ds["vx"]
             assert v.attrs["units"] == "1" and v.attrs["reduced_units"] == "sqrt(g d)"
+
+
+def test_a_profile_file_keeps_its_runs_provenance(files):
+    """Once the raw records are gone (the archive keeps only profiles), the profile file still
+    says how its run was made: the case spec with every numerical setting, N, the warm-up and
+    steadiness outcome, drift and balances, the whole run's cost, the code's commit, and the
+    solver's statistics over the production steps."""
+    import numpy as np
+
+    with xr.open_dataset(files["raw"], engine="netcdf4") as raw, \
+            xr.open_dataset(files["profile"], engine="netcdf4") as prof:
+        a = prof.attrs
+        for key in ("case_spec", "n_grains", "dt", "warmup_steady", "warmup_done_displacement",
+                    "drift_top_height", "balance_power", "cpu_seconds_total", "run_parts",
+                    "version_wallfriction_commit"):
+            assert a[f"run_{key}"] == raw.attrs[key], key
+        assert json.loads(a["run_case_spec"])["tol"] == json.loads(raw.attrs["case_spec"])["tol"]
+        production = raw["sweeps"].values[int(raw.attrs["warmup_steps"]):]
+        assert a["solver_steps"] == len(production) > 0
+        assert a["solver_sweeps_median"] == np.median(production)
+        assert a["solver_sweeps_max"] == production.max()
+        assert 0 <= a["solver_converged_fraction"] <= 1
+        # the file's own identity is not copied as if it were the run's
+        assert "run_title" not in a and "run_Conventions" not in a

@@ -138,6 +138,13 @@ def test_killed_and_resumed_run_equals_uninterrupted(packing, tmp_path):
     with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
         assert a.sizes["sample"] == 4 and a.sizes["step"] == 300
         _compare(a, b)
+        # the cost of the whole run is stated, both parts counted: this process timed only
+        # the 170 steps after resuming, the total adds the 130 before the stop
+        assert a.attrs["run_parts"] == 1 and b.attrs["run_parts"] == 2
+        assert a.attrs["cpu_seconds_total"] == a.attrs["cpu_seconds"]
+        assert b.attrs["steps_timed"] == 170
+        assert b.attrs["cpu_seconds_total"] > b.attrs["cpu_seconds"] > 0
+        assert b.attrs["wall_seconds_total"] > b.attrs["wall_seconds"] > 0
 
 
 def test_unreadable_checkpoint_is_set_aside_and_the_case_restarts(packing, tmp_path):

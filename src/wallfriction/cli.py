@@ -157,7 +157,7 @@ def _reduce(args) -> int:
     from wallfriction.io.cf import conform
     from wallfriction.io.provenance import provenance_attrs
     from wallfriction.reduce.combine import encoding
-    from wallfriction.reduce.profiles import reduce_case
+    from wallfriction.reduce.profiles import reduce_case, run_attrs
 
     opts = json.loads(args.spec)
     # Memory is bounded by one sample only if neither xarray (cache=False: no whole-variable
@@ -166,6 +166,7 @@ def _reduce(args) -> int:
     netCDF4.set_chunk_cache(4 * 2**20)
     with xr.open_dataset(args.raw, engine="netcdf4", cache=False) as raw:
         out = reduce_case(raw, **opts)
+        out.attrs.update(run_attrs(raw))
     out.attrs.update(provenance_attrs(raw=str(args.raw), reduce_spec=args.spec))
     conform(out, title=f"Profiles along z of the shear-cell case {out.attrs.get('case', '')}".strip())
     with atomic_path(args.output) as tmp:

@@ -65,6 +65,11 @@ class Records:
         self.warmup_steps = -1  # decided when the warm-up ends (-1: still warming up)
         self.steady_met = False
         self.steadiness = None  # SteadinessTest of a warm-up until steady
+        # cost of the processes before this one (a run resumed from checkpoints, possibly
+        # several times: SLURM limits, a session's end), so that the file states the whole cost
+        self.cpu_seconds_before = 0.0
+        self.wall_seconds_before = 0.0
+        self.parts_before = 0
 
     def add_step(self, sim: Simulation, rep) -> None:
         """The per-step record of the step just taken (``rep`` its StepReport)."""
@@ -107,6 +112,9 @@ class Records:
             out[f"side_{k}"] = np.concatenate(v) if v else empty
         out["warmup_steps"] = np.array(self.warmup_steps)
         out["steady_met"] = np.array(self.steady_met)
+        out["cpu_seconds_before"] = np.array(self.cpu_seconds_before)
+        out["wall_seconds_before"] = np.array(self.wall_seconds_before)
+        out["parts_before"] = np.array(self.parts_before)
         if self.steadiness is not None:
             out.update(self.steadiness.to_arrays())
         return out
@@ -125,6 +133,10 @@ class Records:
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
         r.warmup_steps = int(d["warmup_steps"])
         r.steady_met = bool(d["steady_met"])
+        if "cpu_seconds_before" in d:  # absent from checkpoints written before 2026-12-16
+            r.cpu_seconds_before = float(d["cpu_seconds_before"])
+            r.wall_seconds_before = float(d["wall_seconds_before"])
+            r.parts_before = int(d["parts_before"])
         return r
 
 
@@ -153,6 +165,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     cpu_start = time.process_time()
     last_log = last_ckpt = t_start
     steps_at_start = sim.steps_done
+    before = (rec.cpu_seconds_before, rec.wall_seconds_before, rec.parts_before)
+
+    def cost_so_far():  # (CPU s, wall s, processes) of the whole run, this process included
+        return (before[0] + time.process_time() - cpu_start,
+                before[1] + time.perf_counter() - t_start, before[2] + 1)
+
     # a signal (SIGINT, SIGTERM: SLURM's time limit) stops the run after the step, with its
     # checkpoint written (io/stopping.py)
     with stop_requests() as stop:
@@ -162,7 +180,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                 rep = sim.step(h)
             except SimulationError as err:
                 diag = out.with_name(out.stem + ".failed.npz")
-                _write_checkpoint(diag, spec, sim, rec, error=str(err))
+                _write_checkpoint(diag, spec, sim, rec, cost_so_far(), error=str(err))
                 raise SimulationError(f"{spec.case}: {err}; state and records so far in {diag}") from err
             rec.add_step(sim, rep)
             s = sim.steps_done
@@ -179,15 +197,15 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                     f"residual {rep.residual:.1e}, top z {sim.wall_disp[1, 2]:+.3f}")
                 last_log = now
             if ckpt and (now - last_ckpt >= checkpoint_seconds):
-                _write_checkpoint(ckpt, spec, sim, rec)
+                _write_checkpoint(ckpt, spec, sim, rec, cost_so_far())
                 last_ckpt = now
             if stop_after_steps is not None and s - steps_at_start >= stop_after_steps:
                 if ckpt:
-                    _write_checkpoint(ckpt, spec, sim, rec)
+                    _write_checkpoint(ckpt, spec, sim, rec, cost_so_far())
                 return None
             if stop.requested:
                 if ckpt:
-                    _write_checkpoint(ckpt, spec, sim, rec)
+                    _write_checkpoint(ckpt, spec, sim, rec, cost_so_far())
                 where = f"checkpoint {ckpt} written" if ckpt else "no checkpoint file given"
                 log(f"{spec.case}: stopped at step {s}/{total} on signal {stop.signum} ({where})")
                 raise StopRequested(stop.signum, f"{spec.case}: stopped at step {s}/{total} ({where})")
@@ -197,9 +215,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     if ds.attrs["warmup_steady"] == 0:
         log(f"{spec.case}: WARNING the warm-up ended at its cap of {spec.max_warmup_displacement:g} d "
             "without meeting the steadiness test (attribute warmup_steady = 0)")
-    # cost of this process's part of the run (a resumed run counts only the steps after resuming)
-    ds.attrs.update(cpu_seconds=time.process_time() - cpu_start,
-                    wall_seconds=time.perf_counter() - t_start, steps_timed=sim.steps_done - steps_at_start)
+    # cost of this process's part of the run (the steps after resuming: the rate the cost model
+    # uses), and of the whole run, over every process that took part
+    cpu_total, wall_total, parts = cost_so_far()
+    ds.attrs.update(cpu_seconds=cpu_total - before[0], wall_seconds=wall_total - before[1],
+                    steps_timed=sim.steps_done - steps_at_start, cpu_seconds_total=cpu_total,
+                    wall_seconds_total=wall_total, run_parts=parts)
     ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
                                      **(provenance or {})))
     conform(ds, title=f"Raw records of the shear-cell case {spec.case}")
@@ -301,11 +322,15 @@ def potential_energy(sim: Simulation) -> float:
     return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
-def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, error: str = ""):
+def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, cost: tuple,
+                      error: str = ""):
+    """``cost``: (CPU s, wall s, processes) of the run so far, for the process that resumes."""
     arrays = {f"state_{k}": v for k, v in sim.state_dict().items()}
     if error:
         arrays["error"] = np.array(error)
     arrays.update(rec.to_arrays())
+    arrays.update(cpu_seconds_before=np.array(cost[0]), wall_seconds_before=np.array(cost[1]),
+                  parts_before=np.array(cost[2]))
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
             np.savez(f, digest=np.array(spec.digest()), **arrays)

@@ -3,11 +3,31 @@
 from __future__ import annotations
 
 import datetime
+import functools
 import platform
+import subprocess
 import sys
 from importlib import metadata
+from pathlib import Path
 
 _PACKAGES = ("wallfriction", "numpy", "numba", "xarray", "netCDF4", "scipy")
+
+
+@functools.cache
+def source_commit() -> str:
+    """The git commit of the source tree this package was imported from, with "-dirty" when
+    tracked files differ from it; "unknown" outside a git checkout (an installed wheel). The
+    package version alone does not tell two commits apart."""
+    here = Path(__file__).resolve().parent
+    try:
+        def git(*args):
+            return subprocess.run(["git", "-C", str(here), *args], capture_output=True, text=True,
+                                  timeout=10, check=True).stdout.strip()
+        commit = git("rev-parse", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", str(here.parent))
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return commit + ("-dirty" if dirty else "")
 
 
 def versions() -> dict:
@@ -17,6 +37,7 @@ def versions() -> dict:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
+    out["wallfriction_commit"] = source_commit()
     return out
 
 

@@ -220,6 +220,30 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
     return out
 
 
+# the raw file's global attributes that describe the file itself, not the run
+_FILE_ATTRS = {"Conventions", "title", "references", "comment", "source", "history", "created_utc"}
+
+
+def run_attrs(ds: xr.Dataset) -> dict:
+    """What a profile file keeps of its run, so that it stands alone once the raw records are
+    gone (issue 15's archive): the raw file's attributes as ``run_<name>`` (case spec, code
+    and package versions, warm-up and steadiness, drift, balances, cost), and the solver's
+    statistics over the production steps (sweeps per step, share of steps converged, largest
+    residual and overlap)."""
+    out = {f"run_{k}": v for k, v in ds.attrs.items() if k not in _FILE_ATTRS}
+    first = int(ds.attrs.get("warmup_steps", 0))
+    if "sweeps" in ds:
+        sweeps = ds["sweeps"].values[first:]
+        if len(sweeps):
+            out.update(solver_steps=len(sweeps), solver_sweeps_median=float(np.median(sweeps)),
+                       solver_sweeps_p90=float(np.percentile(sweeps, 90)),
+                       solver_sweeps_max=float(sweeps.max()),
+                       solver_converged_fraction=float(ds["converged"].values[first:].mean()),
+                       solver_residual_max=float(ds["residual"].values[first:].max()),
+                       max_overlap=float(ds["max_overlap"].values[first:].max()))
+    return out
+
+
 META = {
     "vx": ("sqrt(g d)", "mean v_x of grains touching a sidewall (slip velocity)"),
     "vz": ("sqrt(g d)", "mean v_z of grains touching a sidewall"),
