@@ -31,8 +31,14 @@ preparation:
   coarse_dt: 1.0e-2
   settle_time: 5.0
   fine_steps: 100
-  fine_dt: 2.0e-3  # the production dt_max: the bed comes to rest at the settings it is sheared with
-  fine_max_sweeps: 1000  # the production cap (solver.max_sweeps)
+  # the final stage comes to rest at the production's solver settings: its tol and sweep cap,
+  # and the V~ = 1 step. It was dt 2e-3 at tol 1.666e-4 (the old production settings): at
+  # N = 10000 that took 231 s per time unit on two threads with the bed far from rest (the top
+  # wall sinking 7e-3 d per time unit after one), so up to hours for rest_max_time
+  # (docs/notes/2026-12-16-paper-runs.md)
+  fine_dt: 5.0e-3
+  fine_tol: 1.0e-3
+  fine_max_sweeps: 1000
   # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, docs/notes/2026-12-15.md)
   rest_sink_rate: 1.0e-4
   rest_mean_speed: 1.0e-4

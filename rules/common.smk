@@ -11,7 +11,15 @@ shell.prefix(f"export PYTHONPATH={SRC}${{{{PYTHONPATH:+:$PYTHONPATH}}}}; ")
 
 wf.validate_config(config)
 CASES = wf.cases(config)
-PACKING = wf.packing_path(config["n_grains"], config["seed"])
+# `--config archive=archive/paper`: the cases shipped there are read from it, not simulated
+ARCHIVE = wf.archive_index(config, workflow.basedir)
+for _case, _changed in ARCHIVE["differences"].items():
+    print(
+        f"archive: {_case} was run with "
+        + ", ".join(f"{k} = {a} (config: {b})" for k, (a, b) in _changed.items()),
+        file=sys.stderr,
+    )
+PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
 ACCURACY_RUNS = wf.accuracy_runs(config)
 STABILITY_POINTS = wf.stability_points(config)
 PAPER_RUNS = wf.accuracy_paper_runs(config)
@@ -32,6 +40,11 @@ wildcard_constraints:
     name="|".join(["lammps"] + [re.escape(s) for s in PAPER_SETTINGS]),
 
 
+def profile_path(case):
+    """A case's profiles: shipped in the archive, or reduced from its run."""
+    return ARCHIVE["cases"].get(case, f"results/profiles/{case}.nc")
+
+
 def figure_profiles(number):
     """Per-case profiles of the cases figure ``number`` shows."""
-    return expand("results/profiles/{case}.nc", case=wf.figure_cases(config, number))
+    return [profile_path(case) for case in wf.figure_cases(config, number)]

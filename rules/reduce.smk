@@ -25,7 +25,7 @@ rule reduce:
 
 rule combine:
     input:
-        expand("results/profiles/{case}.nc", case=CASES),
+        [profile_path(case) for case in CASES],
     output:
         "results/profiles.nc",
     log:

@@ -1,6 +1,7 @@
 """The workflow: case ids, config validation, the DAG of the full config, resume after a kill,
 and the reduced config end to end."""
 
+import json
 import os
 import subprocess
 from pathlib import Path
@@ -307,15 +308,27 @@ def test_records_are_complete_and_consistent(packing, tmp_path):
         assert "_FillValue" not in ds["time"].encoding  # CF: no fill value on coordinates
 
 
-@pytest.mark.slow
-def test_reduced_config_runs_end_to_end(tmp_path):
-    # its own results tree, without a copy of the workflow; WALLFRICTION_E2E_DIR names a lasting
-    # one (.ci/run builds the studies and the report on it instead of running the workflow twice)
+CI_CONFIG = str(ROOT / "tests/config/ci.yaml")
+
+
+@pytest.fixture(scope="module")
+def reduced_run(tmp_path_factory):
+    """The reduced config's whole workflow, in its own results tree (snakemake -d, no copy of
+    the workflow); WALLFRICTION_E2E_DIR names a lasting one (.ci/run builds the studies and the
+    report on it instead of running the workflow twice)."""
     if os.environ.get("WALLFRICTION_E2E_DIR"):
-        tmp_path = Path(os.environ["WALLFRICTION_E2E_DIR"]).resolve()
-        tmp_path.mkdir(parents=True, exist_ok=True)
-    res = _snakemake("-d", str(tmp_path), "-j2", "--configfile", str(ROOT / "tests/config/ci.yaml"))
+        tree = Path(os.environ["WALLFRICTION_E2E_DIR"]).resolve()
+        tree.mkdir(parents=True, exist_ok=True)
+    else:
+        tree = tmp_path_factory.mktemp("e2e")
+    res = _snakemake("-d", str(tree), "-j2", "--configfile", CI_CONFIG)
     assert res.returncode == 0, res.stderr[-3000:]
+    return tree
+
+
+@pytest.mark.slow
+def test_reduced_config_runs_end_to_end(reduced_run):
+    tmp_path = reduced_run
     raw = sorted((tmp_path / "results/raw").glob("*.nc"))
     assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
     with xr.open_dataset(raw[0], engine="netcdf4") as ds:
@@ -339,6 +352,43 @@ def test_reduced_config_runs_end_to_end(tmp_path):
     for ext in ("pdf", "png"):
         first = (tmp_path / f"results/figures/fig2.{ext}").read_bytes()
         assert first == again.with_suffix(f".{ext}").read_bytes()
+
+
+@pytest.mark.slow
+def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path):
+    """The reduced run's cases shipped into an archive (the `archive` command), then figures 1-3
+    in an empty results tree with `--config archive=...`: the dry run plans the figure alone,
+    the real run makes the same figures byte for byte without any simulate, prepare or reduce
+    job, and an archive made with another N or other (V~, M~, mu_pw) is refused."""
+    archive = tmp_path / "archive"
+    profiles = sorted(str(p) for p in (reduced_run / "results/profiles").glob("*.nc"))
+    packing = reduced_run / "results/prepared/N1000_seed1.nc"
+    subprocess.run(["python", "-m", "wallfriction", "archive", *profiles, "--packing", str(packing),
+                    "-o", str(archive)], check=True, cwd=tmp_path)
+    manifest = json.loads((archive / "manifest.json").read_text())
+    assert sorted(manifest["cases"]) == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
+    with xr.open_dataset(archive / "profiles/V1_M0.2_mu0.3.nc", engine="netcdf4") as ds:
+        assert ds.attrs["regime"] in ("A", "B", "C", "ambiguous")
+        assert json.loads(ds.attrs["run_case_spec"])["tol"] > 0 and ds.attrs["run_n_grains"] == 1000
+    tree = tmp_path / "tree"
+    use = ["-d", str(tree), "--configfile", CI_CONFIG, "--config", f"archive={archive}"]
+    for k in (1, 2, 3):
+        res = _snakemake(f"results/figures/fig{k}.pdf", "-n", *use)
+        assert res.returncode == 0, res.stderr[-2000:]
+        assert _job_counts(res.stdout) == {f"fig{k}": 1, "total": 1}
+    res = _snakemake("-j1", *use, "--", *(f"results/figures/fig{k}.pdf" for k in (1, 2, 3)))
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert sorted(p.name for p in (tree / "results").iterdir()) == ["figures", "logs"]
+    assert sorted(p.name for p in (tree / "results/logs").iterdir()) == ["fig1.log", "fig2.log", "fig3.log"]
+    for k in (1, 2, 3):
+        for ext in ("pdf", "png"):
+            made = (tree / f"results/figures/fig{k}.{ext}").read_bytes()
+            assert made == (reduced_run / f"results/figures/fig{k}.{ext}").read_bytes(), (k, ext)
+    # the archive must hold this config's packing and cases
+    for override, message in ((["n_grains=2000"], "packing was prepared with n = 1000"),
+                              (["grain_friction=0.4"], "mu = 0.5")):
+        res = _snakemake("-n", *use, *override, "--", "results/figures/fig3.pdf")
+        assert res.returncode != 0 and message in res.stderr + res.stdout, res.stderr[-1500:]
 
 
 def test_conda_env_matches_the_runtime_dependencies():

@@ -196,6 +196,13 @@ def _combine(args) -> int:
     return 0
 
 
+def _archive(args) -> int:
+    from wallfriction.io.archive import write_archive
+
+    write_archive(args.profiles, args.packing, args.output, log=_log)
+    return 0
+
+
 def _regimes(args) -> int:
     import csv
 
@@ -463,6 +470,12 @@ def main(argv=None) -> int:
     p.add_argument("profiles", nargs="+")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_combine)
+    p = sub.add_parser("archive", help="ship finished cases: copy their profiles and packing into an "
+                       "archive folder (archive/paper) and update its manifest")
+    p.add_argument("profiles", nargs="+", help="profile files of finished cases (results/profiles/<case>.nc)")
+    p.add_argument("--packing", required=True, help="the packing they were simulated from")
+    p.add_argument("-o", "--output", required=True, help="archive folder")
+    p.set_defaults(func=_archive)
     p = sub.add_parser("regimes", help="regime A/B/C of every case (CSV)")
     p.add_argument("profiles")
     p.add_argument("-o", "--output", required=True)

@@ -226,6 +226,52 @@ def packing_path(n: int, seed: int) -> str:
     return f"results/prepared/N{int(n)}_seed{int(seed)}.nc"
 
 
+# -- shipped results ---------------------------------------------------------------------------
+def archive_index(config: dict, basedir) -> dict:
+    """With ``config['archive']`` set: {'folder', 'packing': its path, 'cases': {case id: profile
+    path} for the configured cases it holds, 'differences': {case id: {setting: (archived,
+    configured)}}}. The archive must hold this config's packing (N, seed, grain friction and
+    preparation alike) and its cases the same (V~, M~, mu_pw, grain friction), else ValueError;
+    numerical settings may differ and are listed. Without it: no cases and no packing."""
+    from pathlib import Path
+
+    from wallfriction.io.archive import PHYSICAL_KEYS, read_manifest
+
+    if config.get("archive") is None:
+        return {"folder": None, "packing": None, "cases": {}, "differences": {}}
+    folder = Path(config["archive"])
+    folder = folder if folder.is_absolute() else Path(basedir) / folder
+    try:
+        manifest = read_manifest(folder)
+    except ValueError as err:
+        raise ValueError(f"config: archive: {err}") from None
+    archived, wanted = manifest["packing"]["spec"], packing_spec(config)
+    if archived != wanted:
+        keys = sorted(k for k in set(archived) | set(wanted) if archived.get(k) != wanted.get(k))
+        raise ValueError(f"config: archive: {folder}'s packing was prepared with "
+                         + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
+                         + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
+    found, differences = {}, {}
+    for cid in cases(config):
+        entry = manifest["cases"].get(cid)
+        if entry is None:
+            continue
+        ran, spec = entry["case_spec"], case_spec(config, cid)
+        off = [k for k in PHYSICAL_KEYS if float(ran[k]) != float(spec[k])]
+        if off:
+            raise ValueError(f"config: archive: {cid} in {folder} was run with "
+                             + ", ".join(f"{k} = {ran[k]}" for k in off) + ", this config has "
+                             + ", ".join(f"{k} = {spec[k]}" for k in off))
+        found[cid] = str(folder / entry["file"])
+        bookkeeping = ("case", "progress_seconds", "checkpoint_seconds")
+        changed = {k: (ran[k], v) for k, v in spec.items()
+                   if k in ran and k not in bookkeeping and ran[k] != v}
+        if changed:
+            differences[cid] = changed
+    return {"folder": str(folder), "packing": str(folder / manifest["packing"]["file"]),
+            "cases": found, "differences": differences}
+
+
 # -- run time against error ------------------------------------------------------------------
 # Variant ids name the one setting that differs from the defaults, e.g. 'tol0.001'.
 ACCURACY_FACTORS = {"displacement_per_step": "dps", "tol": "tol", "max_sweeps": "cap",

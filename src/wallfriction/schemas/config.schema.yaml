@@ -23,6 +23,16 @@ properties:
     description: >
       numba threads of each simulate job (the slab-parallel sweep: 1.8x on two threads at
       N = 10000, nothing at N = 2000); with -j2 and several cases, 1 keeps both cores busy
+  archive:
+    type: [string, "null"]
+    default: null
+    description: >
+      a folder of shipped results (archive/paper, relative to the workflow's folder or
+      absolute), or null. When set, every configured case found there takes its profiles
+      from it, and the packing too, instead of being simulated; each must have been made with
+      this config's N, seed, grain friction, preparation and (V~, M~, mu_pw), or the workflow
+      refuses to start. `snakemake results/figures/fig1.pdf --config archive=archive/paper`
+      then runs no simulation
   grain_friction:
     type: number
     minimum: 0
@@ -50,6 +60,7 @@ properties:
       fine_steps: {type: integer, minimum: 0, description: "least number of final steps at the solver tolerance"}
       fine_dt: {type: number, exclusiveMinimum: 0, description: "time step of the final stage, which goes on until the bed is at rest"}
       fine_max_sweeps: {type: integer, minimum: 1, default: 1000, description: "sweep cap of the final stage (the production solver's)"}
+      fine_tol: {type: number, exclusiveMinimum: 0, default: 1.666e-4, description: "solver tolerance of the final stage"}
       rest_sink_rate:
         type: number
         exclusiveMinimum: 0

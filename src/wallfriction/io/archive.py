@@ -1,0 +1,98 @@
+"""The archive of shipped results (archive/paper): the reduced profiles of finished cases and the
+packing they started from, with a manifest that the workflow reads when it parses (JSON: no
+netCDF or numpy import at parse time; the writer imports them when it runs).
+
+A case is added when its run is finished (``write_archive``, the ``archive`` command), one or
+several at a time; the manifest keeps what is already there. The raw records are not kept: the
+profile file carries its run's attributes (``run_*``: case spec, code commit, warm-up and
+steadiness, drift, balances, cost) and the solver's statistics (reduce/profiles.run_attrs).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+MANIFEST = "manifest.json"
+# what makes a case the same physical case; the numerical settings may differ (and are listed)
+PHYSICAL_KEYS = ("V", "M", "mu_pw", "mu")
+
+
+def read_manifest(folder) -> dict:
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        raise ValueError(f"no {MANIFEST} in {folder} (an archive is written by "
+                         "`python -m wallfriction archive`)")
+    with open(path) as f:
+        return json.load(f)
+
+
+def _summary(prof_attrs: dict, label: str, folder_file: str) -> dict:
+    """The manifest's line for one case: enough to check it and to tabulate it (README)."""
+    spec = json.loads(prof_attrs["run_case_spec"])
+    return {
+        "file": folder_file,
+        "case_spec": spec,
+        "n_grains": int(prof_attrs["run_n_grains"]),
+        "regime": label,
+        "warmup_steady": int(prof_attrs["run_warmup_steady"]),
+        "warmup_done_displacement": float(prof_attrs["run_warmup_done_displacement"]),
+        "production_displacement": float(spec["production_displacement"]),
+        "n_samples": int(prof_attrs["n_samples"]),
+        "cpu_hours": float(prof_attrs["run_cpu_seconds_total"]) / 3600.0,
+        "run_parts": int(prof_attrs["run_run_parts"]),
+        "commit": str(prof_attrs["run_version_wallfriction_commit"]),
+        "solver_sweeps_median": float(prof_attrs["solver_sweeps_median"]),
+    }
+
+
+def write_archive(profiles: list, packing, folder, log=print) -> dict:
+    """Copy the profile files ``profiles`` (reduce's output, named <case>.nc) and the packing
+    they were all simulated from into ``folder``, each profile with its regime label, and
+    update the manifest. Refuses a profile whose run started from another packing or had
+    another N, and a packing other than the one already archived."""
+    import xarray as xr
+
+    from wallfriction.analysis.regimes import classify
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.reduce.combine import encoding
+
+    folder, packing = Path(folder), Path(packing)
+    with xr.open_dataset(packing, engine="netcdf4") as p:
+        pack = {"file": f"prepared/{packing.name}", "spec": json.loads(p.attrs["packing_spec"]),
+                "commit": str(p.attrs.get("version_wallfriction_commit", "unknown"))}
+    manifest = read_manifest(folder) if (folder / MANIFEST).is_file() else {"packing": pack, "cases": {}}
+    if manifest["packing"]["spec"] != pack["spec"] or manifest["packing"]["file"] != pack["file"]:
+        raise ValueError(f"{folder} holds cases from {manifest['packing']['file']} prepared with "
+                         f"{manifest['packing']['spec']}, not {pack['file']} with {pack['spec']}")
+    staged = []
+    for path in map(Path, profiles):
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+        a = ds.attrs
+        if "run_case_spec" not in a:
+            raise ValueError(f"{path}: no run_* attributes (reduced before 2026-12-16?): reduce it again")
+        same_start = Path(str(a["run_packing"])).name == packing.name
+        if int(a["run_n_grains"]) != int(pack["spec"]["n"]) or not same_start:
+            raise ValueError(f"{path}: run from {a['run_packing']} with N = {a['run_n_grains']}, "
+                             f"not from {packing}")
+        label, info = classify(ds["z"].values, ds["vx"].values / float(a["V"]))
+        ds.attrs.update(regime=label, **{f"regime_{k}": float(v) for k, v in info.items()})
+        staged.append((path.stem, ds, _summary(ds.attrs, label, f"profiles/{path.name}")))
+    (folder / "profiles").mkdir(parents=True, exist_ok=True)
+    (folder / "prepared").mkdir(exist_ok=True)
+    target = folder / pack["file"]
+    if not target.exists():
+        with atomic_path(target) as tmp:
+            shutil.copyfile(packing, tmp)
+    for cid, ds, line in staged:
+        with atomic_path(folder / line["file"]) as tmp:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding(ds))
+        manifest["cases"][cid] = line
+        log(f"archived {cid}: regime {line['regime']}, warm-up {line['warmup_done_displacement']:g} d "
+            f"(steady: {line['warmup_steady']}), {line['cpu_hours']:.2f} CPU h")
+    manifest["cases"] = dict(sorted(manifest["cases"].items()))
+    with atomic_path(folder / MANIFEST) as tmp:
+        Path(tmp).write_text(json.dumps(manifest, indent=1) + "\n")
+    return manifest
