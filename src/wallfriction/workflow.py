@@ -525,12 +525,15 @@ def load_config(paths) -> dict:
 def prepare_runtime_minutes(config: dict, n: int, safety: float = 2.0) -> int:
     """SLURM ``runtime`` of a prepare job: deposition and settling (measured: 104 s at
     N = 10000, 20 s at 1000, so 0.02 s per grain with margin), then at most
-    30 time units of the rest stage (beds came to rest after 13 and 22; ``rest_max_time`` caps
-    it), whose steps cost about 2.5x a sheared step of the model while the bed compacts
-    (measured at N = 1000: 36 ms against 14), times ``safety``. The rest stage is checkpointed,
-    so a job killed at its limit resumes when retried."""
+    30 time units of the rest stage (beds came to rest after 8 to 22; ``rest_max_time`` caps
+    it), whose steps cost about 2.5x a sheared step of the model at the stage's tolerance while
+    the bed compacts (measured at N = 1000: 36 ms against 14), times ``safety``. The rest stage
+    is checkpointed, so a job killed at its limit resumes when retried. (At tol 1e-3, dt 5e-3
+    this overestimates: N = 10000 was at rest after 8 time units, 152 CPU s in all,
+    docs/notes/2026-12-16-paper-runs.md.)"""
     prep = config["preparation"]
-    step = sweeps_per_step(n, 0.2, 10000) * n * SWEEP_SECONDS_PER_GRAIN * 2.5
+    step = sweeps_per_step(n, 0.2, prep["fine_max_sweeps"], tol=prep["fine_tol"]) * n \
+        * SWEEP_SECONDS_PER_GRAIN * 2.5
     rest_steps = min(30.0, float(prep["rest_max_time"])) / float(prep["fine_dt"])
     seconds = 0.02 * n + (rest_steps + prep["fine_steps"]) * step
     return max(10, int(safety * seconds / 60.0) + 1)

@@ -10,10 +10,9 @@ preparation:
   coarse_dt: 1.0e-2
   settle_time: 1.0
   fine_steps: 10
-  fine_dt: 2.0e-3
-  # CI checks the workflow, not the physics: the 1000-grain bed needs about 22 time units
-  # (5 min) to come to rest, so it stops after 2 and its packing says rest_reached = 0
-  rest_max_time: 2.0
+  # the final stage at config.yaml's settings (tol 1e-3, dt 5e-3): the 1000-grain bed comes to
+  # rest in 17 time units, 12 s on one thread (it took 22 time units and 335 s at tol 1.666e-4,
+  # dt 2e-3, when this config stopped it after 2)
 simulate:
   displacement_per_step: 5.0e-3
   dt_max: 5.0e-3
