@@ -363,10 +363,22 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
     archive = tmp_path / "archive"
     profiles = sorted(str(p) for p in (reduced_run / "results/profiles").glob("*.nc"))
     packing = reduced_run / "results/prepared/N1000_seed1.nc"
+    fit = yaml.safe_load(Path(CI_CONFIG).read_text())["fit"]
     subprocess.run(["python", "-m", "wallfriction", "archive", *profiles, "--packing", str(packing),
-                    "-o", str(archive)], check=True, cwd=tmp_path)
+                    "-o", str(archive), "--fit-spec", json.dumps(fit)], check=True, cwd=tmp_path)
     manifest = json.loads((archive / "manifest.json").read_text())
     assert sorted(manifest["cases"]) == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
+    # summary.md: a row per case with its regime and mu_w / mu_pw over the fit's slices
+    summary = (archive / "summary.md").read_text().splitlines()
+    for cid, line in manifest["cases"].items():
+        row = [r for r in summary if r.startswith(f"| {cid} | {line['regime']} | ")]
+        with xr.open_dataset(archive / line["file"], engine="netcdf4") as ds:
+            z, mu = ds["z"].values, (ds["mu_w"] / ds.attrs["mu_pw"]).values
+            top = z[np.isfinite(ds["vx"].values)].max()
+            use = np.isfinite(mu) & (ds["n_side_contacts"].values >= fit["min_contacts"])
+            use &= (z >= fit["wall_margin"]) & (z <= top - fit["wall_margin"])
+        assert use.any() and len(row) == 1
+        assert row[0].split(" | ")[2].startswith(f"{mu[use].mean():.3f} +- ")
     with xr.open_dataset(archive / "profiles/V1_M0.2_mu0.3.nc", engine="netcdf4") as ds:
         assert ds.attrs["regime"] in ("A", "B", "C", "ambiguous")
         assert json.loads(ds.attrs["run_case_spec"])["tol"] > 0 and ds.attrs["run_n_grains"] == 1000

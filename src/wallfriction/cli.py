@@ -199,7 +199,7 @@ def _combine(args) -> int:
 def _archive(args) -> int:
     from wallfriction.io.archive import write_archive
 
-    write_archive(args.profiles, args.packing, args.output, log=_log)
+    write_archive(args.profiles, args.packing, args.output, log=_log, selection=json.loads(args.fit_spec))
     return 0
 
 
@@ -475,6 +475,8 @@ def main(argv=None) -> int:
     p.add_argument("profiles", nargs="+", help="profile files of finished cases (results/profiles/<case>.nc)")
     p.add_argument("--packing", required=True, help="the packing they were simulated from")
     p.add_argument("-o", "--output", required=True, help="archive folder")
+    p.add_argument("--fit-spec", default="{}", help="JSON: the slices summary.md averages over "
+                   "(config fit: wall_margin, min_contacts)")
     p.set_defaults(func=_archive)
     p = sub.add_parser("regimes", help="regime A/B/C of every case (CSV)")
     p.add_argument("profiles")

@@ -47,10 +47,34 @@ def _summary(prof_attrs: dict, label: str, folder_file: str) -> dict:
     }
 
 
-def write_archive(profiles: list, packing, folder, log=print) -> dict:
+def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
+    """summary.md: what every archived case shows of the paper's statements on figures 1-3
+    (analysis/paper_check.py), with its warm-up, run length and cost."""
+    import xarray as xr
+
+    from wallfriction.analysis.paper_check import case_statements, summary_table
+
+    rows, extra = [], {}
+    for cid, line in manifest["cases"].items():
+        with xr.open_dataset(Path(folder) / line["file"], engine="netcdf4") as ds:
+            rows.append(case_statements(ds.load(), selection))
+        steady = {1: "met", 0: "NOT met", -1: "no test"}[line["warmup_steady"]]
+        extra[cid] = {"warm-up d (steadiness)": f"{line['warmup_done_displacement']:.0f} ({steady})",
+                      "production d": f"{line['production_displacement']:.0f}",
+                      "CPU h": f"{line['cpu_hours']:.2f}",
+                      "commit": line["commit"][:10] + ("-dirty" if line["commit"].endswith("-dirty") else "")}
+    text = ("# What the archived cases show\n\nWritten by `python -m wallfriction archive` from "
+            f"the files in this folder ({manifest['packing']['spec']['n']} grains). Error bars: the "
+            "profiles' block standard errors (analysis/paper_check.py).\n\n" + summary_table(rows, extra))
+    Path(folder, "summary.md").write_text(text)
+    return text
+
+
+def write_archive(profiles: list, packing, folder, log=print, selection: dict | None = None) -> dict:
     """Copy the profile files ``profiles`` (reduce's output, named <case>.nc) and the packing
     they were all simulated from into ``folder``, each profile with its regime label, and
-    update the manifest. Refuses a profile whose run started from another packing or had
+    update the manifest and summary.md (``selection``: the fit's slice selection, config
+    ``fit``). Refuses a profile whose run started from another packing or had
     another N, and a packing other than the one already archived."""
     import xarray as xr
 
@@ -95,4 +119,5 @@ def write_archive(profiles: list, packing, folder, log=print) -> dict:
     manifest["cases"] = dict(sorted(manifest["cases"].items()))
     with atomic_path(folder / MANIFEST) as tmp:
         Path(tmp).write_text(json.dumps(manifest, indent=1) + "\n")
+    write_summary(folder, manifest, selection)
     return manifest
