@@ -16,15 +16,12 @@ cell is sheared at V~ = 1, M~ = 0.2, mu_pw = 0.3 with the default settings for
 4. when LAMMPS is installed (pip install "lammps[mpi]"), the same cell in soft-sphere DEM
    (benchmarks/lammps_cell.py) in the same run.
 
-Variants: plain NLGS in the serial order; over-relaxation (omega = 1.4); Anderson acceleration
-(engine/anderson.py, depth 5, mixing every 3 sweeps); heavy-ball momentum (engine/momentum.py,
-beta 0.9, the default); a two-level correction of the vertical column mode
-(benchmarks/variants/coarse.py: hat functions every 2 d, every 5 sweeps); an active-set
-conjugate-gradient correction every 10 sweeps, 30 CG iterations (benchmarks/variants/active_cg.py);
-nonsmooth Newton steps on the Alart-Curnier function with GMRES(20) preconditioned by two linear
-Gauss-Seidel sweeps (benchmarks/variants/newton.py), one every 10 plain sweeps, and the same
-after 200 momentum sweeps; plain NLGS in other visiting orders (benchmarks/variants/ordering.py:
-by height, symmetric, random).
+Variants, all options of the one solve loop (engine/solver.py): plain NLGS in the serial order;
+over-relaxation (omega = 1.4); Anderson acceleration (engine/anderson.py, depth 5, mixing every 3
+sweeps); heavy-ball momentum (engine/momentum.py, beta 0.9, the default). The variants that lost
+(a two-level correction of the column mode, an active-set CG correction, nonsmooth Newton steps,
+other visiting orders: docs/studies.md, "Solver convergence") are kept at the git tag
+solver-variants-2026-12-16, with this benchmark as it ran them.
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -45,8 +42,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from variants import active_cg, coarse, newton, ordering  # noqa: E402
-from wallfriction.engine import Simulation, SolverSettings, anderson, momentum, nlgs  # noqa: E402
+from wallfriction.engine import Simulation, SolverSettings, nlgs, solver  # noqa: E402
+from wallfriction.engine.state import contacts_of  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
 CACHE = Path(__file__).parent / ".cache"
@@ -90,29 +87,21 @@ def sheared(n: int, shear_steps: int) -> tuple[Simulation, CaseSpec, dict]:
 
 
 def _solver_args(sim):
-    cs = sim.cs
-    return (cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn,
-            cs.inv_wt, cs.mu, cs.impulse, sim.v, sim.w, sim.radius, sim.inv_m, sim.rot, sim.static_v,
-            sim.wall_v, sim.wall_invm, cs.frame, cs.W, cs.Winv, sim.rotation)
+    """The solve's view of the frozen step, serial (the grains in their own numbering)."""
+    return contacts_of(sim.cs), sim.bodies()
 
 
 def variant_table(sim):
+    """name -> solve(args, tol, cap, history): the one solve loop with each option."""
+    def run(omega=None, **options):
+        return lambda a, tol, cap, h: solver.solve(*a, solver.schedule(tol, cap, **options), omega,
+                                                   NO_SLABS, h)
+
     return {
-        "nlgs_serial": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h),
-        "sor_1.4": lambda a, tol, cap, h: nlgs.solve(*a, tol, cap, h, 1.4),
-        "anderson_5_every3": lambda a, tol, cap, h: anderson.solve_anderson(
-            *a, tol, cap, h, NO_SLABS, 1, None, 5, 2.0, 3),
-        "momentum_0.9": lambda a, tol, cap, h: momentum.solve_momentum(
-            *a, tol, cap, h, NO_SLABS, 1, None, 0.9),
-        "two_level_2d": lambda a, tol, cap, h: coarse.solve_two_level(*a, tol, cap, h, sim.x, 2.0, 5),
-        "active_cg_10x30": lambda a, tol, cap, h: active_cg.solve_active_cg(
-            *a, tol, cap, h, 10, 30, 1e-6)[:2],
-        "newton_every10_gmres20": lambda a, tol, cap, h: newton.solve_newton(
-            *a, tol, cap, h, 0, 10, 20, 2, 0.0)[:2],
-        "momentum200_newton": lambda a, tol, cap, h: newton.solve_newton(
-            *a, tol, cap, h, 200, 10, 20, 2, 0.9)[:2],
-        **{f"nlgs_{o}": (lambda a, tol, cap, h, o=o: ordering.solve_ordered(a, tol, cap, h, sim.x, o))
-           for o in ("z_up", "symmetric", "random")},
+        "nlgs_serial": run(),
+        "sor_1.4": run(omega=1.4),
+        "anderson_5_every3": run(anderson_depth=5, anderson_every=3),
+        "momentum_0.9": run(momentum=0.9),
     }
 
 
@@ -141,9 +130,7 @@ def frozen_step_study(sim, spec, cap: int) -> dict:
             ms_per_sweep = 1e3 * (time.perf_counter() - t) / sweeps
             hist = hist[:sweeps]
             v_end = sim.v.copy()
-            residual = nlgs.diagnose(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias,
-                                     cs.wn, cs.mu, cs.impulse, sim.v, sim.w, sim.radius, sim.static_v,
-                                     sim.wall_v, sim.rotation)[0]
+            residual = nlgs.diagnose(*_solver_args(sim), cs.gap)[0]
             hit = np.nonzero(hist < TOL)[0]
             at_tol = int(hit[0]) + 1 if hit.size else None
             err = None

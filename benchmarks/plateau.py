@@ -27,24 +27,26 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from convergence import NO_SLABS, TOL, _solver_args, log, sheared  # noqa: E402
-from variants import active_cg  # noqa: E402
-from wallfriction.engine import momentum, nlgs  # noqa: E402
+from wallfriction.engine import nlgs, solver  # noqa: E402
+from wallfriction.engine.jit import kernel  # noqa: E402
+
+
+@kernel
+def _contact_velocities(C, B, out):
+    for k in range(C.n):
+        out[k, 0], out[k, 1], out[k, 2] = nlgs.contact_velocity(k, C, B)
 
 
 def contact_velocities(sim):
     """Relative velocities at the contacts (global components), as the sweep computes them."""
-    cs = sim.cs
-    out = np.zeros((cs.n, 3))
-    active_cg.contact_velocities(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, sim.v, sim.w,
-                                 sim.radius, sim.static_v, sim.wall_v, sim.rotation, out)
+    out = np.zeros((sim.cs.n, 3))
+    _contact_velocities(*_solver_args(sim), out)
     return out
 
 
 def solve(sim, beta, tol, cap, history):
-    a = _solver_args(sim)
-    if beta > 0.0:
-        return momentum.solve_momentum(*a, tol, cap, history, NO_SLABS, 1, None, beta)
-    return nlgs.solve(*a, tol, cap, history)
+    return solver.solve(*_solver_args(sim), solver.schedule(tol, cap, momentum=beta), None, NO_SLABS,
+                        history)
 
 
 def study(sim, spec, beta, sweeps):

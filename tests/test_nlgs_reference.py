@@ -5,6 +5,7 @@ import pytest
 
 import naive
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings, nlgs
+from wallfriction.engine.state import Bodies, contacts_of
 from wallfriction.scenes.builders import lattice_grains
 
 
@@ -76,8 +77,8 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
     # the extrapolated velocities are those the impulses imply: start + M^-1 H (P - P_start);
     # both sides sum the same O(100) double-precision terms per body, so 1e-12 relative
     v, w, wall_v = start[1].copy(), start[2].copy(), start[3].copy()
-    nlgs.apply_impulses(cs.n_gg, cs.n_static, cs.n, cs.ci, cs.cj, cs.normal, got - start[0], v, w,
-                        sim.inv_m, sim.rot, wall_v, sim.wall_invm, sim.rotation)
+    bodies = Bodies(v, w, sim.radius, sim.inv_m, sim.rot, sim.static_v, wall_v, sim.wall_invm, sim.rotation)
+    nlgs.apply_impulses(contacts_of(cs), got - start[0], bodies)
     for mine, implied in ((sim.v, v), (sim.w, w), (sim.wall_v, wall_v)):
         assert np.allclose(mine, implied, rtol=0, atol=1e-12 * np.abs(implied).max())
 

@@ -143,15 +143,19 @@ def test_natural_map_residual_when_every_impulse_vanishes():
     closed form |r| / (rho QUAD_FLOOR) = (rho 1e-8) / (rho 1e-10) = 100, and for an impulse of
     physical size the floor changes nothing."""
     from wallfriction.engine.nlgs import diagnose
+    from wallfriction.engine.state import Bodies, Contacts
 
     def residual(pz):
         one = np.zeros((1, 3))
         idx = np.zeros(1, np.int64)
         normal, impulse = np.array([[0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, pz]])
         v = np.array([[0.0, 0.0, -1e-8]])  # closing on the plane (static velocity 0)
-        return diagnose(0, 1, 1, idx, idx, normal, np.zeros(1), np.zeros(1), np.array([2.0]),
-                        np.array([0.3]), impulse, v, one.copy(), np.array([0.5]), one.copy(), one.copy(),
-                        True)[0]
+        block = np.zeros((1, 3, 3))
+        contact = Contacts(0, 1, 1, idx, idx, normal, np.zeros(1), np.array([2.0]), np.array([2.0]),
+                           np.array([0.5]), np.array([0.5]), np.array([0.3]), impulse, block, block, block)
+        bodies = Bodies(v, one.copy(), np.array([0.5]), np.ones(1), np.ones(1), one.copy(), one.copy(),
+                        one.copy(), True)
+        return diagnose(contact, bodies, np.zeros(1))[0]
 
     assert residual(1e-160) == pytest.approx(100.0, rel=1e-9)
     # rho = 1 / W_nn = 0.5: r_n = -0.5e-8 against |P| = 1

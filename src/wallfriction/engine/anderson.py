@@ -28,14 +28,7 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import (
-    _stop,
-    apply_impulses,
-    clip_to_cone,
-    quad_measure,
-    sweep_serial,
-    sweep_slabs,
-)
+from wallfriction.engine.nlgs import apply_impulses, clip_to_cone
 
 STALL_SWEEPS = 30
 
@@ -72,122 +65,114 @@ def _lstsq_small(A, b, m):
     return g
 
 
-@kernel
-def solve_anderson(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                   radius, inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol,
-                   max_sweeps, history, bounds, n_dom, omega, depth, restart_factor, every):
-    """NLGS sweeps with Anderson mixing of depth ``depth`` applied to the map of ``every``
-    sweeps; each sweep is :func:`nlgs.sweep_slabs` when ``n_dom`` > 1. Returns (sweeps, quad).
+# the mixer's scalars, kept in one float array between sweeps (small integers are exact)
+_CNT, _HEAD, _BEST, _BEST_QUAD, _IMPROVED_AT, _MIXING = range(6)
 
-    Two fused passes per sweep besides the sweep itself: (A) the weighted residual, the new
-    difference columns and their inner products; (B) the mixed iterate, its projection and the
-    velocity change. The history is float32 (it only steers the extrapolation; every returned
-    iterate is a plain sweep's output), stored (3 n, depth) so that the inner loops run along
-    the history.
-    """
+
+@kernel
+def new_state(C, depth):
+    """The mixer of a solve: history (3 n, depth) in float32 (it only steers the
+    extrapolation; every returned iterate is a plain sweep's output), stored so that the inner
+    loops run along the history; the last iterate x; scratch; the scalars. Empty when
+    ``depth`` is 0 (off)."""
     m = max(depth, 1)
-    r3 = 3 * n
-    dF = np.zeros((r3, m), np.float32)
-    dG = np.zeros((r3, m), np.float32)
-    gram = np.zeros((m, m))
-    Pf = P.reshape(-1)  # P is C-contiguous (cap, 3): its first 3 n entries are the contacts'
+    r3 = 3 * C.n if depth > 0 else 0
     x = np.empty(r3)
-    dP = np.zeros((n, 3))
-    f_prev = np.zeros(r3)
-    g_prev = np.zeros(r3)
-    cnt = 0
-    head = 0
-    best = np.inf
-    best_quad = np.inf
-    improved_at = 0
-    mixing = True
-    sums = np.zeros((2 * max(n_dom, 1), 2))
-    quad = 0.0
-    sweeps = 0
+    Pf = C.P.reshape(-1)  # P is C-contiguous (cap, 3): its first 3 n entries are the contacts'
     for r in range(r3):
         x[r] = Pf[r]
-    while sweeps < max_sweeps:
-        if n_dom > 1:
-            sum_dv, sum_wp = sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn,
-                                         inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, wall_v,
-                                         wall_invm, frame, W, Winv, rotation, omega, bounds, n_dom, sums)
-        else:
-            sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn,
-                                          inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, wall_v,
-                                          wall_invm, frame, W, Winv, rotation, omega)
-        sweeps += 1
-        quad = quad_measure(sum_dv, sum_wp, n)
-        if _stop(history, sweeps, quad, tol) or sweeps >= max_sweeps:
-            break
-        if quad < 0.9 * best_quad:
-            best_quad = quad
-            improved_at = sweeps
-        if not mixing or sweeps - improved_at > STALL_SWEEPS:
-            mixing = False  # stalled: plain sweeps from here on
-            continue
-        if sweeps % every != 0:
-            continue
-        # (A) residual norm first (restart test), then columns and products
-        fnorm2 = 0.0
-        for r in range(r3):
-            fr = wn[r // 3] * (Pf[r] - x[r])
-            fnorm2 += fr * fr
-        fnorm = math.sqrt(fnorm2)
-        if fnorm > restart_factor * best:
-            cnt = 0
-            head = 0
-            best = fnorm
-        best = min(best, fnorm)
-        first = sweeps == every
-        c = head
+    scalars = np.array([0.0, 0.0, np.inf, np.inf, 0.0, 1.0])
+    return (np.zeros((r3, m), np.float32), np.zeros((r3, m), np.float32), np.zeros((m, m)), x,
+            np.zeros((r3 // 3, 3)), np.zeros(r3), np.zeros(r3), scalars)
+
+
+@kernel
+def mix(state, sweeps, quad, C, B, restart_factor, every):
+    """After plain sweep ``sweeps`` (Quad ``quad``, not converged): Anderson mixing of depth
+    ``depth`` applied to the map of ``every`` sweeps, safeguarded (module doc).
+
+    Two fused passes besides the sweep itself: (A) the weighted residual, the new difference
+    columns and their inner products; (B) the mixed iterate, its projection and the velocity
+    change."""
+    dF, dG, gram, x, dP, f_prev, g_prev, sc = state
+    n, normal, wn, mu, P = C.n, C.normal, C.wn, C.mu, C.P
+    rotation = B.rotation
+    m = dF.shape[1]
+    r3 = 3 * n
+    Pf = P.reshape(-1)
+    if quad < 0.9 * sc[_BEST_QUAD]:
+        sc[_BEST_QUAD] = quad
+        sc[_IMPROVED_AT] = sweeps
+    if sc[_MIXING] == 0.0 or sweeps - int(sc[_IMPROVED_AT]) > STALL_SWEEPS:
+        sc[_MIXING] = 0.0  # stalled: plain sweeps from here on
+        return
+    if sweeps % every != 0:
+        return
+    cnt = int(sc[_CNT])
+    head = int(sc[_HEAD])
+    best = sc[_BEST]
+    # (A) residual norm first (restart test), then columns and products
+    fnorm2 = 0.0
+    for r in range(r3):
+        fr = wn[r // 3] * (Pf[r] - x[r])
+        fnorm2 += fr * fr
+    fnorm = math.sqrt(fnorm2)
+    if fnorm > restart_factor * best:
+        cnt = 0
+        head = 0
+        best = fnorm
+    best = min(best, fnorm)
+    first = sweeps == every
+    c = head
+    if not first:
+        head = (head + 1) % m
+        cnt = min(cnt + 1, m)
+    sc[_CNT] = cnt
+    sc[_HEAD] = head
+    sc[_BEST] = best
+    row = np.zeros(m)
+    b = np.zeros(m)
+    for r in range(r3):
+        g = Pf[r]
+        fr = wn[r // 3] * (g - x[r])
         if not first:
-            head = (head + 1) % m
-            cnt = min(cnt + 1, m)
-        row = np.zeros(m)
-        b = np.zeros(m)
+            dfc = fr - f_prev[r]
+            dF[r, c] = dfc
+            dG[r, c] = g - g_prev[r]
+            for j in range(cnt):
+                dfj = dF[r, j]
+                row[j] += dfc * dfj
+                b[j] += dfj * fr
+        f_prev[r] = fr
+        g_prev[r] = g
+    if cnt == 0:
         for r in range(r3):
-            g = Pf[r]
-            fr = wn[r // 3] * (g - x[r])
-            if not first:
-                dfc = fr - f_prev[r]
-                dF[r, c] = dfc
-                dG[r, c] = g - g_prev[r]
-                for j in range(cnt):
-                    dfj = dF[r, j]
-                    row[j] += dfc * dfj
-                    b[j] += dfj * fr
-            f_prev[r] = fr
-            g_prev[r] = g
-        if cnt == 0:
-            for r in range(r3):
-                x[r] = Pf[r]
-            continue
+            x[r] = Pf[r]
+        return
+    for j in range(cnt):
+        gram[c, j] = row[j]
+        gram[j, c] = row[j]
+    A = np.empty((cnt, cnt))
+    for i in range(cnt):
         for j in range(cnt):
-            gram[c, j] = row[j]
-            gram[j, c] = row[j]
-        A = np.empty((cnt, cnt))
-        for i in range(cnt):
-            for j in range(cnt):
-                A[i, j] = gram[i, j]
-        gam = _lstsq_small(A, b[:cnt].copy(), cnt)
-        # (B) mixed iterate x = G(x) - dG gamma, projected per contact; bodies follow
-        for k in range(n):
-            r = 3 * k
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            for j in range(cnt):
-                gj = gam[j]
-                s0 += gj * dG[r, j]
-                s1 += gj * dG[r + 1, j]
-                s2 += gj * dG[r + 2, j]
-            q0, q1, q2 = Pf[r] - s0, Pf[r + 1] - s1, Pf[r + 2] - s2
-            q0, q1, q2, _, _, _, _ = clip_to_cone(q0, q1, q2, normal[k, 0], normal[k, 1], normal[k, 2],
-                                                  mu[k] if rotation else 0.0)
-            dP[k, 0], dP[k, 1], dP[k, 2] = q0 - P[k, 0], q1 - P[k, 1], q2 - P[k, 2]
-            P[k, 0], P[k, 1], P[k, 2] = q0, q1, q2
-            x[r], x[r + 1], x[r + 2] = q0, q1, q2
-        # the bodies follow the impulse change: v += M^-1 H dP
-        apply_impulses(n_gg, n_static, n, ci, cj, normal, dP, v, w, inv_m, rot, wall_v, wall_invm,
-                       rotation)
-    return sweeps, quad
+            A[i, j] = gram[i, j]
+    gam = _lstsq_small(A, b[:cnt].copy(), cnt)
+    # (B) mixed iterate x = G(x) - dG gamma, projected per contact; bodies follow
+    for k in range(n):
+        r = 3 * k
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(cnt):
+            gj = gam[j]
+            s0 += gj * dG[r, j]
+            s1 += gj * dG[r + 1, j]
+            s2 += gj * dG[r + 2, j]
+        q0, q1, q2 = Pf[r] - s0, Pf[r + 1] - s1, Pf[r + 2] - s2
+        q0, q1, q2, _, _, _, _ = clip_to_cone(q0, q1, q2, normal[k, 0], normal[k, 1], normal[k, 2],
+                                              mu[k] if rotation else 0.0)
+        dP[k, 0], dP[k, 1], dP[k, 2] = q0 - P[k, 0], q1 - P[k, 1], q2 - P[k, 2]
+        P[k, 0], P[k, 1], P[k, 2] = q0, q1, q2
+        x[r], x[r + 1], x[r + 2] = q0, q1, q2
+    # the bodies follow the impulse change: v += M^-1 H dP
+    apply_impulses(C, dP, B)

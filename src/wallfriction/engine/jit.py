@@ -12,7 +12,7 @@ package's sources and the host CPU's name (:func:`cache_key`): any edit of the p
 a fresh cache, and nodes of different CPU types never share one.
 
 A second trap (numba issue 8578, open): a cached serial kernel that calls a parallel one (the
-solvers calling nlgs.sweep_slabs or momentum._extrapolate) does not start numba's thread pool
+solve loop calling nlgs.sweep_slabs or momentum.extrapolate) does not start numba's thread pool
 when it is loaded from the cache, if it was compiled in a process that had loaded the parallel
 kernel from the cache itself; its first prange then segfaults. It bit the accuracy study: a
 job ran the default momentum solver (caching sweep_slabs), the plain-NLGS job compiled

@@ -24,7 +24,6 @@ import numpy as np
 from numba import prange
 
 from wallfriction.engine.jit import kernel, parallel_kernel
-from wallfriction.engine.nlgs import _stop, quad_measure, sweep_serial, sweep_slabs
 
 
 @kernel
@@ -36,49 +35,28 @@ def _push_row(x, prev, r, b):
         prev[r, c] = cur
 
 
+@kernel
+def new_state(C, B, on):
+    """The previous iterate (P, v, w, free walls' v), which the first push starts from; empty
+    arrays when momentum is off."""
+    if on:
+        return C.P[: C.n].copy(), B.v.copy(), B.w.copy(), B.wall_v.copy()
+    return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+
+
 @parallel_kernel
-def _extrapolate(push, beta, P, P_prev, n, v, v_prev, w, w_prev, rotation, wall_v, wall_prev):
+def extrapolate(push, beta, C, B, prev):
     """push: x <- x + beta (x - prev), prev <- old x, for P (first n rows), v, w and the walls;
-    otherwise prev <- x (a restart). Element by element: the same result on any thread count."""
+    otherwise prev <- x (a restart). Element by element: the same result on any thread count.
+    ``prev``: (P, v, w, wall_v) of the previous iterate (:func:`new_state`)."""
+    P_prev, v_prev, w_prev, wall_prev = prev
+    P, v, w, wall_v = C.P, B.v, B.w, B.wall_v
     b = beta if push else 0.0
-    for k in prange(n):
+    for k in prange(C.n):
         _push_row(P, P_prev, k, b)
     for i in prange(v.shape[0]):
         _push_row(v, v_prev, i, b)
-        if rotation:
+        if B.rotation:
             _push_row(w, w_prev, i, b)
     for j in range(wall_v.shape[0]):
         _push_row(wall_v, wall_prev, j, b)
-
-
-@kernel
-def solve_momentum(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                   radius, inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol,
-                   max_sweeps, history, bounds, n_dom, omega, beta):
-    """NLGS sweeps (:func:`nlgs.sweep_slabs` when ``n_dom`` > 1) with heavy-ball momentum
-    ``beta`` and restart on a rise of Quad. Returns (sweeps, quad)."""
-    P_prev = P[:n].copy()
-    v_prev = v.copy()
-    w_prev = w.copy()
-    wall_prev = wall_v.copy()
-    sums = np.zeros((2 * n_dom, 2))
-    quad = 0.0
-    last = np.inf
-    sweeps = 0
-    while sweeps < max_sweeps:
-        if n_dom > 1:
-            sum_dv, sum_wp = sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                                         mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
-                                         frame, W, Winv, rotation, omega, bounds, n_dom, sums)
-        else:
-            sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                                          mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
-                                          frame, W, Winv, rotation, omega)
-        sweeps += 1
-        quad = quad_measure(sum_dv, sum_wp, n)
-        if _stop(history, sweeps, quad, tol) or sweeps == max_sweeps:
-            break  # at the cap too: what the solve returns is a sweep's output, never a push
-        # a rise restarts: no push, the next sweep starts from this sweep's output
-        _extrapolate(quad <= last, beta, P, P_prev, n, v, v_prev, w, w_prev, rotation, wall_v, wall_prev)
-        last = quad
-    return sweeps, quad

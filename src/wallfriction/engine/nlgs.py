@@ -38,8 +38,9 @@ def quad_measure(sum_dv, sum_wp, n):
 
 
 @kernel
-def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
-              rot, rotation, omega):
+def _sweep_gg(start, stop, C, B, omega):
+    ci, cj, normal = C.ci, C.cj, C.normal
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -58,8 +59,7 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, 
             ux += ny * oz - nz * oy
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
-        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                                               rotation, omega)
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -87,7 +87,7 @@ def _sweep_gg(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, 
 
 
 @kernel
-def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P, rotation, omega):
+def _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega):
     """Local solve of a diagonal-W contact in global components; writes P[k].
 
     ``omega`` is None (plain Gauss-Seidel) or a float: the new impulse is then
@@ -96,6 +96,7 @@ def _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
     kernel is compiled without the relaxation: a runtime test here made every sweep 40 %
     slower. Returns the impulse change and this contact's terms of the Quad measure.
     """
+    bias, wn, wt, inv_wn, inv_wt, mu, P = C.bias, C.wn, C.wt, C.inv_wn, C.inv_wt, C.mu, C.P
     px, py, pz = P[k, 0], P[k, 1], P[k, 2]
     pn = px * nx + py * ny + pz * nz
     un = ux * nx + uy * ny + uz * nz
@@ -161,8 +162,10 @@ def clip_to_cone(rx, ry, rz, nx, ny, nz, mu):
 
 
 @kernel
-def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
-                  inv_m, rot, static_v, rotation, omega):
+def _sweep_static(start, stop, C, B, omega):
+    ci, cj, normal = C.ci, C.cj, C.normal
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
+    static_v = B.static_v
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -180,8 +183,7 @@ def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu,
             ux += ny * oz - nz * oy
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
-        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                                               rotation, omega)
+        dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
         mi = inv_m[i]
@@ -197,9 +199,12 @@ def _sweep_static(start, stop, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu,
 
 
 @kernel
-def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
-                wall_v, wall_invm, frame, W, Winv, rotation):
+def _sweep_free(start, stop, C, B):
     """Contacts with a wall free along some axes: full 3x3 local W, exact general solve."""
+    ci, cj, normal, bias, mu, P = C.ci, C.cj, C.normal, C.bias, C.mu, C.P
+    frame, W, Winv = C.frame, C.W, C.Winv
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
+    wall_v, wall_invm = B.wall_v, B.wall_invm
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
@@ -263,38 +268,12 @@ def _sweep_free(start, stop, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, r
 
 
 @kernel
-def sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
-                 inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, omega):
+def sweep_serial(C, B, omega):
     """One sweep in the contact order. Returns the sums of the Quad measure."""
-    a1, b1 = _sweep_gg(0, n_gg, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w,
-                       radius, inv_m, rot, rotation, omega)
-    a2, b2 = _sweep_static(n_gg, n_static, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P,
-                           v, w, radius, inv_m, rot, static_v, rotation, omega)
-    a3, b3 = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m, rot,
-                         wall_v, wall_invm, frame, W, Winv, rotation)
+    a1, b1 = _sweep_gg(0, C.n_gg, C, B, omega)
+    a2, b2 = _sweep_static(C.n_gg, C.n_static, C, B, omega)
+    a3, b3 = _sweep_free(C.n_static, C.n, C, B)
     return a1 + a2 + a3, b1 + b2 + b3
-
-
-@kernel
-def solve(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius, inv_m,
-          rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps, history,
-          omega=None):
-    """NLGS sweeps until quad < tol or ``max_sweeps``. Returns (sweeps, quad).
-    ``omega``: None, or the over-relaxation factor (see _update_diag).
-
-    ``history`` (length >= max_sweeps, or empty) receives quad after every sweep.
-    """
-    quad = 0.0
-    sweeps = 0
-    while sweeps < max_sweeps:
-        sum_dv, sum_wp = sweep_serial(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                                      mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
-                                      frame, W, Winv, rotation, omega)
-        sweeps += 1
-        quad = quad_measure(sum_dv, sum_wp, n)
-        if _stop(history, sweeps, quad, tol):
-            break
-    return sweeps, quad
 
 
 @kernel
@@ -306,9 +285,7 @@ def _stop(history, sweeps, quad, tol):
 
 
 @parallel_kernel
-def sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
-                inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, omega, bounds, n_dom,
-                sums):
+def sweep_slabs(C, B, omega, bounds, n_dom, sums):
     """One sweep split into slabs along x (see contacts._partition_domains).
 
     It visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs at
@@ -321,51 +298,25 @@ def sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
     p0 = 2 * n_dom + 1
     q0 = 3 * n_dom + 2
     for d in prange(n_dom):
-        a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                           mu, P, v, w, radius, inv_m, rot, rotation, omega)
-        a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], ci, cj, normal, bias, wn, wt,
-                               inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
-                               omega)
-        a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], ci, cj, normal, bias, wn, wt,
-                               inv_wn, inv_wt, mu, P, v, w, radius, inv_m, rot, static_v, rotation,
-                               omega)
+        a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], C, B, omega)
+        a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], C, B, omega)
+        a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], C, B, omega)
         sums[d, 0] = a1 + a2 + a3
         sums[d, 1] = b1 + b2 + b3
     for d in prange(n_dom):
         c = n_dom + d
-        a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                           mu, P, v, w, radius, inv_m, rot, rotation, omega)
+        a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], C, B, omega)
         sums[c, 0] = a4
         sums[c, 1] = b4
-    sum_dv, sum_wp = _sweep_free(n_static, n, ci, cj, normal, bias, mu, P, v, w, radius, inv_m,
-                                 rot, wall_v, wall_invm, frame, W, Winv, rotation)
+    sum_dv, sum_wp = _sweep_free(C.n_static, C.n, C, B)
     for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
         sum_dv += sums[c, 0]
         sum_wp += sums[c, 1]
     return sum_dv, sum_wp
 
 
-@kernel
-def solve_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt, mu, P, v, w, radius,
-                inv_m, rot, static_v, wall_v, wall_invm, frame, W, Winv, rotation, tol, max_sweeps,
-                history, bounds, n_dom, omega=None):
-    """:func:`solve` with the sweeps of :func:`sweep_slabs`. Returns (sweeps, quad)."""
-    quad = 0.0
-    sweeps = 0
-    sums = np.zeros((2 * n_dom, 2))
-    while sweeps < max_sweeps:
-        sum_dv, sum_wp = sweep_slabs(n_gg, n_static, n, ci, cj, normal, bias, wn, wt, inv_wn, inv_wt,
-                                     mu, P, v, w, radius, inv_m, rot, static_v, wall_v, wall_invm,
-                                     frame, W, Winv, rotation, omega, bounds, n_dom, sums)
-        sweeps += 1
-        quad = quad_measure(sum_dv, sum_wp, n)
-        if _stop(history, sweeps, quad, tol):
-            break
-    return sweeps, quad
-
-
 def sweep_order(n_gg, n_static, n, bounds, n_dom):
-    """The contact visiting order of one :func:`solve_slabs` sweep (for tests)."""
+    """The contact visiting order of one :func:`sweep_slabs` sweep (for tests)."""
     if n_dom <= 1:
         return np.arange(n)
     p0, q0 = 2 * n_dom + 1, 3 * n_dom + 2
@@ -380,20 +331,21 @@ def sweep_order(n_gg, n_static, n, bounds, n_dom):
 
 
 @kernel
-def apply_impulses(n_gg, n_static, n, ci, cj, normal, P, v, w, inv_m, rot, wall_v, wall_invm,
-                   rotation):
-    """Add M^-1 H P to the body velocities (warm start)."""
-    for k in range(n):
+def apply_impulses(C, P, B):
+    """Add M^-1 H P to the body velocities (``P``: one impulse per contact of ``C``, its own
+    impulses for the warm start or a change of them)."""
+    for k in range(C.n):
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
         if px != 0.0 or py != 0.0 or pz != 0.0:
-            apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, px, py, pz, v, w, inv_m, rot, wall_v,
-                                  wall_invm, rotation)
+            apply_contact_impulse(k, C, px, py, pz, B)
 
 
 @kernel
-def apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, px, py, pz, v, w, inv_m, rot, wall_v,
-                          wall_invm, rotation):
+def apply_contact_impulse(k, C, px, py, pz, B):
     """Add the velocity changes of impulse (px, py, pz) at contact k to its two bodies."""
+    n_gg, n_static, ci, cj, normal = C.n_gg, C.n_static, C.ci, C.cj, C.normal
+    v, w, inv_m, rot, rotation = B.v, B.w, B.inv_m, B.rot, B.rotation
+    wall_v, wall_invm = B.wall_v, B.wall_invm
     i = ci[k]
     j = cj[k]
     nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -422,9 +374,11 @@ def apply_contact_impulse(k, n_gg, n_static, ci, cj, normal, px, py, pz, v, w, i
 
 
 @kernel
-def contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, wall_v, rotation):
+def contact_velocity(k, C, B):
     """Relative velocity at contact k in global components (any kind), as the sweeps build it.
     The sweeps keep their own copies, one per kind, so that each loop carries no kind test."""
+    n_gg, n_static, ci, cj, normal = C.n_gg, C.n_static, C.ci, C.cj, C.normal
+    v, w, radius, static_v, wall_v, rotation = B.v, B.w, B.radius, B.static_v, B.wall_v, B.rotation
     i = ci[k]
     j = cj[k]
     nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -455,8 +409,7 @@ def contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, 
 
 
 @kernel
-def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radius, static_v,
-             wall_v, rotation):
+def diagnose(C, B, gap):
     """Signorini-Coulomb residual and overlaps after the solve.
 
     Returns (residual, max_overlap, mean_overlap, n_loaded): residual is
@@ -465,6 +418,7 @@ def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radi
     is the Quad measure's (module doc) in impulse units: without it, a collisional step whose
     impulses were all denormal reported residuals of 1e47 (stability map, V~ = 10 and 30).
     """
+    n, normal, bias, wn, mu, P, rotation = C.n, C.normal, C.bias, C.wn, C.mu, C.P, B.rotation
     sum_r = 0.0
     sum_p = 0.0
     max_ov = 0.0
@@ -472,8 +426,7 @@ def diagnose(n_gg, n_static, n, ci, cj, normal, gap, bias, wn, mu, P, v, w, radi
     loaded = 0
     for k in range(n):
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-        ux, uy, uz = contact_velocity(k, n_gg, n_static, ci, cj, normal, v, w, radius, static_v, wall_v,
-                                      rotation)
+        ux, uy, uz = contact_velocity(k, C, B)
         un_raw = ux * nx + uy * ny + uz * nz
         un = un_raw + bias[k]
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]

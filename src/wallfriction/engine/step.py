@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from wallfriction.engine import anderson, cells, contacts, momentum, nlgs
+from wallfriction.engine import cells, contacts, nlgs, solver
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
+from wallfriction.engine.state import Bodies, contacts_of
 from wallfriction.engine.threads import ThreadChoice
 from wallfriction.settings import SolverSettings  # the table of options: settings.SOLVER_OPTIONS
 
@@ -288,10 +289,7 @@ class Simulation:
             cs.n_gg, cs.n_static, n, cs.src, cs.normal, cs.mu, cs.impulse, self.P_gg, self.P_gw,
             self.P_gp, self.n_planes_end, st.warm_start and not cold,
         )
-        nlgs.apply_impulses(
-            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.impulse, self.v, self.w,
-            self.inv_m, self.rot, self.wall_v, self.wall_invm, self.rotation,
-        )
+        nlgs.apply_impulses(contacts_of(cs), cs.impulse, self.bodies())
         ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
         return ctx
 
@@ -326,40 +324,34 @@ class Simulation:
         cs = self.cs
         return nlgs.sweep_order(cs.n_gg, cs.n_static, cs.n, self.slab_bounds, self.settings.slabs)
 
+    def bodies(self, perm=None) -> Bodies:
+        """The solve's view of the bodies (engine/state.py); ``perm``: the grains renumbered
+        (copies, to be written back)."""
+        v, w, radius, inv_m, rot = self.v, self.w, self.radius, self.inv_m, self.rot
+        if perm is not None:
+            v, w, radius, inv_m, rot = v[perm], w[perm], radius[perm], inv_m[perm], rot[perm]
+        return Bodies(v, w, radius, inv_m, rot, self.static_v, self.wall_v, self.wall_invm, self.rotation)
+
     def solve(self, tol: float, max_sweeps: int, history=None):
-        """NLGS sweeps on the prepared contacts. Returns (sweeps, quad)."""
+        """NLGS sweeps on the prepared contacts (engine/solver.py). Returns (sweeps, quad)."""
         cs = self.cs
         st = self.settings
         n = cs.n
-        ci, cj = cs.ci, cs.cj
-        v, w, radius, inv_m, rot = self.v, self.w, self.radius, self.inv_m, self.rot
         slabbed = st.slabs > 1
         if slabbed:  # the same arithmetic on the grains numbered slab by slab (see _partition)
             perm, rank = self._slab_perm, self._slab_rank
-            ci = rank[cs.ci[:n]]
             cj = cs.cj[:n].copy()
             cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
-            v, w, radius, inv_m, rot = v[perm], w[perm], radius[perm], inv_m[perm], rot[perm]
-        args = (
-            cs.n_gg, cs.n_static, n, ci, cj, cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
-            cs.mu, cs.impulse, v, w, radius, inv_m, rot, self.static_v, self.wall_v, self.wall_invm,
-            cs.frame, cs.W, cs.Winv, self.rotation, float(tol), int(max_sweeps),
-            np.zeros(0) if history is None else history,
-        )
-        omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
-        n_dom = st.slabs if slabbed else 1
-        if st.anderson_depth > 0:
-            out = anderson.solve_anderson(*args, self.slab_bounds, n_dom, omega, int(st.anderson_depth),
-                                          2.0, int(st.anderson_every))
-        elif st.momentum > 0.0:
-            out = momentum.solve_momentum(*args, self.slab_bounds, n_dom, omega, float(st.momentum))
-        elif slabbed:
-            out = nlgs.solve_slabs(*args, self.slab_bounds, n_dom, omega)
+            C, B = contacts_of(cs, rank[cs.ci[:n]], cj), self.bodies(perm)
         else:
-            out = nlgs.solve(*args, omega)
+            C, B = contacts_of(cs), self.bodies()
+        S = solver.schedule(tol, max_sweeps, st.slabs if slabbed else 1, st.momentum, st.anderson_depth,
+                            2.0, st.anderson_every)
+        omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
+        out = solver.solve(C, B, S, omega, self.slab_bounds, np.zeros(0) if history is None else history)
         if slabbed:
-            self.v[perm] = v
-            self.w[perm] = w
+            self.v[perm] = B.v
+            self.w[perm] = B.w
         return out
 
     def finish(self, ctx: dict, sweeps: int, quad: float) -> StepReport:
@@ -375,10 +367,7 @@ class Simulation:
                 f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
                 f"measure (quad = {quad}); the time step {h:g} may be too large for this scene"
             )
-        residual, max_ov, mean_ov, loaded = nlgs.diagnose(
-            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, cs.gap, cs.bias, cs.wn, cs.mu,
-            cs.impulse, self.v, self.w, self.radius, self.static_v, self.wall_v, self.rotation,
-        )
+        residual, max_ov, mean_ov, loaded = nlgs.diagnose(contacts_of(cs), self.bodies(), cs.gap)
         impulse_work = self.kinetic_energy() - ctx["ke_free"]
         _body_forces(
             cs.n_gg, cs.n_static, n, self.n_planes_end, cs.cj, cs.impulse, self.n_walls, h,

@@ -1,0 +1,104 @@
+"""Bitwise fingerprints of the engine: a SHA-256 of the full float64 state after a fixed run,
+for every solver path and every scene example. Two commits print the same digests when the
+engine's behaviour is bitwise unchanged (issue 19's check for a refactor).
+
+Runs (each from scratch, seeded):
+- the shear cell (N grains prepared quickly, V~ = 1, M~ = 0.2, mu_pw = 0.3, 5e-3 d per step)
+  through every solve path: momentum (the default), plain NLGS, over-relaxation, Anderson,
+  each serial (slabs 1) and slab-parallel (slabs 2 on two threads), and frictionless;
+- every scene example (scenes/examples/*.yaml) at its own settings, ``--scene-steps`` steps.
+
+Hashed after the run: positions, velocities, angular velocities, wall displacements and
+velocities, the stored impulses (grain-grain, grain-wall, grain-plane), the wall and plane
+forces, and every step's sweep count and Quad measure.
+
+    python benchmarks/fingerprint.py [--n 400] [--steps 60] [--scene-steps 150] > digests.json
+
+The last line printed is one JSON object {run: digest}; compare two with `diff`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+
+import numba
+import numpy as np
+
+STATE = ("x", "v", "w", "wall_disp", "wall_v", "P_gg", "P_gw", "P_gp", "wall_force", "plane_force")
+PATHS = {
+    "momentum": {},
+    "plain": {"momentum": 0.0},
+    "relax": {"momentum": 0.0, "omega": 1.2},
+    "anderson": {"momentum": 0.0, "anderson_depth": 4},
+}
+
+
+def digest(sim, reports) -> str:
+    h = hashlib.sha256()
+    for name in STATE:
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(getattr(sim, name), dtype=np.float64).tobytes())
+    h.update(np.array([[r.sweeps, r.quad] for r in reports], dtype=np.float64).tobytes())
+    return h.hexdigest()[:16]
+
+
+def run(sim, dt, steps):
+    reports = [sim.step(dt) for _ in range(steps)]
+    return digest(sim, reports)
+
+
+def shear_cell_runs(n: int, steps: int, log) -> dict:
+    from wallfriction.scenes.shear_cell import prepare_packing
+    from wallfriction.simulate import CaseSpec, build_case
+
+    packing = prepare_packing(n, 3, settle_time=0.5, fine_steps=5, rest_max_time=0.0,
+                              fine_max_sweeps=10000)
+    out = {}
+    for slabs in (1, 2):
+        for name, extra in PATHS.items():
+            numba.set_num_threads(slabs)
+            spec = CaseSpec(case="fingerprint", V=1.0, M=0.2, mu_pw=0.3, displacement_per_step=5e-3,
+                            dt_max=5e-3, slabs=slabs, **extra)
+            sim = build_case(spec, packing)
+            sim.settings.adaptive_threads = False
+            out[f"shear_{name}_slabs{slabs}"] = run(sim, spec.dt, steps)
+            log(f"shear_{name}_slabs{slabs}: {out[f'shear_{name}_slabs{slabs}']}")
+    numba.set_num_threads(1)
+    spec = CaseSpec(case="fingerprint", V=1.0, M=0.2, mu_pw=0.0, mu=0.0, displacement_per_step=5e-3,
+                    dt_max=5e-3, slabs=1)
+    sim = build_case(spec, packing)
+    out["shear_frictionless"] = run(sim, spec.dt, steps)
+    return out
+
+
+def scene_runs(steps: int, log) -> dict:
+    from wallfriction.engine import Simulation
+    from wallfriction.scenes.scenefile import example_scenes, load_scene
+
+    out = {}
+    numba.set_num_threads(1)
+    for path in example_scenes():
+        scene, settings, spec, _ = load_scene(path)
+        sim = Simulation(scene, settings)
+        sim.settings.adaptive_threads = False
+        out[f"scene_{path.stem}"] = run(sim, spec["dt"], min(steps, spec["steps"]))
+        log(f"scene_{path.stem}: {out[f'scene_{path.stem}']}")
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=400)
+    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--scene-steps", type=int, default=150)
+    args = ap.parse_args(argv)
+    log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
+    out = shear_cell_runs(args.n, args.steps, log) | scene_runs(args.scene_steps, log)
+    print(json.dumps(out, indent=1, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""The one solve loop: sweep, measure, stop, then accelerate.
+
+Every solve of the engine is this loop over the kernels of :mod:`nlgs` (a sweep: serial, or
+slabs in parallel when ``n_dom`` > 1) with the accelerators as options of it:
+
+- ``omega`` (an argument of its own, None or a float): over-relaxation inside each local solve
+  (nlgs._update_diag). None compiles the plain sweep without it: a runtime test there made
+  every sweep 40 % slower;
+- ``schedule.momentum`` > 0: heavy-ball momentum with restart (:mod:`momentum`), after every
+  sweep whose Quad measure did not rise;
+- ``schedule.anderson_depth`` > 0: Anderson mixing (:mod:`anderson`), every
+  ``anderson_every`` sweeps.
+
+The stopping test is the same for all (nlgs' Quad measure of the last sweep below ``tol``, or
+NaN), and the loop stops right after a plain sweep, at the cap too: what a solve returns is
+always a sweep's output (impulses inside their cones), never an extrapolated or mixed iterate.
+"""
+
+import numpy as np
+
+from wallfriction.engine import anderson, momentum
+from wallfriction.engine.jit import kernel
+from wallfriction.engine.nlgs import _stop, quad_measure, sweep_serial, sweep_slabs
+from wallfriction.engine.state import Schedule
+
+NO_SLABS = np.zeros(3, np.int64)  # the bounds argument of a serial solve
+
+
+def schedule(tol, max_sweeps, n_dom=1, momentum=0.0, anderson_depth=0, anderson_restart=2.0,
+             anderson_every=1) -> Schedule:
+    """A Schedule with plain NLGS's defaults (types fixed, so that one compilation serves)."""
+    return Schedule(float(tol), int(max_sweeps), int(n_dom), float(momentum), int(anderson_depth),
+                    float(anderson_restart), int(anderson_every))
+
+
+@kernel
+def solve(C, B, S, omega, bounds, history):
+    """Sweeps over the contacts ``C`` acting on the bodies ``B`` (engine/state.py) until the
+    Quad measure is below ``S.tol`` or ``S.max_sweeps``. ``bounds``: the slabs' contact ranges
+    (contacts._partition_domains) when ``S.n_dom`` > 1; ``history`` (length >= max_sweeps, or
+    empty) receives the Quad measure after every sweep. Returns (sweeps, quad)."""
+    n_dom = S.n_dom
+    sums = np.zeros((2 * max(n_dom, 1), 2))
+    use_momentum = S.momentum > 0.0
+    use_anderson = S.anderson_depth > 0
+    prev = momentum.new_state(C, B, use_momentum)
+    mixer = anderson.new_state(C, S.anderson_depth)
+    last = np.inf
+    quad = 0.0
+    sweeps = 0
+    while sweeps < S.max_sweeps:
+        if n_dom > 1:
+            sum_dv, sum_wp = sweep_slabs(C, B, omega, bounds, n_dom, sums)
+        else:
+            sum_dv, sum_wp = sweep_serial(C, B, omega)
+        sweeps += 1
+        quad = quad_measure(sum_dv, sum_wp, C.n)
+        if _stop(history, sweeps, quad, S.tol) or sweeps == S.max_sweeps:
+            break  # a sweep's output, never a push or a mix
+        if use_momentum:
+            # a rise restarts: no push, the next sweep starts from this sweep's output
+            momentum.extrapolate(quad <= last, S.momentum, C, B, prev)
+            last = quad
+        elif use_anderson:
+            anderson.mix(mixer, sweeps, quad, C, B, S.anderson_restart, S.anderson_every)
+    return sweeps, quad

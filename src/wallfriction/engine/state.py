@@ -1,0 +1,39 @@
+"""The solver's state as three named structures of arrays, the arguments of every solve kernel.
+
+numba compiles a named tuple of arrays into a struct that the kernels read field by field, so a
+kernel's signature says what it touches in a few names instead of thirty positional arrays
+(measured: the same sweep throughput, benchmarks/solver.py; the same bits, benchmarks/
+fingerprint.py). The arrays are views of the Simulation's own (contacts.ContactSet, the body
+arrays), built anew for each solve: a kernel writes through them.
+
+- ``Contacts``: the step's active contacts, in kind order (contacts.py's module doc): counts
+  ``n_gg`` (grain-grain before it), ``n_static`` (grain-static before it, free walls after),
+  ``n``; bodies ``ci``, ``cj``; ``normal``, ``bias`` (gap term of the velocity law); diagonal
+  Delassus terms ``wn``, ``wt`` and their inverses; friction ``mu``; impulses ``P`` (global
+  frame, written by the solve); the free-wall contacts' local ``frame``, Delassus block ``W``
+  and its inverse ``Winv``.
+- ``Bodies``: what the impulses act on: grain velocities ``v``, ``w``, ``radius``, ``inv_m``,
+  ``rot`` (r / I); the static bodies' velocities ``static_v`` (walls then planes); the free
+  walls' ``wall_v`` and per-axis inverse masses ``wall_invm``; ``rotation`` (False when no
+  contact has friction: angular velocities are then neither read nor written).
+- ``Schedule``: how the solve iterates (engine/solver.py): ``tol``, ``max_sweeps``, ``n_dom``
+  (slabs swept in parallel; 1: serial), ``momentum`` (heavy-ball beta; 0: off),
+  ``anderson_depth`` (0: off), ``anderson_restart``, ``anderson_every``.
+"""
+
+from collections import namedtuple
+
+Contacts = namedtuple("Contacts", ["n_gg", "n_static", "n", "ci", "cj", "normal", "bias", "wn", "wt",
+                                   "inv_wn", "inv_wt", "mu", "P", "frame", "W", "Winv"])
+Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "wall_v", "wall_invm",
+                               "rotation"])
+Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",
+                                   "anderson_restart", "anderson_every"])
+
+
+def contacts_of(cs, ci=None, cj=None) -> Contacts:
+    """The Contacts view of a contacts.ContactSet (``ci``, ``cj``: renumbered bodies, for the
+    slab-ordered solve)."""
+    return Contacts(cs.n_gg, cs.n_static, cs.n, cs.ci if ci is None else ci, cs.cj if cj is None else cj,
+                    cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt, cs.mu, cs.impulse, cs.frame,
+                    cs.W, cs.Winv)
