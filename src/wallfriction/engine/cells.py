@@ -100,11 +100,14 @@ def _sort_into_cells(pos, lo, size, count):
 
 
 @kernel
-def _scan_pairs(pos, radius, n_grains, box, skin, lo, size, count, start, order, out_a, out_b):
+def _scan_pairs(pos, radius, n_grains, box, skin, grid, cells, out_a, out_b):
     """Visit candidate pairs in cell order; write them if ``out_a`` is large enough.
+    ``grid``: (lo, size, count) of the cells; ``cells``: (start, order) of the sorted spheres.
 
     Returns the number of pairs found (a first call with empty outputs counts them).
     """
+    lo, size, count = grid
+    start, order = cells
     offx = _neighbour_offsets(count[0], box[0] > 0.0)
     offy = _neighbour_offsets(count[1], box[1] > 0.0)
     offz = _neighbour_offsets(count[2], box[2] > 0.0)
@@ -170,10 +173,10 @@ def build_pairs(pos, radius, n_grains, box, skin):
     lo, size, count = _cell_grid(pos, box, cutoff)
     _, start, order = _sort_into_cells(pos, lo, size, count)
     empty = np.empty(0, np.int64)
-    n = _scan_pairs(pos, radius, n_grains, box, skin, lo, size, count, start, order, empty, empty)
+    n = _scan_pairs(pos, radius, n_grains, box, skin, (lo, size, count), (start, order), empty, empty)
     a = np.empty(n, np.int64)
     b = np.empty(n, np.int64)
-    _scan_pairs(pos, radius, n_grains, box, skin, lo, size, count, start, order, a, b)
+    _scan_pairs(pos, radius, n_grains, box, skin, (lo, size, count), (start, order), a, b)
     return a, b
 
 

@@ -24,7 +24,8 @@ import numpy as np
 
 from wallfriction.engine.cells import min_image
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.local_coulomb import _tangent_basis
+from wallfriction.engine.local_coulomb import tangent_frame
+from wallfriction.engine.state import Geometry
 
 KIND_GRAIN_GRAIN = 0
 KIND_STATIC = 1
@@ -57,34 +58,44 @@ class ContactSet:
         self.n_static = 0
         self.n = 0
 
+    def geometry(self) -> Geometry:
+        """The arrays that gather writes and partition_domains reorders (engine/state.py)."""
+        return Geometry(self.ci, self.cj, self.src, self.normal, self.gap, self.bias)
+
 
 @kernel
-def _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, j, src, nx, ny, nz, gap, un0, h, theta):
-    cs_ci[k] = i
-    cs_cj[k] = j
-    cs_src[k] = src
+def _add(out, k, pair, normal, gap, un0, step):
+    """Contact k of the Geometry ``out``: ``pair`` (i, j, src), ``normal`` (nx, ny, nz);
+    ``step``: (alert, h, theta)."""
+    i, j, src = pair
+    nx, ny, nz = normal
+    _, h, theta = step
+    out.ci[k] = i
+    out.cj[k] = j
+    out.src[k] = src
+    cs_n = out.normal
     cs_n[k, 0] = nx
     cs_n[k, 1] = ny
     cs_n[k, 2] = nz
-    cs_gap[k] = gap
+    out.gap[k] = gap
     # Gap prediction of the theta-method: g + (1 - theta) h u_n^begin must stay >= 0 at the
     # end of the step; an already negative prediction only asks u_n >= 0 (no push-back).
     g_pred = gap + (1.0 - theta) * h * un0
-    cs_b[k] = max(0.0, g_pred) / (theta * h)
+    out.bias[k] = max(0.0, g_pred) / (theta * h)
 
 
 @kernel
-def _gather(
-    x, v, radius, gg_a, gg_b, gw_g, gw_s, gp_g, gp_p,
-    ws_pos, ws_r, ws_wall, wall_v, wall_is_free, n_walls,
-    pl_pt, pl_n, pl_v, box, alert, h, theta,
-    cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b,
-):
-    """Active contacts (gap < alert) in kind order.
+def gather(x, v, radius, pairs, obstacles, box, step, out):
+    """Active contacts (gap < alert) in kind order, written into the Geometry ``out``.
 
-    Returns (n_gg, n_planes_end, n_static, n): grain-grain, then planes up to
-    ``n_planes_end``, then prescribed walls up to ``n_static``, then free walls.
+    ``pairs``: the candidate Pairs; ``obstacles``: the walls' spheres and the planes
+    (engine/state.py); ``step``: (alert, h, theta). Returns (n_gg, n_planes_end, n_static,
+    n): grain-grain, then planes up to ``n_planes_end``, then prescribed walls up to
+    ``n_static``, then free walls.
     """
+    gg_a, gg_b, gw_g, gw_s, gp_g, gp_p = pairs
+    ws_pos, ws_r, ws_wall, wall_v, wall_is_free, n_walls, pl_pt, pl_n, pl_v = obstacles
+    alert = step[0]
     k = 0
     for p in range(gg_a.shape[0]):
         i = gg_b[p]  # normal from a to b: b is the contact's grain i
@@ -98,7 +109,7 @@ def _gather(
             inv = 1.0 / dist
             nx, ny, nz = dx * inv, dy * inv, dz * inv
             un0 = nx * (v[i, 0] - v[j, 0]) + ny * (v[i, 1] - v[j, 1]) + nz * (v[i, 2] - v[j, 2])
-            _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, j, p, nx, ny, nz, gap, un0, h, theta)
+            _add(out, k, (i, j, p), (nx, ny, nz), gap, un0, step)
             k += 1
     n_gg = k
     for p in range(gp_g.shape[0]):
@@ -110,8 +121,7 @@ def _gather(
         ) - radius[i]
         if gap < alert:
             un0 = nx * (v[i, 0] - pl_v[q, 0]) + ny * (v[i, 1] - pl_v[q, 1]) + nz * (v[i, 2] - pl_v[q, 2])
-            _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, n_walls + q, p, nx, ny, nz, gap, un0,
-                 h, theta)
+            _add(out, k, (i, n_walls + q, p), (nx, ny, nz), gap, un0, step)
             k += 1
     n_planes_end = k
     n_static = k
@@ -137,18 +147,19 @@ def _gather(
                     + ny * (v[i, 1] - wall_v[wl, 1])
                     + nz * (v[i, 2] - wall_v[wl, 2])
                 )
-                _add(cs_ci, cs_cj, cs_src, cs_n, cs_gap, cs_b, k, i, wl, p, nx, ny, nz, gap, un0, h, theta)
+                _add(out, k, (i, wl, p), (nx, ny, nz), gap, un0, step)
                 k += 1
     return n_gg, n_planes_end, n_static, k
 
 
 @kernel
-def _delassus(
-    n_gg, n_static, n, ci, cj, normal, inv_m, rot, radius, grain_mu, static_mu,
-    wall_invm, wn, wt, inv_wn, inv_wt, mu, frame, W, Winv,
-):
-    """Local Delassus blocks. For a solid sphere r^2 / I = 5 / (2 m), so w_t = 7 / (2 m)."""
-    for k in range(n):
+def delassus(C, B, grain_mu, static_mu):
+    """Local Delassus blocks and friction of the Contacts ``C`` (written into it), for the
+    Bodies ``B``. For a solid sphere r^2 / I = 5 / (2 m), so w_t = 7 / (2 m)."""
+    n_gg, n_static, ci, cj, normal = C.n_gg, C.n_static, C.ci, C.cj, C.normal
+    wn, wt, inv_wn, inv_wt, mu, frame, W, Winv = C.wn, C.wt, C.inv_wn, C.inv_wt, C.mu, C.frame, C.W, C.Winv
+    inv_m, rot, radius, wall_invm = B.inv_m, B.rot, B.radius, B.wall_invm
+    for k in range(C.n):
         i = ci[k]
         j = cj[k]
         wn[k] = inv_m[i]
@@ -164,7 +175,7 @@ def _delassus(
         if k >= n_static:
             # Grain part diagonal in (n, t1, t2); the wall adds R diag(1/M_axis) R^T.
             nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-            t1, t2 = _tangent_basis(nx, ny, nz)
+            t1, t2 = tangent_frame(nx, ny, nz)
             f = frame[k]
             f[0, 0], f[0, 1], f[0, 2] = nx, ny, nz
             f[1, 0], f[1, 1], f[1, 2] = t1
@@ -204,13 +215,15 @@ def _inverse3(M, out):
 
 
 @kernel
-def _warm_start(n_gg, n_static, n, src, normal, mu, P, P_gg, P_gw, P_gp, n_gp_active_end, use):
-    """Take the stored global impulse of each pair, made admissible in the new frame.
-
-    ``n_gp_active_end`` is the end of the plane block inside the static range, so that
-    the stored impulse is read from the right pair group.
+def warm_start(C, src, stored, n_gp_active_end, use):
+    """Take the stored global impulse of each pair, made admissible in the new frame, into
+    ``C.P`` (zero when not ``use``). ``stored``: the pair groups' impulses (P_gg, P_gw, P_gp);
+    ``n_gp_active_end`` is the end of the plane block inside the static range, so that the
+    stored impulse is read from the right pair group.
     """
-    for k in range(n):
+    n_gg, normal, mu, P = C.n_gg, C.normal, C.mu, C.P
+    P_gg, P_gw, P_gp = stored
+    for k in range(C.n):
         if not use:
             P[k, 0] = 0.0
             P[k, 1] = 0.0
@@ -244,7 +257,10 @@ def _warm_start(n_gg, n_static, n, src, normal, mu, P, P_gg, P_gw, P_gp, n_gp_ac
 
 
 @kernel
-def _store(n_gg, n, src, P, P_gg, P_gw, P_gp, n_gp_active_end):
+def store(C, src, stored, n_gp_active_end):
+    """The step's impulses ``C.P`` back onto their pair groups ``stored`` (P_gg, P_gw, P_gp)."""
+    n_gg, n, P = C.n_gg, C.n, C.P
+    P_gg, P_gw, P_gp = stored
     P_gg[:] = 0.0
     P_gw[:] = 0.0
     P_gp[:] = 0.0
@@ -259,9 +275,10 @@ def _store(n_gg, n, src, P, P_gg, P_gw, P_gp, n_gp_active_end):
 
 
 @kernel
-def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, bias, slab, x, radius,
-                       origin, length, n_dom, split_interfaces, bounds):
-    """Order the contacts for a sweep split into ``n_dom`` slabs along x (in place).
+def partition_domains(counts, geo, slab, x, radius, slabs, bounds):
+    """Order the contacts (the Geometry ``geo``) for a sweep split into ``n_dom`` slabs along x
+    (in place). ``counts``: (n_gg, n_planes_end, n_static); ``slabs``: (origin, length, n_dom,
+    split_interfaces).
 
     A grain belongs to the slab holding its centre (``slab``, per grain). Grain-grain contacts are ordered
     [slab 0 | ... | slab n_dom - 1 | boundary 0 | ... | boundary n_dom - 1]: an interface
@@ -278,6 +295,9 @@ def _partition_domains(n_gg, n_planes_end, n_static, ci, cj, src, normal, gap, b
     grain-grain classes at [0, 2 n_dom], planes at [2 n_dom + 1, 3 n_dom + 1], prescribed walls
     at [3 n_dom + 2, 4 n_dom + 2].
     """
+    n_gg, n_planes_end, n_static = counts
+    origin, length, n_dom, split_interfaces = slabs
+    ci, cj, src, normal, gap, bias = geo
     key = np.empty(n_static, np.int64)
     for k in range(n_gg):
         i = ci[k]

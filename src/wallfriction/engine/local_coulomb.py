@@ -194,12 +194,12 @@ def natural_map(pn, p1, p2, un, u1, u2, mu, rho):
 def tangent_basis(n):
     """An orthonormal (t1, t2) completing the unit vector n (numpy, for tests and setup)."""
     n = np.asarray(n, dtype=float)
-    t1, t2 = _tangent_basis(n[0], n[1], n[2])
+    t1, t2 = tangent_frame(n[0], n[1], n[2])
     return np.array(t1), np.array(t2)
 
 
 @kernel
-def _tangent_basis(nx, ny, nz):
+def tangent_frame(nx, ny, nz):
     # Branch on the smallest component so that the cross product is well conditioned.
     if abs(nx) < 0.57:
         ax, ay, az = 1.0, 0.0, 0.0

@@ -277,7 +277,7 @@ def sweep_serial(C, B, omega):
 
 
 @kernel
-def _stop(history, sweeps, quad, tol):
+def stop_test(history, sweeps, quad, tol):
     """Record quad after sweep ``sweeps``; True when the solve must stop (converged or NaN)."""
     if history.shape[0] >= sweeps:
         history[sweeps - 1] = quad
@@ -286,7 +286,7 @@ def _stop(history, sweeps, quad, tol):
 
 @parallel_kernel
 def sweep_slabs(C, B, omega, bounds, n_dom, sums):
-    """One sweep split into slabs along x (see contacts._partition_domains).
+    """One sweep split into slabs along x (see contacts.partition_domains).
 
     It visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs at
     once on the thread pool; (2) the interface contacts, the slab boundaries at once; (3)

@@ -20,7 +20,7 @@ import numpy as np
 
 from wallfriction.engine import anderson, momentum
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import _stop, quad_measure, sweep_serial, sweep_slabs
+from wallfriction.engine.nlgs import quad_measure, stop_test, sweep_serial, sweep_slabs
 from wallfriction.engine.state import Schedule
 
 NO_SLABS = np.zeros(3, np.int64)  # the bounds argument of a serial solve
@@ -37,7 +37,7 @@ def schedule(tol, max_sweeps, n_dom=1, momentum=0.0, anderson_depth=0, anderson_
 def solve(C, B, S, omega, bounds, history):
     """Sweeps over the contacts ``C`` acting on the bodies ``B`` (engine/state.py) until the
     Quad measure is below ``S.tol`` or ``S.max_sweeps``. ``bounds``: the slabs' contact ranges
-    (contacts._partition_domains) when ``S.n_dom`` > 1; ``history`` (length >= max_sweeps, or
+    (contacts.partition_domains) when ``S.n_dom`` > 1; ``history`` (length >= max_sweeps, or
     empty) receives the Quad measure after every sweep. Returns (sweeps, quad)."""
     n_dom = S.n_dom
     sums = np.zeros((2 * max(n_dom, 1), 2))
@@ -55,7 +55,7 @@ def solve(C, B, S, omega, bounds, history):
             sum_dv, sum_wp = sweep_serial(C, B, omega)
         sweeps += 1
         quad = quad_measure(sum_dv, sum_wp, C.n)
-        if _stop(history, sweeps, quad, S.tol) or sweeps == S.max_sweeps:
+        if stop_test(history, sweeps, quad, S.tol) or sweeps == S.max_sweeps:
             break  # a sweep's output, never a push or a mix
         if use_momentum:
             # a rise restarts: no push, the next sweep starts from this sweep's output

@@ -16,6 +16,8 @@ arrays), built anew for each solve: a kernel writes through them.
   ``rot`` (r / I); the static bodies' velocities ``static_v`` (walls then planes); the free
   walls' ``wall_v`` and per-axis inverse masses ``wall_invm``; ``rotation`` (False when no
   contact has friction: angular velocities are then neither read nor written).
+- ``Geometry``, ``Pairs``, ``Obstacles``: what the contact detection reads and writes
+  (contacts.gather, contacts.partition_domains).
 - ``Schedule``: how the solve iterates (engine/solver.py): ``tol``, ``max_sweeps``, ``n_dom``
   (slabs swept in parallel; 1: serial), ``momentum`` (heavy-ball beta; 0: off),
   ``anderson_depth`` (0: off), ``anderson_restart``, ``anderson_every``.
@@ -29,6 +31,15 @@ Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "
                                "rotation"])
 Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",
                                    "anderson_restart", "anderson_every"])
+# what gather writes per contact and partition_domains reorders (views of a ContactSet)
+Geometry = namedtuple("Geometry", ["ci", "cj", "src", "normal", "gap", "bias"])
+# the persistent candidate pairs, one group per kind of partner: grain-grain (a, b), grain-wall
+# sphere (grain, sphere), grain-plane (grain, plane)
+Pairs = namedtuple("Pairs", ["gg_a", "gg_b", "gw_g", "gw_s", "gp_g", "gp_p"])
+# what the grains meet besides each other: the walls' spheres (placed), the walls' velocities
+# and freedom, the planes
+Obstacles = namedtuple("Obstacles", ["ws_pos", "ws_r", "ws_wall", "wall_v", "wall_is_free", "n_walls",
+                                     "pl_pt", "pl_n", "pl_v"])
 
 
 def contacts_of(cs, ci=None, cj=None) -> Contacts:

@@ -26,7 +26,7 @@ import numpy as np
 from wallfriction.engine import cells, contacts, nlgs, solver
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
-from wallfriction.engine.state import Bodies, contacts_of
+from wallfriction.engine.state import Bodies, Obstacles, Pairs, contacts_of
 from wallfriction.engine.threads import ThreadChoice
 from wallfriction.settings import SolverSettings  # the table of options: settings.SOLVER_OPTIONS
 
@@ -262,12 +262,12 @@ class Simulation:
         t1 = clock()
 
         cs = self.cs
-        cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts._gather(
-            self.x, self.v, self.radius, self.gg_a, self.gg_b, self.gw_g, self.gw_s,
-            self.gp_g, self.gp_p, self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall,
-            self.wall_v, self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v, self.box,
-            alert, h, st.theta, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
-        )
+        pairs = Pairs(self.gg_a, self.gg_b, self.gw_g, self.gw_s, self.gp_g, self.gp_p)
+        obstacles = Obstacles(self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall, self.wall_v,
+                              self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v)
+        step = (float(alert), float(h), float(st.theta))
+        cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts.gather(
+            self.x, self.v, self.radius, pairs, obstacles, self.box, step, cs.geometry())
         self._partition()
         t2 = clock()
 
@@ -279,17 +279,11 @@ class Simulation:
         self.static_v[: self.n_walls] = self.wall_v
         ctx["ke_free"] = self.kinetic_energy()
 
-        n = cs.n
-        contacts._delassus(
-            cs.n_gg, cs.n_static, n, cs.ci, cs.cj, cs.normal, self.inv_m, self.rot, self.radius,
-            self.grain_friction, self.static_mu, self.wall_invm, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt,
-            cs.mu, cs.frame, cs.W, cs.Winv,
-        )
-        contacts._warm_start(
-            cs.n_gg, cs.n_static, n, cs.src, cs.normal, cs.mu, cs.impulse, self.P_gg, self.P_gw,
-            self.P_gp, self.n_planes_end, st.warm_start and not cold,
-        )
-        nlgs.apply_impulses(contacts_of(cs), cs.impulse, self.bodies())
+        C, B = contacts_of(cs), self.bodies()
+        contacts.delassus(C, B, self.grain_friction, self.static_mu)
+        contacts.warm_start(C, cs.src, (self.P_gg, self.P_gw, self.P_gp), self.n_planes_end,
+                            st.warm_start and not cold)
+        nlgs.apply_impulses(C, cs.impulse, B)
         ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
         return ctx
 
@@ -311,10 +305,9 @@ class Simulation:
         slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1).astype(np.int64)
         # interface contacts of two boundaries share no grain when a slab spans 2 diameters
         split = length / n_dom > 4.0 * float(self.radius.max())
-        contacts._partition_domains(
-            cs.n_gg, self.n_planes_end, cs.n_static, cs.ci, cs.cj, cs.src, cs.normal, cs.gap, cs.bias,
-            slab, self.x, self.radius, origin, length, n_dom, split, self.slab_bounds,
-        )
+        contacts.partition_domains((cs.n_gg, self.n_planes_end, cs.n_static), cs.geometry(), slab, self.x,
+                                   self.radius, (float(origin), float(length), int(n_dom), bool(split)),
+                                   self.slab_bounds)
         self._slab_perm = np.argsort(slab, kind="stable")
         self._slab_rank = np.empty_like(self._slab_perm)
         self._slab_rank[self._slab_perm] = np.arange(self.n_grains)
@@ -367,15 +360,11 @@ class Simulation:
                 f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
                 f"measure (quad = {quad}); the time step {h:g} may be too large for this scene"
             )
-        residual, max_ov, mean_ov, loaded = nlgs.diagnose(contacts_of(cs), self.bodies(), cs.gap)
+        C = contacts_of(cs)
+        residual, max_ov, mean_ov, loaded = nlgs.diagnose(C, self.bodies(), cs.gap)
         impulse_work = self.kinetic_energy() - ctx["ke_free"]
-        _body_forces(
-            cs.n_gg, cs.n_static, n, self.n_planes_end, cs.cj, cs.impulse, self.n_walls, h,
-            self.wall_force, self.plane_force,
-        )
-        contacts._store(
-            cs.n_gg, n, cs.src, cs.impulse, self.P_gg, self.P_gw, self.P_gp, self.n_planes_end
-        )
+        _body_forces(C, self.n_planes_end, self.n_walls, h, self.wall_force, self.plane_force)
+        contacts.store(C, cs.src, (self.P_gg, self.P_gw, self.P_gp), self.n_planes_end)
         t5 = clock()
 
         # theta-method positions; orientations are never integrated (spheres)
@@ -534,8 +523,9 @@ def _wrap(x, box):
 
 
 @kernel
-def _body_forces(n_gg, n_static, n, n_planes_end, cj, P, n_walls, h, wall_force, plane_force):
+def _body_forces(C, n_planes_end, n_walls, h, wall_force, plane_force):
     """Force exerted by the grains on each wall and plane over the step (-sum P / h)."""
+    n_gg, n, cj, P = C.n_gg, C.n, C.cj, C.P
     wall_force[:] = 0.0
     plane_force[:] = 0.0
     inv_h = 1.0 / h
