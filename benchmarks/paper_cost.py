@@ -111,6 +111,9 @@ def main(argv=None) -> None:
     ap.add_argument("--warm", type=float, default=0.2, help="d before the timed part")
     ap.add_argument("--timed", type=float, default=1.0, help="d timed per setting")
     ap.add_argument("--config", default="config.yaml")
+    ap.add_argument("--only-default", action="store_true",
+                    help="time config.yaml's defaults alone (no old settings, no LAMMPS, no speedup): "
+                    "for comparing two versions of the code (benchmarks/compare_versions.py)")
     args = ap.parse_args(argv)
     numba.set_num_threads(args.threads)
     state_path = Path(args.state) if args.state else sheared_state(args.shear_in, args.threads)
@@ -118,11 +121,15 @@ def main(argv=None) -> None:
     default = default_settings(args.config)
     out = {"state": str(state_path), "n_grains": int(len(state["radii"])), "threads": args.threads,
            "timed_displacement": args.timed, "old_settings": OLD, "default_settings": default}
-    for name, settings in (("old", OLD), ("default", default)):
+    runs = (("default", default),) if args.only_default else (("old", OLD), ("default", default))
+    for name, settings in runs:
         r = cpu_seconds_per_d(state, settings, args.warm, args.timed)
         print(f"{name}: {json.dumps(r)}", file=sys.stderr, flush=True)
         out[f"cpu_seconds_per_d_{name}"] = r["cpu_seconds_per_d"]
         out[f"{name}_detail"] = r
+    if args.only_default:
+        print(json.dumps(out))
+        return
     out["speedup"] = out["cpu_seconds_per_d_old"] / out["cpu_seconds_per_d_default"]
     lmp = lammps_cpu_seconds_per_d(state, 0.05, min(args.timed, 0.5))
     if lmp is not None:
