@@ -85,8 +85,10 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
 
 @pytest.mark.parametrize("slabs", [1, 2])
 @pytest.mark.parametrize("accelerated", [{"momentum": 0.9},
-                                         {"anderson_depth": 5, "anderson_every": 2, "momentum": 0.0}],
-                         ids=["momentum", "anderson"])
+                                         {"anderson_depth": 5, "anderson_every": 2, "momentum": 0.0},
+                                         {"active_every": 3, "momentum": 0.9},
+                                         {"active_every": 2, "momentum": 0.0}],
+                         ids=["momentum", "anderson", "active_set_momentum", "active_set_plain"])
 def test_accelerated_solvers_reach_the_same_solution(slabs, accelerated):
     """Momentum and Anderson mixing only change the path: on the frictionless cluster (a unique
     solution: W is positive definite on the loaded contacts) the velocities converged to Quad
@@ -103,12 +105,49 @@ def test_accelerated_solvers_reach_the_same_solution(slabs, accelerated):
     assert np.allclose(converged(accelerated), plain, rtol=0, atol=1e-9 * np.abs(plain).max())
 
 
+def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
+    """The active-set schedule (engine/solver.py): on the frozen frictional cluster, a partial
+    sweep visits only the contacts whose last change was above the threshold, leaving the others'
+    impulses as they were; convergence is only tested on full sweeps (1, 4, 7, ... for
+    active_every 3), and the solve ends on a full sweep below tol."""
+    from wallfriction.engine import solver
+    from wallfriction.engine.nlgs import sweep_serial
+    from wallfriction.engine.state import Activity, contacts_of
+
+    sim = Simulation(_cluster_scene(0.4), SolverSettings(slabs=1, momentum=0.0))
+    sim.settings.alert = 0.1
+    sim.step(1e-3)
+    sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
+    sim.prepare(1e-3)
+    cs = sim.cs
+    C, B = contacts_of(cs), sim.bodies()
+    mask = np.zeros(cs.n, np.uint8)
+    mask[::2] = 1  # every other contact active
+    before = cs.impulse[: cs.n].copy()
+    sweep_serial(C, B, None, Activity(mask, 0.0, False))
+    changed = np.abs(cs.impulse[: cs.n] - before).max(1) > 0
+    assert not changed[1::2].any(), "a partial sweep changed a skipped contact"
+    assert changed[::2].any()
+    # visited contacts get their mask from their change: threshold 0 keeps every changed one
+    assert np.array_equal(mask[::2].astype(bool), changed[::2])
+    # a whole solve: the history has the partial sweeps' measures too, the last sweep is full
+    sim.prepare(1e-3)
+    history = np.zeros(400)
+    S = solver.schedule(1e-6, 400, active_every=3)
+    sweeps, quad = solver.solve(contacts_of(cs), sim.bodies(), S, None, solver.NO_SLABS, history)
+    assert quad < 1e-6 and (sweeps - 1) % 3 == 0 and sweeps < 400
+    full = history[: sweeps][::3]
+    assert np.all(full[:-1] >= 1e-6), "converged at a full sweep before the one that stopped"
+
+
 @pytest.mark.parametrize("changes, word", [({"momentum": 1.0}, "momentum"), ({"omega": 1.4}, "omega"),
-                                           ({"anderson_depth": 5}, "anderson_depth")])
+                                           ({"anderson_depth": 5}, "anderson_depth"),
+                                           ({"active_every": 2, "anderson_depth": 5, "momentum": 0.0},
+                                            "active_every")])
 def test_solver_settings_reject_bad_or_conflicting_options(changes, word):
     """momentum must be in [0, 1), and it does not mix with over-relaxation or Anderson
     mixing (the default momentum 0.9 must be set to 0 to use them): a clear error, at once."""
     with pytest.raises(ValueError, match=word):
         SolverSettings(**changes)
-    if word != "momentum":
+    if word not in ("momentum", "active_every"):
         SolverSettings(**changes, momentum=0.0)  # accepted with momentum off

@@ -23,9 +23,14 @@ def test_every_configurable_solver_option_flows_from_config_to_engine():
         opt = SOLVER_OPTIONS[k]
         changed[k] = opt.default + 1 if opt.type is int else opt.default * 0.5 if opt.default else 0.5
     changed["momentum"], changed["omega"], changed["theta"] = 0.0, 1.2, 0.75  # a valid combination
+    # the active-set schedule does not combine with Anderson mixing: its value arrives in a
+    # second spec of its own
+    active = {"active_every": changed.pop("active_every")}
     spec = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **changed)
     solver = spec.solver_settings()
-    assert {k: getattr(solver, k) for k in CASE_SOLVER_KEYS} == changed
+    assert {k: getattr(solver, k) for k in changed} == changed and solver.active_every == 0
+    solver = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **active).solver_settings()
+    assert solver.active_every == active["active_every"] > 0
     # and the config schema knows each of them, with the table's default
     props = workflow.config_schema()["properties"]["solver"]["properties"]
     assert set(props) == set(CASE_SOLVER_KEYS)

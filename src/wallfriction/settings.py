@@ -71,6 +71,14 @@ SOLVER_OPTIONS: dict[str, Option] = {
     "momentum": Option(float, 0.9, "heavy-ball factor after each sweep whose Quad fell, restarted when "
                        "it rises (engine/momentum.py; 0: plain NLGS); not with omega != 1 or "
                        "anderson_depth > 0", {"minimum": 0.0, "exclusiveMaximum": 1.0}),
+    "active_every": Option(int, 0, "active-set schedule: one sweep in this many visits every contact "
+                           "and tests convergence, the others only the contacts that changed by "
+                           "more than active_scale tol times the rms |W P| when last visited "
+                           "(engine/solver.py; 0: off, every sweep visits every contact; "
+                           "docs/studies.md, 'Skipping converged contacts')",
+                           {"minimum": 0}),
+    "active_scale": Option(float, 0.2, "threshold of the active-set schedule, in units of tol times "
+                           "the rms |W P| of the last full sweep", {"exclusiveMinimum": 0.0}),
     "slabs": Option(int, 2, "x slabs of the parallel sweep, swept at the same time on numba's "
                     "threads; results depend on the slab count, never on the threads (1: the "
                     "plain serial order)", {"minimum": 1}),
@@ -143,6 +151,9 @@ class _SolverChecks:
             raise ValueError("solver setting momentum > 0 cannot be combined with anderson_depth > 0 "
                              "or omega != 1 (measured: the combination with omega diverges); "
                              "set momentum to 0 to use them")
+        if self.active_every > 0 and self.anderson_depth > 0:
+            raise ValueError("solver setting active_every > 0 cannot be combined with anderson_depth > 0 "
+                             "(Anderson mixing assumes every sweep visits every contact)")
 
 
 SolverSettings = dataclasses.make_dataclass(

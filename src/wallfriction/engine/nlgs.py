@@ -38,12 +38,15 @@ def quad_measure(sum_dv, sum_wp, n):
 
 
 @kernel
-def _sweep_gg(start, stop, C, B, omega):
+def _sweep_gg(start, stop, C, B, omega, act):
     ci, cj, normal = C.ci, C.cj, C.normal
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
+        if act is not None:
+            if not act.full and act.mask[k] == 0:
+                continue  # quiet since it was last visited: skipped until the next full sweep
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -62,6 +65,8 @@ def _sweep_gg(start, stop, C, B, omega):
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
+        if act is not None:
+            act.mask[k] = dv2 > act.thr2
         mi = inv_m[i]
         mj = inv_m[j]
         v[i, 0] += dx * mi
@@ -162,13 +167,16 @@ def clip_to_cone(rx, ry, rz, nx, ny, nz, mu):
 
 
 @kernel
-def _sweep_static(start, stop, C, B, omega):
+def _sweep_static(start, stop, C, B, omega, act):
     ci, cj, normal = C.ci, C.cj, C.normal
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     static_v = B.static_v
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
+        if act is not None:
+            if not act.full and act.mask[k] == 0:
+                continue  # quiet since it was last visited: skipped until the next full sweep
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -186,6 +194,8 @@ def _sweep_static(start, stop, C, B, omega):
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
+        if act is not None:
+            act.mask[k] = dv2 > act.thr2
         mi = inv_m[i]
         v[i, 0] += dx * mi
         v[i, 1] += dy * mi
@@ -199,7 +209,7 @@ def _sweep_static(start, stop, C, B, omega):
 
 
 @kernel
-def _sweep_free(start, stop, C, B):
+def _sweep_free(start, stop, C, B, act):
     """Contacts with a wall free along some axes: full 3x3 local W, exact general solve."""
     ci, cj, normal, bias, mu, P = C.ci, C.cj, C.normal, C.bias, C.mu, C.P
     frame, W, Winv = C.frame, C.W, C.Winv
@@ -208,6 +218,9 @@ def _sweep_free(start, stop, C, B):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
+        if act is not None:
+            if not act.full and act.mask[k] == 0:
+                continue  # quiet since it was last visited: skipped until the next full sweep
         i = ci[k]
         j = cj[k]
         f = frame[k]
@@ -244,7 +257,10 @@ def _sweep_free(start, stop, C, B):
         wa0 = Wk[0, 0] * a0 + Wk[0, 1] * a1 + Wk[0, 2] * a2
         wa1 = Wk[1, 0] * a0 + Wk[1, 1] * a1 + Wk[1, 2] * a2
         wa2 = Wk[2, 0] * a0 + Wk[2, 1] * a1 + Wk[2, 2] * a2
-        sum_dv += wd0 * wd0 + wd1 * wd1 + wd2 * wd2
+        dv2 = wd0 * wd0 + wd1 * wd1 + wd2 * wd2
+        sum_dv += dv2
+        if act is not None:
+            act.mask[k] = dv2 > act.thr2
         sum_wp += wa0 * wa0 + wa1 * wa1 + wa2 * wa2
         dx = f[0, 0] * d0 + f[1, 0] * d1 + f[2, 0] * d2
         dy = f[0, 1] * d0 + f[1, 1] * d1 + f[2, 1] * d2
@@ -268,11 +284,14 @@ def _sweep_free(start, stop, C, B):
 
 
 @kernel
-def sweep_serial(C, B, omega):
-    """One sweep in the contact order. Returns the sums of the Quad measure."""
-    a1, b1 = _sweep_gg(0, C.n_gg, C, B, omega)
-    a2, b2 = _sweep_static(C.n_gg, C.n_static, C, B, omega)
-    a3, b3 = _sweep_free(C.n_static, C.n, C, B)
+def sweep_serial(C, B, omega, act):
+    """One sweep in the contact order. Returns the sums of the Quad measure. ``act``: None (every
+    contact), or an Activity (engine/state.py): a full sweep visits every contact, a partial one
+    only those whose mask is set; both set each visited contact's mask to whether its change
+    was above the threshold."""
+    a1, b1 = _sweep_gg(0, C.n_gg, C, B, omega, act)
+    a2, b2 = _sweep_static(C.n_gg, C.n_static, C, B, omega, act)
+    a3, b3 = _sweep_free(C.n_static, C.n, C, B, act)
     return a1 + a2 + a3, b1 + b2 + b3
 
 
@@ -285,7 +304,7 @@ def stop_test(history, sweeps, quad, tol):
 
 
 @parallel_kernel
-def sweep_slabs(C, B, omega, bounds, n_dom, sums):
+def sweep_slabs(C, B, omega, bounds, n_dom, sums, act):
     """One sweep split into slabs along x (see contacts.partition_domains).
 
     It visits (1) every slab's grain-grain, plane and prescribed-wall contacts, the slabs at
@@ -298,17 +317,17 @@ def sweep_slabs(C, B, omega, bounds, n_dom, sums):
     p0 = 2 * n_dom + 1
     q0 = 3 * n_dom + 2
     for d in prange(n_dom):
-        a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], C, B, omega)
-        a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], C, B, omega)
-        a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], C, B, omega)
+        a1, b1 = _sweep_gg(bounds[d], bounds[d + 1], C, B, omega, act)
+        a2, b2 = _sweep_static(bounds[p0 + d], bounds[p0 + d + 1], C, B, omega, act)
+        a3, b3 = _sweep_static(bounds[q0 + d], bounds[q0 + d + 1], C, B, omega, act)
         sums[d, 0] = a1 + a2 + a3
         sums[d, 1] = b1 + b2 + b3
     for d in prange(n_dom):
         c = n_dom + d
-        a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], C, B, omega)
+        a4, b4 = _sweep_gg(bounds[c], bounds[c + 1], C, B, omega, act)
         sums[c, 0] = a4
         sums[c, 1] = b4
-    sum_dv, sum_wp = _sweep_free(C.n_static, C.n, C, B)
+    sum_dv, sum_wp = _sweep_free(C.n_static, C.n, C, B, act)
     for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
         sum_dv += sums[c, 0]
         sum_wp += sums[c, 1]

@@ -9,7 +9,15 @@ slabs in parallel when ``n_dom`` > 1) with the accelerators as options of it:
 - ``schedule.momentum`` > 0: heavy-ball momentum with restart (:mod:`momentum`), after every
   sweep whose Quad measure did not rise;
 - ``schedule.anderson_depth`` > 0: Anderson mixing (:mod:`anderson`), every
-  ``anderson_every`` sweeps.
+  ``anderson_every`` sweeps;
+- ``schedule.active_every`` > 0: an active-set schedule. In a sheared bed most contacts
+  creep or sit still, and most of a sweep's local solves change nothing (63-79 % of them in
+  production steps at N = 10000, docs/studies.md). One sweep in ``active_every`` is full: it
+  visits every contact, gives the Quad measure and tests convergence; the sweeps between visit
+  only the contacts whose velocity change |W dP| was above ``active_scale`` tol times the rms
+  |W P| of the last full sweep when they were last visited. So the stopping test stays global
+  and exact (a full sweep's), and a contact skipped since changes less, when next visited
+  by the full sweep, than its neighbours' changes make it.
 
 The stopping test is the same for all (nlgs' Quad measure of the last sweep below ``tol``, or
 NaN), and the loop stops right after a plain sweep, at the cap too: what a solve returns is
@@ -21,16 +29,23 @@ import numpy as np
 from wallfriction.engine import anderson, momentum
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.nlgs import quad_measure, stop_test, sweep_serial, sweep_slabs
-from wallfriction.engine.state import Schedule
+from wallfriction.engine.state import Activity, Schedule
 
 NO_SLABS = np.zeros(3, np.int64)  # the bounds argument of a serial solve
 
 
 def schedule(tol, max_sweeps, n_dom=1, momentum=0.0, anderson_depth=0, anderson_restart=2.0,
-             anderson_every=1) -> Schedule:
+             anderson_every=1, active_every=0, active_scale=0.2) -> Schedule:
     """A Schedule with plain NLGS's defaults (types fixed, so that one compilation serves)."""
     return Schedule(float(tol), int(max_sweeps), int(n_dom), float(momentum), int(anderson_depth),
-                    float(anderson_restart), int(anderson_every))
+                    float(anderson_restart), int(anderson_every), int(active_every), float(active_scale))
+
+
+@kernel
+def _sweep(C, B, omega, bounds, n_dom, sums, act):
+    if n_dom > 1:
+        return sweep_slabs(C, B, omega, bounds, n_dom, sums, act)
+    return sweep_serial(C, B, omega, act)
 
 
 @kernel
@@ -45,18 +60,39 @@ def solve(C, B, S, omega, bounds, history):
     use_anderson = S.anderson_depth > 0
     prev = momentum.new_state(C, B, use_momentum)
     mixer = anderson.new_state(C, S.anderson_depth)
+    use_active = S.active_every > 0
+    mask = np.ones(C.n if use_active else 0, np.uint8)
+    thr2 = 0.0
+    wp_full = 0.0
     last = np.inf
     quad = 0.0
     sweeps = 0
     while sweeps < S.max_sweeps:
-        if n_dom > 1:
-            sum_dv, sum_wp = sweep_slabs(C, B, omega, bounds, n_dom, sums)
+        full = True
+        if use_active:
+            # the last sweep before the cap is full too: a skipped contact may hold a pushed
+            # impulse, and what the solve returns must be a sweep's output
+            full = sweeps % S.active_every == 0 or sweeps == S.max_sweeps - 1
+            sum_dv, sum_wp = _sweep(C, B, omega, bounds, n_dom, sums, Activity(mask, thr2, full))
         else:
-            sum_dv, sum_wp = sweep_serial(C, B, omega)
+            sum_dv, sum_wp = _sweep(C, B, omega, bounds, n_dom, sums, None)
         sweeps += 1
-        quad = quad_measure(sum_dv, sum_wp, C.n)
-        if stop_test(history, sweeps, quad, S.tol) or sweeps == S.max_sweeps:
-            break  # a sweep's output, never a push or a mix
+        if full:
+            quad = quad_measure(sum_dv, sum_wp, C.n)
+            wp_full = sum_wp
+            # quiet: |W dP| <= active_scale tol rms |W P|, so that the quiet contacts' share of
+            # the Quad measure is at most active_scale^2 of tol^2 while they do not move
+            thr2 = (S.active_scale * S.tol) ** 2 * sum_wp / max(C.n, 1)
+            if stop_test(history, sweeps, quad, S.tol) or sweeps == S.max_sweeps:
+                break  # a sweep's output, never a push or a mix
+        else:
+            # a partial sweep: its changes over the last full sweep's |W P| (the restart test);
+            # no convergence test
+            quad = quad_measure(sum_dv, wp_full, C.n)
+            if history.shape[0] >= sweeps:
+                history[sweeps - 1] = quad
+            if sweeps == S.max_sweeps:
+                break
         if use_momentum:
             # a rise restarts: no push, the next sweep starts from this sweep's output
             momentum.extrapolate(quad <= last, S.momentum, C, B, prev)

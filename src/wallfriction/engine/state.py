@@ -20,7 +20,8 @@ arrays), built anew for each solve: a kernel writes through them.
   (contacts.gather, contacts.partition_domains).
 - ``Schedule``: how the solve iterates (engine/solver.py): ``tol``, ``max_sweeps``, ``n_dom``
   (slabs swept in parallel; 1: serial), ``momentum`` (heavy-ball beta; 0: off),
-  ``anderson_depth`` (0: off), ``anderson_restart``, ``anderson_every``.
+  ``anderson_depth`` (0: off), ``anderson_restart``, ``anderson_every``, ``active_every``
+  (sweeps per full sweep of the active-set schedule; 0: off) and ``active_scale``.
 """
 
 from collections import namedtuple
@@ -30,7 +31,11 @@ Contacts = namedtuple("Contacts", ["n_gg", "n_static", "n", "ci", "cj", "normal"
 Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "wall_v", "wall_invm",
                                "rotation"])
 Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",
-                                   "anderson_restart", "anderson_every"])
+                                   "anderson_restart", "anderson_every", "active_every", "active_scale"])
+# the active-set schedule of a sweep (engine/solver.py): which contacts changed by more than
+# sqrt(thr2) in velocity when last visited (mask, uint8 per contact), and whether this sweep
+# visits every contact (full) or only those
+Activity = namedtuple("Activity", ["mask", "thr2", "full"])
 # what gather writes per contact and partition_domains reorders (views of a ContactSet)
 Geometry = namedtuple("Geometry", ["ci", "cj", "src", "normal", "gap", "bias"])
 # the persistent candidate pairs, one group per kind of partner: grain-grain (a, b), grain-wall

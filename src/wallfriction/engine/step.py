@@ -339,7 +339,7 @@ class Simulation:
         else:
             C, B = contacts_of(cs), self.bodies()
         S = solver.schedule(tol, max_sweeps, st.slabs if slabbed else 1, st.momentum, st.anderson_depth,
-                            2.0, st.anderson_every)
+                            2.0, st.anderson_every, st.active_every, st.active_scale)
         omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
         out = solver.solve(C, B, S, omega, self.slab_bounds, np.zeros(0) if history is None else history)
         if slabbed:
