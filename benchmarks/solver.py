@@ -173,7 +173,11 @@ def main(argv=None):
         "n_contacts": int(rep.n_contacts),
         "n_loaded_contacts": int(rep.n_loaded),
         "bed_height": float(sim.x[:, 2].max()),
-        "threads": 1,  # the sweep is serial; numba's pool is not used by it
+        # the default solver: slabs swept on numba's threads, one or all of them per solve as
+        # the adaptive choice finds faster (its pick varies between runs: for comparisons of
+        # sweep speed at a fixed mode, benchmarks/sweep_rate.py)
+        "slabs": int(settings.slabs),
+        "adaptive_threads": bool(settings.adaptive_threads),
         "numba_threads_available": int(numba.get_num_threads()),
         "dt": h,
         "tol": settings.tol,
