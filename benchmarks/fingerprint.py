@@ -5,7 +5,7 @@ engine's behaviour is bitwise unchanged (issue 19's check for a refactor).
 Runs (each from scratch, seeded):
 - the shear cell (N grains prepared quickly, V~ = 1, M~ = 0.2, mu_pw = 0.3, 5e-3 d per step)
   through every solve path: momentum (the default), plain NLGS, over-relaxation, Anderson,
-  each serial (slabs 1) and slab-parallel (slabs 2 on two threads), and frictionless;
+  the active-set schedule, each serial (slabs 1) and slab-parallel (slabs 2 on two threads), and frictionless;
 - every scene example (scenes/examples/*.yaml) at its own settings, ``--scene-steps`` steps.
 
 Hashed after the run: positions, velocities, angular velocities, wall displacements and
@@ -33,6 +33,7 @@ PATHS = {
     "plain": {"momentum": 0.0},
     "relax": {"momentum": 0.0, "omega": 1.2},
     "anderson": {"momentum": 0.0, "anderson_depth": 4},
+    "active_set": {"active_every": 2},  # opt-in; its own digests, compared like the others
 }
 
 

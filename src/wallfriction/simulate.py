@@ -112,9 +112,6 @@ class Records:
             out[f"side_{k}"] = np.concatenate(v) if v else empty
         out["warmup_steps"] = np.array(self.warmup_steps)
         out["steady_met"] = np.array(self.steady_met)
-        out["cpu_seconds_before"] = np.array(self.cpu_seconds_before)
-        out["wall_seconds_before"] = np.array(self.wall_seconds_before)
-        out["parts_before"] = np.array(self.parts_before)
         if self.steadiness is not None:
             out.update(self.steadiness.to_arrays())
         return out
@@ -133,7 +130,9 @@ class Records:
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
         r.warmup_steps = int(d["warmup_steps"])
         r.steady_met = bool(d["steady_met"])
-        if "cpu_seconds_before" in d:  # absent from checkpoints written before 2026-12-16
+        # the cost so far, which _write_checkpoint adds (absent from checkpoints written before
+        # 2026-12-16)
+        if "cpu_seconds_before" in d:
             r.cpu_seconds_before = float(d["cpu_seconds_before"])
             r.wall_seconds_before = float(d["wall_seconds_before"])
             r.parts_before = int(d["parts_before"])

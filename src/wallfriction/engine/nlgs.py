@@ -38,15 +38,31 @@ def quad_measure(sum_dv, sum_wp, n):
 
 
 @kernel
+def _skipped(act, k):
+    """Whether a sweep with the active-set schedule ``act`` (None: every contact) passes over
+    contact k: a partial sweep skips a contact that was quiet when it was last visited."""
+    if act is None:
+        return False
+    return not act.full and act.mask[k] == 0
+
+
+@kernel
+def _mark(act, k, dv2):
+    """After visiting contact k: it stays active when its change |W dP|^2 was above the
+    schedule's threshold (nothing without a schedule)."""
+    if act is not None:
+        act.mask[k] = dv2 > act.thr2
+
+
+@kernel
 def _sweep_gg(start, stop, C, B, omega, act):
     ci, cj, normal = C.ci, C.cj, C.normal
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
-        if act is not None:
-            if not act.full and act.mask[k] == 0:
-                continue  # quiet since it was last visited: skipped until the next full sweep
+        if _skipped(act, k):
+            continue
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -65,8 +81,7 @@ def _sweep_gg(start, stop, C, B, omega, act):
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
-        if act is not None:
-            act.mask[k] = dv2 > act.thr2
+        _mark(act, k, dv2)
         mi = inv_m[i]
         mj = inv_m[j]
         v[i, 0] += dx * mi
@@ -174,9 +189,8 @@ def _sweep_static(start, stop, C, B, omega, act):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
-        if act is not None:
-            if not act.full and act.mask[k] == 0:
-                continue  # quiet since it was last visited: skipped until the next full sweep
+        if _skipped(act, k):
+            continue
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
@@ -194,8 +208,7 @@ def _sweep_static(start, stop, C, B, omega, act):
         dx, dy, dz, dv2, wp2 = _update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
         sum_dv += dv2
         sum_wp += wp2
-        if act is not None:
-            act.mask[k] = dv2 > act.thr2
+        _mark(act, k, dv2)
         mi = inv_m[i]
         v[i, 0] += dx * mi
         v[i, 1] += dy * mi
@@ -218,9 +231,8 @@ def _sweep_free(start, stop, C, B, act):
     sum_dv = 0.0
     sum_wp = 0.0
     for k in range(start, stop):
-        if act is not None:
-            if not act.full and act.mask[k] == 0:
-                continue  # quiet since it was last visited: skipped until the next full sweep
+        if _skipped(act, k):
+            continue
         i = ci[k]
         j = cj[k]
         f = frame[k]
@@ -259,8 +271,7 @@ def _sweep_free(start, stop, C, B, act):
         wa2 = Wk[2, 0] * a0 + Wk[2, 1] * a1 + Wk[2, 2] * a2
         dv2 = wd0 * wd0 + wd1 * wd1 + wd2 * wd2
         sum_dv += dv2
-        if act is not None:
-            act.mask[k] = dv2 > act.thr2
+        _mark(act, k, dv2)
         sum_wp += wa0 * wa0 + wa1 * wa1 + wa2 * wa2
         dx = f[0, 0] * d0 + f[1, 0] * d1 + f[2, 0] * d2
         dy = f[0, 1] * d0 + f[1, 1] * d1 + f[2, 1] * d2
@@ -296,10 +307,16 @@ def sweep_serial(C, B, omega, act):
 
 
 @kernel
-def stop_test(history, sweeps, quad, tol):
-    """Record quad after sweep ``sweeps``; True when the solve must stop (converged or NaN)."""
+def record(history, sweeps, quad):
+    """Keep quad after sweep ``sweeps`` in ``history`` when it is long enough (empty: no record)."""
     if history.shape[0] >= sweeps:
         history[sweeps - 1] = quad
+
+
+@kernel
+def stop_test(history, sweeps, quad, tol):
+    """Record quad after sweep ``sweeps``; True when the solve must stop (converged or NaN)."""
+    record(history, sweeps, quad)
     return (not math.isfinite(quad)) or quad < tol
 
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from wallfriction.engine import anderson, momentum
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import quad_measure, stop_test, sweep_serial, sweep_slabs
+from wallfriction.engine.nlgs import quad_measure, record, stop_test, sweep_serial, sweep_slabs
 from wallfriction.engine.state import Activity, Schedule
 
 NO_SLABS = np.zeros(3, np.int64)  # the bounds argument of a serial solve
@@ -89,8 +89,7 @@ def solve(C, B, S, omega, bounds, history):
             # a partial sweep: its changes over the last full sweep's |W P| (the restart test);
             # no convergence test
             quad = quad_measure(sum_dv, wp_full, C.n)
-            if history.shape[0] >= sweeps:
-                history[sweeps - 1] = quad
+            record(history, sweeps, quad)
             if sweeps == S.max_sweeps:
                 break
         if use_momentum:
