@@ -43,7 +43,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from wallfriction.engine import Simulation, SolverSettings, nlgs, solver  # noqa: E402
-from wallfriction.engine.state import contacts_of  # noqa: E402
 from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 
 CACHE = Path(__file__).parent / ".cache"
@@ -88,7 +87,7 @@ def sheared(n: int, shear_steps: int) -> tuple[Simulation, CaseSpec, dict]:
 
 def _solver_args(sim):
     """The solve's view of the frozen step, serial (the grains in their own numbering)."""
-    return contacts_of(sim.cs), sim.bodies()
+    return sim.cs.contacts(), sim.bodies()
 
 
 def variant_table(sim):

@@ -5,7 +5,7 @@ import pytest
 
 import naive
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings, nlgs
-from wallfriction.engine.state import Bodies, contacts_of
+from wallfriction.engine.state import Bodies
 from wallfriction.scenes.builders import lattice_grains
 
 
@@ -78,7 +78,7 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
     # both sides sum the same O(100) double-precision terms per body, so 1e-12 relative
     v, w, wall_v = start[1].copy(), start[2].copy(), start[3].copy()
     bodies = Bodies(v, w, sim.radius, sim.inv_m, sim.rot, sim.static_v, wall_v, sim.wall_invm, sim.rotation)
-    nlgs.apply_impulses(contacts_of(cs), got - start[0], bodies)
+    nlgs.apply_impulses(cs.contacts(), got - start[0], bodies)
     for mine, implied in ((sim.v, v), (sim.w, w), (sim.wall_v, wall_v)):
         assert np.allclose(mine, implied, rtol=0, atol=1e-12 * np.abs(implied).max())
 
@@ -112,7 +112,7 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     active_every 3), and the solve ends on a full sweep below tol."""
     from wallfriction.engine import solver
     from wallfriction.engine.nlgs import sweep_serial
-    from wallfriction.engine.state import Activity, contacts_of
+    from wallfriction.engine.state import Activity
 
     sim = Simulation(_cluster_scene(0.4), SolverSettings(slabs=1, momentum=0.0))
     sim.settings.alert = 0.1
@@ -120,7 +120,7 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
     sim.prepare(1e-3)
     cs = sim.cs
-    C, B = contacts_of(cs), sim.bodies()
+    C, B = cs.contacts(), sim.bodies()
     mask = np.zeros(cs.n, np.uint8)
     mask[::2] = 1  # every other contact active
     before = cs.impulse[: cs.n].copy()
@@ -134,7 +134,7 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     sim.prepare(1e-3)
     history = np.zeros(400)
     S = solver.schedule(1e-6, 400, active_every=3)
-    sweeps, quad = solver.solve(contacts_of(cs), sim.bodies(), S, None, solver.NO_SLABS, history)
+    sweeps, quad = solver.solve(cs.contacts(), sim.bodies(), S, None, solver.NO_SLABS, history)
     assert quad < 1e-6 and (sweeps - 1) % 3 == 0 and sweeps < 400
     full = history[: sweeps][::3]
     assert np.all(full[:-1] >= 1e-6), "converged at a full sweep before the one that stopped"

@@ -25,7 +25,7 @@ import numpy as np
 from wallfriction.engine.cells import min_image
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.local_coulomb import tangent_frame
-from wallfriction.engine.state import Geometry
+from wallfriction.engine.state import Contacts, Geometry
 
 KIND_GRAIN_GRAIN = 0
 KIND_STATIC = 1
@@ -61,6 +61,13 @@ class ContactSet:
     def geometry(self) -> Geometry:
         """The arrays that gather writes and partition_domains reorders (engine/state.py)."""
         return Geometry(self.ci, self.cj, self.src, self.normal, self.gap, self.bias)
+
+    def contacts(self, ci=None, cj=None) -> Contacts:
+        """The solve's view of the set (engine/state.py); ``ci``, ``cj``: the bodies renumbered,
+        for the slab-ordered solve."""
+        return Contacts(self.n_gg, self.n_static, self.n, self.ci if ci is None else ci,
+                        self.cj if cj is None else cj, self.normal, self.bias, self.wn, self.wt,
+                        self.inv_wn, self.inv_wt, self.mu, self.impulse, self.frame, self.W, self.Winv)
 
 
 @kernel

@@ -45,11 +45,3 @@ Pairs = namedtuple("Pairs", ["gg_a", "gg_b", "gw_g", "gw_s", "gp_g", "gp_p"])
 # and freedom, the planes
 Obstacles = namedtuple("Obstacles", ["ws_pos", "ws_r", "ws_wall", "wall_v", "wall_is_free", "n_walls",
                                      "pl_pt", "pl_n", "pl_v"])
-
-
-def contacts_of(cs, ci=None, cj=None) -> Contacts:
-    """The Contacts view of a contacts.ContactSet (``ci``, ``cj``: renumbered bodies, for the
-    slab-ordered solve)."""
-    return Contacts(cs.n_gg, cs.n_static, cs.n, cs.ci if ci is None else ci, cs.cj if cj is None else cj,
-                    cs.normal, cs.bias, cs.wn, cs.wt, cs.inv_wn, cs.inv_wt, cs.mu, cs.impulse, cs.frame,
-                    cs.W, cs.Winv)

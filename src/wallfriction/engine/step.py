@@ -26,7 +26,7 @@ import numpy as np
 from wallfriction.engine import cells, contacts, nlgs, solver
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
-from wallfriction.engine.state import Bodies, Obstacles, Pairs, contacts_of
+from wallfriction.engine.state import Bodies, Obstacles, Pairs
 from wallfriction.engine.threads import ThreadChoice
 from wallfriction.settings import SolverSettings  # the table of options: settings.SOLVER_OPTIONS
 
@@ -279,7 +279,7 @@ class Simulation:
         self.static_v[: self.n_walls] = self.wall_v
         ctx["ke_free"] = self.kinetic_energy()
 
-        C, B = contacts_of(cs), self.bodies()
+        C, B = cs.contacts(), self.bodies()
         contacts.delassus(C, B, self.grain_friction, self.static_mu)
         contacts.warm_start(C, cs.src, (self.P_gg, self.P_gw, self.P_gp), self.n_planes_end,
                             st.warm_start and not cold)
@@ -335,9 +335,9 @@ class Simulation:
             perm, rank = self._slab_perm, self._slab_rank
             cj = cs.cj[:n].copy()
             cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
-            C, B = contacts_of(cs, rank[cs.ci[:n]], cj), self.bodies(perm)
+            C, B = cs.contacts(rank[cs.ci[:n]], cj), self.bodies(perm)
         else:
-            C, B = contacts_of(cs), self.bodies()
+            C, B = cs.contacts(), self.bodies()
         S = solver.schedule(tol, max_sweeps, st.slabs if slabbed else 1, st.momentum, st.anderson_depth,
                             2.0, st.anderson_every, st.active_every, st.active_scale)
         omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
@@ -360,7 +360,7 @@ class Simulation:
                 f"step {self.steps_done} (t = {self.time:g}): non-finite velocities or solver "
                 f"measure (quad = {quad}); the time step {h:g} may be too large for this scene"
             )
-        C = contacts_of(cs)
+        C = cs.contacts()
         residual, max_ov, mean_ov, loaded = nlgs.diagnose(C, self.bodies(), cs.gap)
         impulse_work = self.kinetic_energy() - ctx["ke_free"]
         _body_forces(C, self.n_planes_end, self.n_walls, h, self.wall_force, self.plane_force)
