@@ -228,7 +228,7 @@ def packing_path(n: int, seed: int) -> str:
 
 # -- shipped results ---------------------------------------------------------------------------
 def archive_index(config: dict, basedir) -> dict:
-    """With ``config['archive']`` set: {'folder', 'packing': its path, 'cases': {case id: profile
+    """With ``config['archive']`` set: {'packing': its path, 'cases': {case id: profile
     path} for the configured cases it holds, 'differences': {case id: {setting: (archived,
     configured)}}}. The archive must hold this config's packing (N, seed, grain friction and
     preparation alike) and its cases the same (V~, M~, mu_pw, grain friction), else ValueError;
@@ -237,8 +237,8 @@ def archive_index(config: dict, basedir) -> dict:
 
     from wallfriction.io.archive import PHYSICAL_KEYS, read_manifest
 
-    if config.get("archive") is None:
-        return {"folder": None, "packing": None, "cases": {}, "differences": {}}
+    if config["archive"] is None:  # validated: the schema's default is filled in
+        return {"packing": None, "cases": {}, "differences": {}}
     folder = Path(config["archive"])
     folder = folder if folder.is_absolute() else Path(basedir) / folder
     try:
@@ -268,8 +268,8 @@ def archive_index(config: dict, basedir) -> dict:
                    if k in ran and k not in bookkeeping and ran[k] != v}
         if changed:
             differences[cid] = changed
-    return {"folder": str(folder), "packing": str(folder / manifest["packing"]["file"]),
-            "cases": found, "differences": differences}
+    return {"packing": str(folder / manifest["packing"]["file"]), "cases": found,
+            "differences": differences}
 
 
 # -- run time against error ------------------------------------------------------------------

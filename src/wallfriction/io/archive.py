@@ -66,7 +66,10 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
     text = ("# What the archived cases show\n\nWritten by `python -m wallfriction archive` from "
             f"the files in this folder ({manifest['packing']['spec']['n']} grains). Error bars: the "
             "profiles' block standard errors (analysis/paper_check.py).\n\n" + summary_table(rows, extra))
-    Path(folder, "summary.md").write_text(text)
+    from wallfriction.io.atomic import atomic_path
+
+    with atomic_path(Path(folder, "summary.md")) as tmp:  # like the manifest: never half-written
+        Path(tmp).write_text(text)
     return text
 
 
