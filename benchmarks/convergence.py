@@ -48,7 +48,7 @@ from wallfriction.simulate import CaseSpec, build_case  # noqa: E402
 CACHE = Path(__file__).parent / ".cache"
 TOL = 1.666e-4
 TOL_MIN = 1e-5
-NO_SLABS = np.zeros(7, np.int64)
+NO_SLABS = solver.NO_SLABS
 
 
 def log(msg):

@@ -10,11 +10,16 @@ Runs (each from scratch, seeded):
 
 Hashed after the run: positions, velocities, angular velocities, wall displacements and
 velocities, the stored impulses (grain-grain, grain-wall, grain-plane), the wall and plane
-forces, and every step's sweep count and Quad measure.
+forces, and every step's sweep count and Quad measure. A second digest per run, ``<run>/state``,
+leaves the Quad measures out: a change in how the measure's sums are grouped (the serial sweep
+sums each kind, then adds the kinds) rounds the measure differently and nothing else.
 
     python benchmarks/fingerprint.py [--n 400] [--steps 60] [--scene-steps 150] > digests.json
 
-The last line printed is one JSON object {run: digest}; compare two with `diff`.
+The last line printed is one JSON object {run: digest}; compare two with `diff`. With
+``WALLFRICTION_FMA=0`` in the environment of both runs (engine/jit.py) the engine compiles
+without FMA contraction, whose rounding depends on the control flow around an expression:
+a refactor that keeps the arithmetic then gives the same digests.
 """
 
 from __future__ import annotations
@@ -37,18 +42,19 @@ PATHS = {
 }
 
 
-def digest(sim, reports) -> str:
+def digest(sim, reports, quad=True) -> str:
     h = hashlib.sha256()
     for name in STATE:
         h.update(name.encode())
         h.update(np.ascontiguousarray(getattr(sim, name), dtype=np.float64).tobytes())
-    h.update(np.array([[r.sweeps, r.quad] for r in reports], dtype=np.float64).tobytes())
+    h.update(np.array([[r.sweeps, r.quad if quad else 0.0] for r in reports], dtype=np.float64).tobytes())
     return h.hexdigest()[:16]
 
 
 def run(sim, dt, steps):
+    """The run's two digests: everything, and everything but the Quad measures."""
     reports = [sim.step(dt) for _ in range(steps)]
-    return digest(sim, reports)
+    return digest(sim, reports), digest(sim, reports, quad=False)
 
 
 def shear_cell_runs(n: int, steps: int, log) -> dict:
@@ -65,13 +71,14 @@ def shear_cell_runs(n: int, steps: int, log) -> dict:
                             dt_max=5e-3, slabs=slabs, **extra)
             sim = build_case(spec, packing)
             sim.settings.adaptive_threads = False
-            out[f"shear_{name}_slabs{slabs}"] = run(sim, spec.dt, steps)
-            log(f"shear_{name}_slabs{slabs}: {out[f'shear_{name}_slabs{slabs}']}")
+            key = f"shear_{name}_slabs{slabs}"
+            out[key], out[key + "/state"] = run(sim, spec.dt, steps)
+            log(f"{key}: {out[key]} {out[key + '/state']}")
     numba.set_num_threads(1)
     spec = CaseSpec(case="fingerprint", V=1.0, M=0.2, mu_pw=0.0, mu=0.0, displacement_per_step=5e-3,
                     dt_max=5e-3, slabs=1)
     sim = build_case(spec, packing)
-    out["shear_frictionless"] = run(sim, spec.dt, steps)
+    out["shear_frictionless"], out["shear_frictionless/state"] = run(sim, spec.dt, steps)
     return out
 
 
@@ -85,8 +92,9 @@ def scene_runs(steps: int, log) -> dict:
         scene, settings, spec, _ = load_scene(path)
         sim = Simulation(scene, settings)
         sim.settings.adaptive_threads = False
-        out[f"scene_{path.stem}"] = run(sim, spec["dt"], min(steps, spec["steps"]))
-        log(f"scene_{path.stem}: {out[f'scene_{path.stem}']}")
+        key = f"scene_{path.stem}"
+        out[key], out[key + "/state"] = run(sim, spec["dt"], min(steps, spec["steps"]))
+        log(f"{key}: {out[key]} {out[key + '/state']}")
     return out
 
 

@@ -27,20 +27,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from convergence import NO_SLABS, TOL, _solver_args, log, sheared  # noqa: E402
-from wallfriction.engine import nlgs, solver  # noqa: E402
-from wallfriction.engine.jit import kernel  # noqa: E402
-
-
-@kernel
-def _contact_velocities(C, B, out):
-    for k in range(C.n):
-        out[k, 0], out[k, 1], out[k, 2] = nlgs.contact_velocity(k, C, B)
+from wallfriction.engine import kinds, nlgs, solver  # noqa: E402
 
 
 def contact_velocities(sim):
-    """Relative velocities at the contacts (global components), as the sweep computes them."""
+    """Relative velocities at the contacts (global components), as the sweeps compute them."""
+    C, B = _solver_args(sim)
     out = np.zeros((sim.cs.n, 3))
-    _contact_velocities(*_solver_args(sim), out)
+    for q, velocity in enumerate(kinds.VELOCITY):
+        for k in range(C.start[q], C.start[q + 1]):
+            out[k] = velocity(k, C, B)
     return out
 
 

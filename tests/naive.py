@@ -106,6 +106,7 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads
         minv[6 * ng + 3 * k : 6 * ng + 3 * k + 3] = sim.wall_invm[k]
     H = np.zeros((3 * n, ndof))
     const = np.zeros(3 * n)
+    static_end = cs.kind_range("grain-wall")[1]  # planes and prescribed walls end here
     for k in range(n):
         i, j = cs.ci[k], cs.cj[k]
         nk = cs.normal[k]
@@ -117,7 +118,7 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads
         if k < cs.n_gg:
             H[rows, 6 * j : 6 * j + 3] = -R
             H[rows, 6 * j + 3 : 6 * j + 6] = R @ (sim.radius[j] * skew(nk))
-        elif k < cs.n_static:
+        elif k < static_end:
             const[rows] = -R @ sim.static_v[j]
         else:
             H[rows, 6 * ng + 3 * j : 6 * ng + 3 * j + 3] = -R
@@ -148,7 +149,7 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads
             q[0] += cs.bias[k]
             mu = cs.mu[k] if sim.rotation else 0.0
             p_loc = coulomb_fixed_point(Wkk, q, mu)
-            if omega != 1.0 and k < cs.n_static:
+            if omega != 1.0 and k < static_end:
                 p_loc = relaxed_clip(P[rows] + omega * (p_loc - P[rows]), mu)
             P[rows] = p_loc
         dv2 = wp2 = 0.0

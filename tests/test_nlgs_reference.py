@@ -19,7 +19,7 @@ def _cluster_scene(friction=0.4):
     top = RigidWall("top", wall_pos, 0.5, friction,
                     motion=(AxisMotion("free", 0.1), AxisMotion("fixed"), AxisMotion("free", -0.2)),
                     mass=3.0)
-    side = RigidWall("side", [[-0.5, 1.6, 0.7]], 0.5, friction,
+    side = RigidWall("side", [[-0.36, 0.6, 0.7]], 0.5, friction,  # touches the grain at (0.6, 0.6, 0.7)
                      motion=(AxisMotion("prescribed", 0.3), AxisMotion(), AxisMotion()))
     return Scene(grains, planes=[Plane([0, 0, 0.2], [0, 0, 1], friction, "floor")],
                  walls=[top, side], grain_friction=friction)
@@ -35,12 +35,12 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
     sim.prepare(1e-3)
     cs = sim.cs
-    kinds = (cs.n_gg, cs.n_static - cs.n_gg, cs.n - cs.n_static)
-    assert min(kinds) > 0, f"scene must exercise every contact kind, got {kinds}"
+    per_kind = np.diff(cs.start)
+    assert per_kind.min() > 0, f"scene must exercise every contact kind, got {per_kind}"
     order = sim.sweep_order()
     assert sorted(order) == list(range(cs.n)), "a sweep visits every contact once"
     if slabs > 1:
-        interface = cs.n_gg - sim.slab_bounds[slabs]
+        interface = cs.n_gg - sim.slab_bounds[0, slabs]
         assert 0 < interface < cs.n_gg, "the cluster must have slab and interface contacts"
     ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order, omega=omega)
     sim.solve(tol=0.0, max_sweeps=sweeps)

@@ -38,8 +38,9 @@ def test_results_do_not_depend_on_threads(momentum):
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     bounds = two.slab_bounds
     n_dom = 2
-    assert bounds[1] > 0 and bounds[2] > bounds[1], "both slabs must hold contacts"
-    assert two.cs.n_gg > bounds[n_dom], "the bed must have interface contacts"
+    gg = bounds[0]  # the grain-grain kind's classes (contacts.partition_domains)
+    assert gg[1] > 0 and gg[2] > gg[1], "both slabs must hold contacts"
+    assert two.cs.n_gg > gg[n_dom], "the bed must have interface contacts"
     assert [r.sweeps for r in rep1] == [r.sweeps for r in rep2]
     # bit for bit: the slabs share no moving body, so the threads do the same arithmetic
     assert np.array_equal(one.x, two.x)

@@ -142,6 +142,7 @@ def test_natural_map_residual_when_every_impulse_vanishes():
     plane contact closing at 1e-8 with a denormal impulse gave 1e-8 / 1e-160 before; now the
     closed form |r| / (rho QUAD_FLOOR) = (rho 1e-8) / (rho 1e-10) = 100, and for an impulse of
     physical size the floor changes nothing."""
+    from wallfriction.engine import kinds
     from wallfriction.engine.nlgs import diagnose
     from wallfriction.engine.state import Bodies, Contacts
 
@@ -151,7 +152,9 @@ def test_natural_map_residual_when_every_impulse_vanishes():
         normal, impulse = np.array([[0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, pz]])
         v = np.array([[0.0, 0.0, -1e-8]])  # closing on the plane (static velocity 0)
         block = np.zeros((1, 3, 3))
-        contact = Contacts(0, 1, 1, idx, idx, normal, np.zeros(1), np.array([2.0]), np.array([2.0]),
+        start = np.zeros(kinds.N_KINDS + 1, np.int64)  # one grain-plane contact
+        start[kinds.index("grain-plane") + 1:] = 1
+        contact = Contacts(start, 1, idx, idx, normal, np.zeros(1), np.array([2.0]), np.array([2.0]),
                            np.array([0.5]), np.array([0.5]), np.array([0.3]), impulse, block, block, block)
         bodies = Bodies(v, one.copy(), np.array([0.5]), np.ones(1), np.ones(1), one.copy(), one.copy(),
                         one.copy(), True)

@@ -11,6 +11,14 @@ So the kernels are cached in a subfolder named after a hash of the
 package's sources and the host CPU's name (:func:`cache_key`): any edit of the package starts
 a fresh cache, and nodes of different CPU types never share one.
 
+Contraction (``contract``: a * b + c fused into one FMA) is the one flag that lets LLVM round
+differently for the same source: which product of ``a * b - c * d`` it fuses depends on the
+control flow around it, so moving an expression into another function or branch can change
+the last bit (the contact-kind table did, docs/engine.md). ``WALLFRICTION_FMA=0`` compiles
+without it, into a cache folder of its own: the arithmetic is then the source's, operation by
+operation, and a refactor that keeps the arithmetic gives the same bits before and after
+(benchmarks/fingerprint.py's check). Production keeps it on (faster: benchmarks/solver.py).
+
 A second trap (numba issue 8578, open): a cached serial kernel that calls a parallel one (the
 solve loop calling nlgs.sweep_slabs or momentum.extrapolate) does not start numba's thread pool
 when it is loaded from the cache, if it was compiled in a process that had loaded the parallel
@@ -33,7 +41,8 @@ except ImportError:  # not POSIX: no lock, compile_once only checks its flag
 import numba
 from numba import njit
 
-FASTMATH_FLAGS = {"nsz", "arcp", "contract", "afn"}
+CONTRACT = os.environ.get("WALLFRICTION_FMA", "1") != "0"
+FASTMATH_FLAGS = {"nsz", "arcp", "afn"} | ({"contract"} if CONTRACT else set())
 CACHE = os.environ.get("WALLFRICTION_NUMBA_CACHE", "1") != "0"
 
 
@@ -54,7 +63,7 @@ def cache_key() -> str:
     from llvmlite import binding
 
     cpu = "".join(c if c.isalnum() or c in "-_" else "_" for c in binding.get_host_cpu_name())
-    return f"src-{source_digest()}-{cpu}"
+    return f"src-{source_digest()}-{cpu}" + ("" if CONTRACT else "-nofma")
 
 
 def default_cache_dir() -> str:

@@ -4,7 +4,7 @@ Every solve of the engine is this loop over the kernels of :mod:`nlgs` (a sweep:
 slabs in parallel when ``n_dom`` > 1) with the accelerators as options of it:
 
 - ``omega`` (an argument of its own, None or a float): over-relaxation inside each local solve
-  (nlgs._update_diag). None compiles the plain sweep without it: a runtime test there made
+  (kinds/common.update_diag). None compiles the plain sweep without it: a runtime test there made
   every sweep 40 % slower;
 - ``schedule.momentum`` > 0: heavy-ball momentum with restart (:mod:`momentum`), after every
   sweep whose Quad measure did not rise;
@@ -27,11 +27,12 @@ always a sweep's output (impulses inside their cones), never an extrapolated or 
 import numpy as np
 
 from wallfriction.engine import anderson, momentum
+from wallfriction.engine.contacts import slab_bounds
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.nlgs import quad_measure, record, stop_test, sweep_serial, sweep_slabs
 from wallfriction.engine.state import Activity, Schedule
 
-NO_SLABS = np.zeros(3, np.int64)  # the bounds argument of a serial solve
+NO_SLABS = slab_bounds(1)  # the bounds argument of a serial solve
 
 
 def schedule(tol, max_sweeps, n_dom=1, momentum=0.0, anderson_depth=0, anderson_restart=2.0,

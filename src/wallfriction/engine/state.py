@@ -6,12 +6,12 @@ kernel's signature says what it touches in a few names instead of thirty positio
 fingerprint.py). The arrays are views of the Simulation's own (contacts.ContactSet, the body
 arrays), built anew for each solve: a kernel writes through them.
 
-- ``Contacts``: the step's active contacts, in kind order (contacts.py's module doc): counts
-  ``n_gg`` (grain-grain before it), ``n_static`` (grain-static before it, free walls after),
-  ``n``; bodies ``ci``, ``cj``; ``normal``, ``bias`` (gap term of the velocity law); diagonal
-  Delassus terms ``wn``, ``wt`` and their inverses; friction ``mu``; impulses ``P`` (global
-  frame, written by the solve); the free-wall contacts' local ``frame``, Delassus block ``W``
-  and its inverse ``Winv``.
+- ``Contacts``: the step's active contacts, in the order of the kind table (engine/kinds/):
+  kind q in [``start[q]``, ``start[q + 1]``), ``n`` in all; bodies ``ci``, ``cj``;
+  ``normal``, ``bias`` (gap term of the velocity law); diagonal Delassus terms ``wn``, ``wt``
+  and their inverses; friction ``mu``; impulses ``P`` (global frame, written by the solve);
+  the local ``frame``, full Delassus block ``W`` and its inverse ``Winv`` of the kinds that
+  need them (free walls).
 - ``Bodies``: what the impulses act on: grain velocities ``v``, ``w``, ``radius``, ``inv_m``,
   ``rot`` (r / I); the static bodies' velocities ``static_v`` (walls then planes); the free
   walls' ``wall_v`` and per-axis inverse masses ``wall_invm``; ``rotation`` (False when no
@@ -26,8 +26,8 @@ arrays), built anew for each solve: a kernel writes through them.
 
 from collections import namedtuple
 
-Contacts = namedtuple("Contacts", ["n_gg", "n_static", "n", "ci", "cj", "normal", "bias", "wn", "wt",
-                                   "inv_wn", "inv_wt", "mu", "P", "frame", "W", "Winv"])
+Contacts = namedtuple("Contacts", ["start", "n", "ci", "cj", "normal", "bias", "wn", "wt", "inv_wn",
+                                   "inv_wt", "mu", "P", "frame", "W", "Winv"])
 Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "wall_v", "wall_invm",
                                "rotation"])
 Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",

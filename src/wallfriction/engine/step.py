@@ -22,8 +22,9 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from numba import literal_unroll
 
-from wallfriction.engine import cells, contacts, nlgs, solver
+from wallfriction.engine import cells, contacts, kinds, nlgs, solver
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
 from wallfriction.engine.state import Bodies, Obstacles, Pairs
@@ -161,13 +162,12 @@ class Simulation:
         self.P_gw = np.zeros((0, 3))
         self.P_gp = np.zeros((0, 3))
         self.cs = contacts.ContactSet(1)
-        self.n_planes_end = 0
         self.wall_force = np.zeros((self.n_walls, 3))
         self.plane_force = np.zeros((self.n_planes, 3))
         self.history = np.zeros(0)
         self.n_rebuilds = 0
         self.last_dt = 0.0
-        self.slab_bounds = np.zeros(4 * self.settings.slabs + 3, np.int64)
+        self.slab_bounds = contacts.slab_bounds(self.settings.slabs)
 
     # -- stages ---------------------------------------------------------------------------
     def _place_spheres(self):
@@ -266,8 +266,8 @@ class Simulation:
         obstacles = Obstacles(self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall, self.wall_v,
                               self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v)
         step = (float(alert), float(h), float(st.theta))
-        cs.n_gg, self.n_planes_end, cs.n_static, cs.n = contacts.gather(
-            self.x, self.v, self.radius, pairs, obstacles, self.box, step, cs.geometry())
+        cs.n = contacts.gather(self.x, self.v, self.radius, pairs, obstacles, self.box, step,
+                               cs.geometry(), cs.start)
         self._partition()
         t2 = clock()
 
@@ -281,8 +281,7 @@ class Simulation:
 
         C, B = cs.contacts(), self.bodies()
         contacts.delassus(C, B, self.grain_friction, self.static_mu)
-        contacts.warm_start(C, cs.src, (self.P_gg, self.P_gw, self.P_gp), self.n_planes_end,
-                            st.warm_start and not cold)
+        contacts.warm_start(C, cs.src, self.stored_impulses(), st.warm_start and not cold)
         nlgs.apply_impulses(C, cs.impulse, B)
         ctx["seconds"] = {"pairs": t1 - t0, "gather": t2 - t1, "prepare": clock() - t2}
         return ctx
@@ -293,7 +292,7 @@ class Simulation:
         slabs never write to the same cache line (with the grains' own numbering, false
         sharing held two threads to 1.2x of one)."""
         n_dom = self.settings.slabs
-        self.slab_bounds = np.zeros(4 * n_dom + 3, np.int64)
+        self.slab_bounds = contacts.slab_bounds(n_dom)
         if n_dom <= 1 or self.n_grains == 0:
             return
         if self.box[0] > 0.0:
@@ -305,8 +304,8 @@ class Simulation:
         slab = np.clip(np.floor((self.x[:, 0] - origin) / length * n_dom), 0, n_dom - 1).astype(np.int64)
         # interface contacts of two boundaries share no grain when a slab spans 2 diameters
         split = length / n_dom > 4.0 * float(self.radius.max())
-        contacts.partition_domains((cs.n_gg, self.n_planes_end, cs.n_static), cs.geometry(), slab, self.x,
-                                   self.radius, (float(origin), float(length), int(n_dom), bool(split)),
+        contacts.partition_domains(cs.start, cs.geometry(), slab, self.x, self.radius,
+                                   (float(origin), float(length), int(n_dom), bool(split)),
                                    self.slab_bounds)
         self._slab_perm = np.argsort(slab, kind="stable")
         self._slab_rank = np.empty_like(self._slab_perm)
@@ -315,7 +314,7 @@ class Simulation:
     def sweep_order(self) -> np.ndarray:
         """The order in which a sweep visits the prepared contacts."""
         cs = self.cs
-        return nlgs.sweep_order(cs.n_gg, cs.n_static, cs.n, self.slab_bounds, self.settings.slabs)
+        return nlgs.sweep_order(cs.start, self.slab_bounds, self.settings.slabs)
 
     def bodies(self, perm=None) -> Bodies:
         """The solve's view of the bodies (engine/state.py); ``perm``: the grains renumbered
@@ -324,6 +323,10 @@ class Simulation:
         if perm is not None:
             v, w, radius, inv_m, rot = v[perm], w[perm], radius[perm], inv_m[perm], rot[perm]
         return Bodies(v, w, radius, inv_m, rot, self.static_v, self.wall_v, self.wall_invm, self.rotation)
+
+    def stored_impulses(self) -> tuple:
+        """The pair groups' stored impulses, in the order of kinds.GROUPS."""
+        return self.P_gg, self.P_gw, self.P_gp
 
     def solve(self, tol: float, max_sweeps: int, history=None):
         """NLGS sweeps on the prepared contacts (engine/solver.py). Returns (sweeps, quad)."""
@@ -334,7 +337,9 @@ class Simulation:
         if slabbed:  # the same arithmetic on the grains numbered slab by slab (see _partition)
             perm, rank = self._slab_perm, self._slab_rank
             cj = cs.cj[:n].copy()
-            cj[: cs.n_gg] = rank[cj[: cs.n_gg]]
+            for q in np.flatnonzero(kinds.SPLIT == kinds.PAIR):  # the kinds whose j is a grain
+                lo, hi = cs.start[q], cs.start[q + 1]
+                cj[lo:hi] = rank[cj[lo:hi]]
             C, B = cs.contacts(rank[cs.ci[:n]], cj), self.bodies(perm)
         else:
             C, B = cs.contacts(), self.bodies()
@@ -363,8 +368,11 @@ class Simulation:
         C = cs.contacts()
         residual, max_ov, mean_ov, loaded = nlgs.diagnose(C, self.bodies(), cs.gap)
         impulse_work = self.kinetic_energy() - ctx["ke_free"]
-        _body_forces(C, self.n_planes_end, self.n_walls, h, self.wall_force, self.plane_force)
-        contacts.store(C, cs.src, (self.P_gg, self.P_gw, self.P_gp), self.n_planes_end)
+        force = np.zeros((self.n_walls + self.n_planes, 3))
+        _body_forces(C, 1.0 / h, force)
+        self.wall_force[:] = force[: self.n_walls]
+        self.plane_force[:] = force[self.n_walls:]
+        contacts.store(C, cs.src, self.stored_impulses())
         t5 = clock()
 
         # theta-method positions; orientations are never integrated (spheres)
@@ -458,26 +466,27 @@ class Simulation:
     def contact_arrays(self) -> dict:
         """Views of the last step's active contacts (conventions of :mod:`contacts`).
 
-        ``i`` (grain), ``j`` (the other body: a grain index for ``k < n_gg``; for the other
-        contacts an index into the table of static bodies, walls first then planes, so
-        ``j < n_walls`` is wall ``j`` and ``j - n_walls`` is a plane), ``kind``
-        (KIND_GRAIN_GRAIN, KIND_STATIC, KIND_FREE_WALL), ``normal`` (unit, from ``j`` towards
-        ``i``), ``gap`` (at the start of the step, negative when overlapping), ``impulse``
-        (on ``i`` over the step, global frame: the mean force on ``i`` is ``impulse / h``),
-        and the kind boundaries ``n_gg`` (grain-grain before it), ``n_planes_end`` (planes in
-        ``[n_gg, n_planes_end)``), ``n_static`` (prescribed walls in ``[n_planes_end,
-        n_static)``, free walls after it). The arrays are views: copy them to keep them
-        past the next step.
+        ``i`` (grain), ``j`` (the other body: a grain index for grain-grain contacts; for the
+        other contacts an index into the table of static bodies, walls first then planes, so
+        ``j < n_walls`` is wall ``j`` and ``j - n_walls`` is a plane), ``kind`` (the position
+        in kinds.KINDS; ``kind_names`` names them), ``normal`` (unit, from ``j`` towards ``i``),
+        ``gap`` (at the start of the step, negative when overlapping), ``impulse`` (on ``i``
+        over the step, global frame: the mean force on ``i`` is ``impulse / h``), the kind
+        ranges ``kind_start`` (kind q in ``[kind_start[q], kind_start[q + 1])``) and, by name,
+        the ends ``n_gg`` (grain-grain before it), ``n_planes_end`` (planes in ``[n_gg,
+        n_planes_end)``), ``n_static`` (prescribed walls in ``[n_planes_end, n_static)``, free
+        walls after it). The arrays are views: copy them to keep them past the next step.
         """
         cs = self.cs
         n = cs.n
-        kind = np.full(n, contacts.KIND_GRAIN_GRAIN, np.int8)
-        kind[cs.n_gg : cs.n_static] = contacts.KIND_STATIC
-        kind[cs.n_static : n] = contacts.KIND_FREE_WALL
+        start = cs.start.copy()
+        kind = np.repeat(np.arange(kinds.N_KINDS, dtype=np.int8), np.diff(start))
         return {
-            "i": cs.ci[:n], "j": cs.cj[:n], "kind": kind, "normal": cs.normal[:n],
-            "gap": cs.gap[:n], "impulse": cs.impulse[:n], "n_gg": cs.n_gg,
-            "n_planes_end": self.n_planes_end, "n_static": cs.n_static,
+            "i": cs.ci[:n], "j": cs.cj[:n], "kind": kind, "kind_names": kinds.NAMES,
+            "kind_start": start, "normal": cs.normal[:n], "gap": cs.gap[:n],
+            "impulse": cs.impulse[:n], "n_gg": cs.kind_range("grain-grain")[1],
+            "n_planes_end": cs.kind_range("grain-plane")[1],
+            "n_static": cs.kind_range("grain-wall")[1],
         }
 
 
@@ -523,18 +532,10 @@ def _wrap(x, box):
 
 
 @kernel
-def _body_forces(C, n_planes_end, n_walls, h, wall_force, plane_force):
-    """Force exerted by the grains on each wall and plane over the step (-sum P / h)."""
-    n_gg, n, cj, P = C.n_gg, C.n, C.cj, C.P
-    wall_force[:] = 0.0
-    plane_force[:] = 0.0
-    inv_h = 1.0 / h
-    for k in range(n_gg, n):
-        j = cj[k]
-        if n_gg <= k < n_planes_end:
-            q = j - n_walls
-            for a in range(3):
-                plane_force[q, a] -= P[k, a] * inv_h
-        else:
-            for a in range(3):
-                wall_force[j, a] -= P[k, a] * inv_h
+def _body_forces(C, inv_h, F):
+    """Force exerted by the grains on each wall and plane over the step (-sum P / h), into
+    ``F`` (one row per body of the static table, walls then planes), kind by kind."""
+    q = 0
+    for kind_force in literal_unroll(kinds.FORCE):
+        kind_force(C.start[q], C.start[q + 1], C, inv_h, F)
+        q += 1
