@@ -10,7 +10,8 @@ from wallfriction.scenes.builders import lattice_grains
 
 
 def _cluster_scene(friction=0.4):
-    """Grains on a floor plane and a prescribed wall, under a wall free along z (and x)."""
+    """Grains on a floor plane and a prescribed wall, under a wall free along z (and x) with a
+    flat face: every contact kind."""
     pos, radii = lattice_grains([0.6, 0.6, 0.7], [3, 3, 2], 1.02, 0.9, 1.0, jitter=0.01, seed=3)
     rng = np.random.default_rng(4)
     vel = rng.normal(scale=0.3, size=pos.shape)
@@ -21,7 +22,9 @@ def _cluster_scene(friction=0.4):
                     mass=3.0)
     side = RigidWall("side", [[-0.36, 0.6, 0.7]], 0.5, friction,  # touches the grain at (0.6, 0.6, 0.7)
                      motion=(AxisMotion("prescribed", 0.3), AxisMotion(), AxisMotion()))
-    return Scene(grains, planes=[Plane([0, 0, 0.2], [0, 0, 1], friction, "floor")],
+    # the top wall's flat face just above the upper grains (the wall-plane kind)
+    face = Plane([0, 0, 2.2], [0, 0, -1], friction, "face", wall="top")
+    return Scene(grains, planes=[Plane([0, 0, 0.2], [0, 0, 1], friction, "floor"), face],
                  walls=[top, side], grain_friction=friction)
 
 

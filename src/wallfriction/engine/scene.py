@@ -97,6 +97,11 @@ class Plane:
     ``velocity`` is prescribed (default at rest), like a rigid wall's prescribed axes: a
     velocity in the plane is a conveyor belt (the plane stays where it is and drags the grains
     touching it), a normal component moves the plane (a piston). Planes do not rotate.
+
+    ``wall``: the name of a :class:`RigidWall` the plane is a face of (default none). The plane
+    then moves with that wall and its contacts act on it: a wall free along the plane's normal
+    makes a lid that the grains push (the moving plane of docs/engine.md). Its velocity is the
+    wall's (``velocity`` must be left at zero) and its friction must be the wall's.
     """
 
     point: np.ndarray
@@ -104,9 +109,13 @@ class Plane:
     friction: float
     name: str = "plane"
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    wall: str | None = None
 
     def __post_init__(self):
         self.velocity = _vec3(self.velocity, f"plane {self.name!r} velocity")
+        if self.wall is not None and np.any(self.velocity != 0.0):
+            raise SceneError(f"plane {self.name!r}: a face of wall {self.wall!r} moves with it; "
+                             "give the wall's motion, not the plane's velocity")
         self.point = _vec3(self.point, f"plane {self.name!r} point")
         normal = _vec3(self.normal, f"plane {self.name!r} normal")
         length = float(np.linalg.norm(normal))
@@ -224,6 +233,15 @@ class Scene:
         for name in names:
             if names.count(name) > 1:
                 raise SceneError(f"name {name!r} is used by more than one plane or wall")
+        walls = {w.name: w for w in self.walls}
+        for plane in self.planes:
+            if plane.wall is None:
+                continue
+            if plane.wall not in walls:
+                raise SceneError(f"plane {plane.name!r}: no wall called {plane.wall!r}")
+            if plane.friction != walls[plane.wall].friction:
+                raise SceneError(f"plane {plane.name!r}: friction {plane.friction} differs from its wall "
+                                 f"{plane.wall!r}'s ({walls[plane.wall].friction}); a face has the wall's")
         self._check_geometry()
 
     # -- checks -----------------------------------------------------------------------------

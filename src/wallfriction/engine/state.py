@@ -42,6 +42,6 @@ Geometry = namedtuple("Geometry", ["ci", "cj", "src", "normal", "gap", "bias"])
 # sphere (grain, sphere), grain-plane (grain, plane)
 Pairs = namedtuple("Pairs", ["gg_a", "gg_b", "gw_g", "gw_s", "gp_g", "gp_p"])
 # what the grains meet besides each other: the walls' spheres (placed), the walls' velocities
-# and freedom, the planes
+# and freedom, the planes (and the wall each is a face of, -1: none)
 Obstacles = namedtuple("Obstacles", ["ws_pos", "ws_r", "ws_wall", "wall_v", "wall_is_free", "n_walls",
-                                     "pl_pt", "pl_n", "pl_v"])
+                                     "pl_pt", "pl_n", "pl_v", "pl_wall"])

@@ -141,6 +141,9 @@ class Simulation:
         self.pl_pt0 = np.array([p.point for p in scene.planes]).reshape(-1, 3)
         self.pl_n = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
         self.pl_v = np.array([p.velocity for p in scene.planes]).reshape(-1, 3)
+        # the wall each plane is a face of (-1: none); such a plane moves with its wall
+        self.pl_wall = np.array([self.wall_names.index(p.wall) if p.wall is not None else -1
+                                 for p in scene.planes], np.int64)
         self.plane_disp = np.zeros((self.n_planes, 3))  # displacement of each plane since t = 0
         self.pl_pt = self.pl_pt0.copy()
         self._plane_disp_ref = np.zeros(self.n_planes)  # normal displacement at the last rebuild
@@ -264,7 +267,8 @@ class Simulation:
         cs = self.cs
         pairs = Pairs(self.gg_a, self.gg_b, self.gw_g, self.gw_s, self.gp_g, self.gp_p)
         obstacles = Obstacles(self.sph_pos[self.n_grains:], self.ws_r, self.ws_wall, self.wall_v,
-                              self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v)
+                              self.wall_is_free, self.n_walls, self.pl_pt, self.pl_n, self.pl_v,
+                              self.pl_wall)
         step = (float(alert), float(h), float(st.theta))
         cs.n = contacts.gather(self.x, self.v, self.radius, pairs, obstacles, self.box, step,
                                cs.geometry(), cs.start)
@@ -380,6 +384,8 @@ class Simulation:
         self.wall_disp += h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
         if self.n_planes:
             self.plane_disp += h * self.pl_v
+            faces = self.pl_wall >= 0
+            self.plane_disp[faces] = self.wall_disp[self.pl_wall[faces]]
             self.pl_pt = self.pl_pt0 + self.plane_disp
         _wrap(self.x, self.box)
         self.time += h

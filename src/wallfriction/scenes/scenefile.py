@@ -63,8 +63,8 @@ def _build(data):
         grains=_grains(data["grains"]),
         gravity=data.get("gravity", [0.0, 0.0, -1.0]),
         periodic=periodic,
-        planes=[Plane(p["point"], p["normal"], p["friction"], p["name"], p.get("velocity", [0.0, 0.0, 0.0]))
-                for p in data.get("planes", [])],
+        planes=[Plane(p["point"], p["normal"], p["friction"], p["name"], p.get("velocity", [0.0, 0.0, 0.0]),
+                      p.get("wall")) for p in data.get("planes", [])],
         walls=[_wall(w, periodic) for w in data.get("walls", [])],
         grain_friction=data.get("grain_friction", 0.5),
     )

@@ -31,7 +31,7 @@ from types import ModuleType
 import numpy as np
 from numba.core.errors import NumbaExperimentalFeatureWarning
 
-from wallfriction.engine.kinds import free_wall, grain_grain, grain_plane, grain_wall, static_body
+from wallfriction.engine.kinds import free_wall, grain_grain, grain_plane, grain_wall, static_body, wall_plane
 
 # literal_unroll types a tuple of kernels as first-class functions, which numba calls
 # experimental; here it only picks, per contact range, which compiled kernel runs
@@ -56,6 +56,7 @@ KINDS = (
     Kind("grain-plane", "gp", grain_plane.gather, static_body, ONE),
     Kind("grain-wall", "gw", grain_wall.gather_prescribed, static_body, ONE),
     Kind("grain-free-wall", "gw", grain_wall.gather_free, free_wall, SERIAL),
+    Kind("grain-wall-plane", "gp", wall_plane.gather, free_wall, SERIAL),
 )
 
 N_KINDS = len(KINDS)

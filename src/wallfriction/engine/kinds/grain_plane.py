@@ -1,6 +1,7 @@
 """Grain-plane contacts (a flat sidewall or floor), from the ``gp`` pairs: the gap is the
 centre's distance to the plane less the radius, the normal the plane's. The plane's motion is
-prescribed (kinds/static_body.py); it is body ``n_walls + q`` of the static table.
+prescribed (kinds/static_body.py); it is body ``n_walls + q`` of the static table. A plane that
+is a face of a wall is the wall-plane kind's (kinds/wall_plane.py).
 """
 
 from wallfriction.engine.jit import kernel
@@ -13,10 +14,13 @@ def gather(x, v, radius, pairs, obstacles, box, step, out, k):
     returns the next free index."""
     gp_g, gp_p = pairs.gp_g, pairs.gp_p
     n_walls, pl_pt, pl_n, pl_v = obstacles.n_walls, obstacles.pl_pt, obstacles.pl_n, obstacles.pl_v
+    pl_wall = obstacles.pl_wall
     alert = step[0]
     for p in range(gp_g.shape[0]):
-        i = gp_g[p]
         q = gp_p[p]
+        if pl_wall[q] >= 0:
+            continue  # a face of a wall: kinds/wall_plane.py
+        i = gp_g[p]
         nx, ny, nz = pl_n[q, 0], pl_n[q, 1], pl_n[q, 2]
         gap = (
             (x[i, 0] - pl_pt[q, 0]) * nx + (x[i, 1] - pl_pt[q, 1]) * ny + (x[i, 2] - pl_pt[q, 2]) * nz
