@@ -16,10 +16,10 @@ sums each kind, then adds the kinds) rounds the measure differently and nothing 
 
     python benchmarks/fingerprint.py [--n 400] [--steps 60] [--scene-steps 150] > digests.json
 
-The last line printed is one JSON object {run: digest}; compare two with `diff`. With
-``WALLFRICTION_FMA=0`` in the environment of both runs (engine/jit.py) the engine compiles
-without FMA contraction, whose rounding depends on the control flow around an expression:
-a refactor that keeps the arithmetic then gives the same digests.
+The last line printed is one JSON object {run: digest}; compare two with `diff`. The engine
+compiles without FMA contraction (engine/jit.py), so a refactor that keeps the arithmetic
+gives the same digests; to compare with a commit before 2026-12-17, remove ``"contract"``
+from that commit's FASTMATH_FLAGS first.
 """
 
 from __future__ import annotations

@@ -11,13 +11,15 @@ So the kernels are cached in a subfolder named after a hash of the
 package's sources and the host CPU's name (:func:`cache_key`): any edit of the package starts
 a fresh cache, and nodes of different CPU types never share one.
 
-Contraction (``contract``: a * b + c fused into one FMA) is the one flag that lets LLVM round
-differently for the same source: which product of ``a * b - c * d`` it fuses depends on the
-control flow around it, so moving an expression into another function or branch can change
-the last bit (the contact-kind table did, docs/engine.md). ``WALLFRICTION_FMA=0`` compiles
-without it, into a cache folder of its own: the arithmetic is then the source's, operation by
-operation, and a refactor that keeps the arithmetic gives the same bits before and after
-(benchmarks/fingerprint.py's check). Production keeps it on (faster: benchmarks/solver.py).
+No ``contract`` (a * b + c fused into one FMA): with it, LLVM's choice of which product of
+``a * b - c * d`` to fuse follows the control flow around the expression, so the same source
+rounded differently (1) when a kind's code moved into a module of its own (the contact-kind
+table, docs/notes/2026-12-17-kinds-table.md) and (2) between a process that compiled the
+kernels and one that loaded them from the cache: a run resumed from its checkpoint in a new
+process then left the uninterrupted one (tests/test_workflow.py's SIGTERM tests). Without it
+the arithmetic is the source's, operation by operation, in every process, and a refactor that
+keeps the arithmetic keeps the bits (benchmarks/fingerprint.py). The cost was not measurable:
+benchmarks/paper_cost.py at N = 10000, 40.3 CPU s per d without against 39.5-42.2 with.
 
 A second trap (numba issue 8578, open): a cached serial kernel that calls a parallel one (the
 solve loop calling nlgs.sweep_slabs or momentum.extrapolate) does not start numba's thread pool
@@ -41,8 +43,7 @@ except ImportError:  # not POSIX: no lock, compile_once only checks its flag
 import numba
 from numba import njit
 
-CONTRACT = os.environ.get("WALLFRICTION_FMA", "1") != "0"
-FASTMATH_FLAGS = {"nsz", "arcp", "afn"} | ({"contract"} if CONTRACT else set())
+FASTMATH_FLAGS = {"nsz", "arcp", "afn"}
 CACHE = os.environ.get("WALLFRICTION_NUMBA_CACHE", "1") != "0"
 
 
@@ -63,7 +64,7 @@ def cache_key() -> str:
     from llvmlite import binding
 
     cpu = "".join(c if c.isalnum() or c in "-_" else "_" for c in binding.get_host_cpu_name())
-    return f"src-{source_digest()}-{cpu}" + ("" if CONTRACT else "-nofma")
+    return f"src-{source_digest()}-{cpu}"
 
 
 def default_cache_dir() -> str:
