@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -37,6 +39,9 @@ def lattice_grains(origin, counts, spacing, dmin, dmax, jitter=0.0, seed=0):
     return pos, radii
 
 
+MAX_LAYER_SPHERES = 1_000_000
+
+
 def sphere_layer(origin, size, diameter, kind="random", spacing=None, z_jitter=0.0, seed=0,
                  periodic=(0.0, 0.0), hole=None, min_distance=None, fill_attempts=300):
     """Centres and radii of one layer of spheres of ``diameter`` in the plane z = origin[2].
@@ -55,6 +60,14 @@ def sphere_layer(origin, size, diameter, kind="random", spacing=None, z_jitter=0
     lx, ly = (float(c) for c in size)
     rng = np.random.default_rng(seed)
     r = 0.5 * float(diameter)
+    # one sphere per pitch^2 (grid) or per dmin^2 at most (random): refuse a layer too large to
+    # build before building it (a diameter of 1e-308 asked for 1e617 spheres)
+    cell = float(spacing or diameter) if kind == "grid" else (
+        0.6 * float(diameter) if min_distance is None else float(min_distance))
+    estimate = (lx / cell) * (ly / cell) if cell > 0.0 else math.inf
+    if not estimate <= MAX_LAYER_SPHERES:
+        raise ValueError(f"a {kind} layer of {lx:g} x {ly:g} at a spacing of {cell:g} would hold about "
+                         f"{estimate:.3g} spheres, more than {MAX_LAYER_SPHERES}")
     if kind == "grid":
         pitch = float(spacing or diameter)
         nx, ny = max(1, int(round(lx / pitch))), max(1, int(round(ly / pitch)))
