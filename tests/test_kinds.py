@@ -79,3 +79,4 @@ def test_a_face_must_name_its_wall_and_share_its_friction(change, message):
                     motion=(AxisMotion("fixed"), AxisMotion("fixed"), AxisMotion("free")), mass=2.0)
     with pytest.raises(SceneError, match=message):
         Scene(Grains([[0.0, 0.0, 0.5]], 0.5), planes=[Plane(**face)], walls=[lid])
+

@@ -108,3 +108,12 @@ def test_scene_file_errors_are_one_line_naming_file_and_item(tmp_path, capsys, c
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err, err
     assert __import__("re").search(message, err), err
+
+
+def test_a_plane_normal_of_huge_components_is_unit_not_zero():
+    """The norm of [1e308, 1e308, 0] overflows to inf: dividing by it gave a zero normal, a
+    plane that touches nothing, accepted without a word (found by tests/test_fuzz.py)."""
+    plane = Plane([0, 0, 0], [1e308, 1e308, 0.0], 0.3)
+    assert np.allclose(plane.normal, [2**-0.5, 2**-0.5, 0.0], rtol=1e-15)
+    with pytest.raises(SceneError, match="normal must not be zero"):
+        Plane([0, 0, 0], [0.0, 0.0, 0.0], 0.3)

@@ -118,10 +118,11 @@ class Plane:
                              "give the wall's motion, not the plane's velocity")
         self.point = _vec3(self.point, f"plane {self.name!r} point")
         normal = _vec3(self.normal, f"plane {self.name!r} normal")
-        length = float(np.linalg.norm(normal))
-        if length == 0.0:
+        scale = float(np.abs(normal).max())
+        if scale == 0.0:
             raise SceneError(f"plane {self.name!r}: normal must not be zero")
-        self.normal = normal / length
+        normal = normal / scale  # first: the norm of a normal like [1e308, 1e308, 0] overflows
+        self.normal = normal / float(np.linalg.norm(normal))
         self.friction = _check_friction(self.friction, f"plane {self.name!r}")
 
 
