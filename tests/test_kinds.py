@@ -34,8 +34,11 @@ def test_a_lid_face_carries_the_weight_of_the_lid():
 
     At rest every contact is closed and sticks, and each step's solve meets tol (Quad, a
     relative velocity change): the impulses are then the static ones to about tol relative,
-    so the forces are compared at 10 tol. The lid stops within the alert distance above the
-    grain and overlaps it by at most what one step's velocity error closes (h v, v ~ tol)."""
+    so the forces are compared at 10 tol, and the lid's velocity is that relative error of the
+    velocity change of a step, tol g h = 1.7e-7, below the 1e-6 asked. A loaded contact's gap
+    closes within a step (the gap term) and an overlap is never pushed back, so the face sits
+    at the grain's top to the overlap of the impact: at most theta h v with v = sqrt(2 g 0.01)
+    = 0.14, 7e-5, inside the 1e-3 asked."""
     mass = 2.0
     sim = Simulation(_lid_scene(mass), SolverSettings())
     h = 1e-3

@@ -28,7 +28,8 @@ import math
 import numpy as np
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import apply_impulses, clip_to_cone
+from wallfriction.engine.kinds.common import clip_to_cone
+from wallfriction.engine.nlgs import apply_impulses
 
 STALL_SWEEPS = 30
 

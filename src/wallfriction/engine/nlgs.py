@@ -27,7 +27,6 @@ from numba import literal_unroll, prange
 
 from wallfriction.engine.jit import kernel, parallel_kernel
 from wallfriction.engine.kinds import APPLY, ONE, PAIR, SERIAL, SPLIT, SWEEP, VELOCITY
-from wallfriction.engine.kinds.common import clip_to_cone  # noqa: F401 (anderson's, the kinds')
 from wallfriction.engine.local_coulomb import project_cone
 
 QUAD_FLOOR = 1e-10  # velocity units: far below any physical velocity, in reduced units or SI
@@ -111,8 +110,6 @@ def sweep_slabs(C, B, omega, bounds, n_dom, sums, act):
 
 def sweep_order(start, bounds, n_dom):
     """The contact visiting order of one :func:`sweep_slabs` sweep (for tests)."""
-    from wallfriction.engine.kinds import SPLIT
-
     if n_dom <= 1:
         return np.arange(start[-1])
     parts = []
@@ -138,15 +135,6 @@ def apply_impulses(C, P, B):
     for kind_apply in literal_unroll(APPLY):
         kind_apply(C.start[q], C.start[q + 1], C, P, B)
         q += 1
-
-
-def contact_velocity(k, C, B):
-    """Relative velocity at contact k in global components, as its kind's sweep builds it
-    (for benchmarks and tests: it looks the kind up)."""
-    from wallfriction.engine import kinds
-
-    q = int(np.searchsorted(C.start, k, side="right")) - 1
-    return kinds.VELOCITY[q](k, C, B)
 
 
 @kernel

@@ -8,6 +8,7 @@ block (a body free along some axes) with local_coulomb.coulomb_general (kinds/fr
 
 import math
 
+from wallfriction.engine.cells import min_image
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.local_coulomb import coulomb_diag_vec
 
@@ -102,6 +103,34 @@ def clip_to_cone(rx, ry, rz, nx, ny, nz, mu):
         sc = lim / tt if tt > 0.0 else 0.0
         tx, ty, tz = sc * tx, sc * ty, sc * tz
     return rn * nx + tx, rn * ny + ty, rn * nz + tz, rn, tx, ty, tz
+
+
+@kernel
+def sphere_gap(x, i, centres, j, box, ri, rj):
+    """Gap between grain i (radius ``ri``) and the sphere ``centres[j]`` (radius ``rj``, minimum
+    image), with the distance and the separation vector from the sphere to the grain:
+    (gap, dist, dx, dy, dz)."""
+    dx = min_image(x[i, 0] - centres[j, 0], box[0])
+    dy = min_image(x[i, 1] - centres[j, 1], box[1])
+    dz = min_image(x[i, 2] - centres[j, 2], box[2])
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return dist - ri - rj, dist, dx, dy, dz
+
+
+@kernel
+def plane_gap(x, radius, i, pl_pt, pl_n, q):
+    """Gap between grain i and plane q, with the plane's normal: (gap, nx, ny, nz)."""
+    nx, ny, nz = pl_n[q, 0], pl_n[q, 1], pl_n[q, 2]
+    gap = (
+        (x[i, 0] - pl_pt[q, 0]) * nx + (x[i, 1] - pl_pt[q, 1]) * ny + (x[i, 2] - pl_pt[q, 2]) * nz
+    ) - radius[i]
+    return gap, nx, ny, nz
+
+
+@kernel
+def normal_speed(v, i, body_v, j, nx, ny, nz):
+    """u_n at the start of the step: grain i's velocity less body j's (``body_v[j]``), along n."""
+    return nx * (v[i, 0] - body_v[j, 0]) + ny * (v[i, 1] - body_v[j, 1]) + nz * (v[i, 2] - body_v[j, 2])
 
 
 @kernel

@@ -5,11 +5,16 @@ move and turn, so the Delassus block is diagonal in (n, t1, t2) with both grains
 the contact is split between slabs when its grains lie in two (kinds/__init__.py, PAIR).
 """
 
-import math
-
-from wallfriction.engine.cells import min_image
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import add_contact, mark, push_grain, skipped, update_diag
+from wallfriction.engine.kinds.common import (
+    add_contact,
+    mark,
+    normal_speed,
+    push_grain,
+    skipped,
+    sphere_gap,
+    update_diag,
+)
 
 
 @kernel
@@ -21,15 +26,11 @@ def gather(x, v, radius, pairs, obstacles, box, step, out, k):
     for p in range(gg_a.shape[0]):
         i = gg_b[p]  # normal from a to b: b is the contact's grain i
         j = gg_a[p]
-        dx = min_image(x[i, 0] - x[j, 0], box[0])
-        dy = min_image(x[i, 1] - x[j, 1], box[1])
-        dz = min_image(x[i, 2] - x[j, 2], box[2])
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        gap = dist - radius[i] - radius[j]
+        gap, dist, dx, dy, dz = sphere_gap(x, i, x, j, box, radius[i], radius[j])
         if gap < alert:
             inv = 1.0 / dist
             nx, ny, nz = dx * inv, dy * inv, dz * inv
-            un0 = nx * (v[i, 0] - v[j, 0]) + ny * (v[i, 1] - v[j, 1]) + nz * (v[i, 2] - v[j, 2])
+            un0 = normal_speed(v, i, v, j, nx, ny, nz)
             add_contact(out, k, (i, j, p), (nx, ny, nz), gap, un0, step)
             k += 1
     return k

@@ -5,7 +5,7 @@ is a face of a wall is the wall-plane kind's (kinds/wall_plane.py).
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import add_contact
+from wallfriction.engine.kinds.common import add_contact, normal_speed, plane_gap
 
 
 @kernel
@@ -21,12 +21,9 @@ def gather(x, v, radius, pairs, obstacles, box, step, out, k):
         if pl_wall[q] >= 0:
             continue  # a face of a wall: kinds/wall_plane.py
         i = gp_g[p]
-        nx, ny, nz = pl_n[q, 0], pl_n[q, 1], pl_n[q, 2]
-        gap = (
-            (x[i, 0] - pl_pt[q, 0]) * nx + (x[i, 1] - pl_pt[q, 1]) * ny + (x[i, 2] - pl_pt[q, 2]) * nz
-        ) - radius[i]
+        gap, nx, ny, nz = plane_gap(x, radius, i, pl_pt, pl_n, q)
         if gap < alert:
-            un0 = nx * (v[i, 0] - pl_v[q, 0]) + ny * (v[i, 1] - pl_v[q, 1]) + nz * (v[i, 2] - pl_v[q, 2])
+            un0 = normal_speed(v, i, pl_v, q, nx, ny, nz)
             add_contact(out, k, (i, n_walls + q, p), (nx, ny, nz), gap, un0, step)
             k += 1
     return k

@@ -5,11 +5,8 @@ pairs. Two kinds read these pairs: the walls whose motion is prescribed on every
 table (walls come first).
 """
 
-import math
-
-from wallfriction.engine.cells import min_image
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import add_contact
+from wallfriction.engine.kinds.common import add_contact, normal_speed, sphere_gap
 
 
 @kernel
@@ -36,19 +33,11 @@ def _gather(x, v, radius, pairs, obstacles, box, step, out, k, free):
         if wall_is_free[wl] != free:
             continue
         i = gw_g[p]
-        dx = min_image(x[i, 0] - ws_pos[s, 0], box[0])
-        dy = min_image(x[i, 1] - ws_pos[s, 1], box[1])
-        dz = min_image(x[i, 2] - ws_pos[s, 2], box[2])
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        gap = dist - radius[i] - ws_r[s]
+        gap, dist, dx, dy, dz = sphere_gap(x, i, ws_pos, s, box, radius[i], ws_r[s])
         if gap < alert:
             inv = 1.0 / dist
             nx, ny, nz = dx * inv, dy * inv, dz * inv
-            un0 = (
-                nx * (v[i, 0] - wall_v[wl, 0])
-                + ny * (v[i, 1] - wall_v[wl, 1])
-                + nz * (v[i, 2] - wall_v[wl, 2])
-            )
+            un0 = normal_speed(v, i, wall_v, wl, nx, ny, nz)
             add_contact(out, k, (i, wl, p), (nx, ny, nz), gap, un0, step)
             k += 1
     return k

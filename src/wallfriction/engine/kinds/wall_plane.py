@@ -8,7 +8,7 @@ to the wall's).
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import add_contact
+from wallfriction.engine.kinds.common import add_contact, normal_speed, plane_gap
 
 
 @kernel
@@ -23,13 +23,9 @@ def gather(x, v, radius, pairs, obstacles, box, step, out, k):
         if wl < 0:
             continue
         i = gp_g[p]
-        nx, ny, nz = pl_n[q, 0], pl_n[q, 1], pl_n[q, 2]
-        gap = (
-            (x[i, 0] - pl_pt[q, 0]) * nx + (x[i, 1] - pl_pt[q, 1]) * ny + (x[i, 2] - pl_pt[q, 2]) * nz
-        ) - radius[i]
+        gap, nx, ny, nz = plane_gap(x, radius, i, pl_pt, pl_n, q)
         if gap < alert:
-            un0 = (nx * (v[i, 0] - wall_v[wl, 0]) + ny * (v[i, 1] - wall_v[wl, 1])
-                   + nz * (v[i, 2] - wall_v[wl, 2]))
+            un0 = normal_speed(v, i, wall_v, wl, nx, ny, nz)
             add_contact(out, k, (i, wl, p), (nx, ny, nz), gap, un0, step)
             k += 1
     return k
