@@ -113,3 +113,44 @@ def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packin
     np.testing.assert_allclose(np.asarray(state["top_positions"])[:, 2], top, rtol=0, atol=1e-12)
     bottom_x = (np.asarray(packing["bottom_positions"])[:, 0] + direct.wall_disp[0, 0]) % 20.0
     np.testing.assert_allclose(np.asarray(state["bottom_positions"])[:, 0], bottom_x, atol=1e-9)
+
+
+def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_path):
+    """state_from_checkpoint: a study starts from a running case's state without rerunning it.
+    The state is that of the run at its checkpoint's step (bit for bit), the file says whether
+    the warm-up had met its test, and a checkpoint of other settings is refused."""
+    from wallfriction.io.packing import read_packing
+    from wallfriction.settings import spec_digest
+    from wallfriction.simulate import build_case, run_case, state_from_checkpoint
+
+    spec = _spec(steady_velocity_tol=1e9, steady_top_tol=1e9)  # steady after 100 steps (0.5 d)
+    quiet = lambda *_: None  # noqa: E731
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet,
+                    stop_after_steps=130) is None
+    out = state_from_checkpoint(ckpt, packing, tmp_path / "state.nc", log=quiet)
+    direct = build_case(spec, packing)
+    for _ in range(130):
+        direct.step(spec.dt)
+    state = read_packing(out)
+    np.testing.assert_array_equal(build_case(spec, state).x, direct.x % np.array([20.0, np.inf, np.inf]))
+    np.testing.assert_array_equal(state["velocities"], direct.v)
+    with xr.open_dataset(out, engine="netcdf4") as ds:
+        assert ds.attrs["warmup_steady"] == 1 and ds.attrs["steps_done"] == 130
+        assert ds.attrs["displacement"] == pytest.approx(130 * 5e-3)
+    assert ckpt.exists()  # the run's own checkpoint is left as it was
+    with pytest.raises(ValueError, match="other settings"):
+        state_from_checkpoint(ckpt, packing, tmp_path / "x.nc", log=quiet,
+                              spec={**spec.__dict__, "tol": 1e-4})
+    # a checkpoint written before checkpoints held their spec, by a version without one of
+    # today's options: its digest is that of the spec as the run was given it
+    with np.load(ckpt) as d:
+        arrays = {k: d[k] for k in d.files if k != "spec"}
+    given = {k: v for k, v in spec.__dict__.items() if k != "active_scale"}
+    arrays["digest"] = np.array(spec_digest(given))
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    with pytest.raises(ValueError, match="does not hold"):
+        state_from_checkpoint(old, packing, tmp_path / "y.nc", log=quiet)
+    state_from_checkpoint(old, packing, tmp_path / "y.nc", spec=given, log=quiet)
+    np.testing.assert_array_equal(read_packing(tmp_path / "y.nc")["positions"], state["positions"])

@@ -123,16 +123,28 @@ def _prepare(args) -> int:
 def _simulate(args) -> int:
     import xarray as xr
 
-    from wallfriction.simulate import CaseSpec, run_case
+    from wallfriction.simulate import RUN_OPTIONS, CaseSpec, run_case
 
     spec = json.loads(args.spec)
-    options = {k: spec.pop(k) for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
-               if k in spec}
+    options = {k: spec.pop(k) for k in RUN_OPTIONS if k in spec}
     case = CaseSpec(**spec)
     with xr.open_dataset(args.packing, engine="netcdf4") as ds:
         packing = {k: ds[k].values for k in ds.data_vars}
     run_case(case, packing, args.output, checkpoint=args.checkpoint, log=_log,
              provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
+    return 0
+
+
+def _state_from_checkpoint(args) -> int:
+    import xarray as xr
+
+    from wallfriction.simulate import state_from_checkpoint
+
+    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
+        packing = {k: ds[k].values for k in ds.data_vars}
+    state_from_checkpoint(args.checkpoint, packing, args.output,
+                          spec=json.loads(args.spec) if args.spec else None, log=_log,
+                          provenance={"packing": str(args.packing)})
     return 0
 
 
@@ -461,6 +473,14 @@ def main(argv=None) -> int:
     p.add_argument("--final-state", help="also write the end state as a packing file (to start "
                    "other runs from this sheared state)")
     p.set_defaults(func=_simulate)
+    p = sub.add_parser("state-from-checkpoint", help="a running case's checkpointed state as a "
+                       "packing file (to start other runs, or the LAMMPS reference, from it)")
+    p.add_argument("--spec", help="JSON: the case's spec as given to simulate (only for checkpoints "
+                   "written before 2026-12-17, which do not hold it)")
+    p.add_argument("--packing", required=True, help="the packing the case started from")
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_state_from_checkpoint)
     p = sub.add_parser("reduce", help="profiles along z of one case")
     p.add_argument("--spec", default="{}", help="JSON: width, n_blocks, pdf_heights, pdf_width")
     p.add_argument("--raw", required=True)

@@ -174,6 +174,11 @@ def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_disp
     return dt, round(warmup_displacement / disp), n_samples * every, every
 
 
+def spec_digest(fields: dict) -> str:
+    """What a checkpoint is keyed by: a case's fields, every one (a new option changes it)."""
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
+
+
 class _CaseMethods:
     def __post_init__(self):
         _check_all(self, _CASE_CHECKS)
@@ -206,7 +211,7 @@ class _CaseMethods:
         return SolverSettings(**{k: getattr(self, k) for k in CASE_SOLVER_KEYS})
 
     def digest(self) -> str:
-        return hashlib.sha256(json.dumps(self.__dict__, sort_keys=True).encode()).hexdigest()[:16]
+        return spec_digest(self.__dict__)
 
 
 CaseSpec = dataclasses.make_dataclass(

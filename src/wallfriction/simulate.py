@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+import tempfile
 import time
 from pathlib import Path
 
@@ -41,8 +43,11 @@ from wallfriction.io.packing import write_packing
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
-from wallfriction.settings import CaseSpec
+from wallfriction.settings import CaseSpec, spec_digest
 from wallfriction.steadiness import SteadinessTest
+
+# keys of a simulate job's spec that are run_case's options, not part of the case (its digest)
+RUN_OPTIONS = ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
 
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
@@ -252,6 +257,55 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     return out
 
 
+def state_from_checkpoint(checkpoint, packing, out, spec: dict | None = None,
+                          provenance: dict | None = None, log=print) -> Path:
+    """Write the state held in a case's checkpoint as a packing file, so that other runs (a
+    study's settings, the LAMMPS reference) start from a state that case has already sheared
+    into, without running it again. ``spec``: the case's spec as the run was given it (needed
+    only for checkpoints written before 2026-12-17, which do not hold it). A checkpoint of
+    other settings is refused; one whose warm-up has not met the steadiness test is written
+    with ``warmup_steady`` 0 and a warning."""
+    ckpt, out = Path(checkpoint), Path(out)
+    if not ckpt.exists():
+        raise FileNotFoundError(f"{ckpt}: no such checkpoint")
+    with np.load(ckpt) as d:
+        held, stored = str(d["digest"]), (str(d["spec"]) if "spec" in d.files else None)
+    if spec is None:
+        if stored is None:
+            raise ValueError(f"{ckpt} does not hold its case's spec: give it (--spec)")
+        spec = json.loads(stored)
+    spec = {k: v for k, v in spec.items() if k not in RUN_OPTIONS}
+    case = CaseSpec(**spec)
+    # a run of an older version, with fewer options, has the digest of the spec it was given
+    # (the workflow gives every option of its version); the options added since are at their
+    # defaults, which keep the old behaviour
+    if held not in (case.digest(), spec_digest(spec)):
+        raise ValueError(f"{ckpt} is a checkpoint of other settings than the spec given for "
+                         f"{case.case}")
+    sim = build_case(case, packing)
+    # read a private copy: a checkpoint that fails to load is set aside as .corrupt, and this
+    # one may belong to a run still going
+    with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
+        copy = Path(tmp, ckpt.name)
+        shutil.copyfile(ckpt, copy)
+        rec = _resume(copy, case, sim, log, digest=held)
+    if rec is None:
+        raise ValueError(f"{ckpt} cannot be loaded into {case.case}")
+    disp = sim.steps_done * case.dt * case.V
+    steady = int(rec.warmup_steps >= 0 and rec.steady_met)
+    if not steady:
+        log(f"{case.case}: WARNING the checkpoint at {disp:.1f} d has not met the steadiness test")
+    attrs = dict(state_of=case.case, case_spec=json.dumps(case.__dict__), time=sim.time,
+                 displacement=disp, steps_done=sim.steps_done, checkpoint=str(ckpt),
+                 warmup_steady=steady,
+                 warmup_done_displacement=(rec.warmup_steps * case.dt * case.V
+                                           if rec.warmup_steps >= 0 else -1.0))
+    write_packing(shear_cell.packing_from_state(sim, packing), out,
+                  provenance_attrs(**attrs, **(provenance or {})))
+    log(f"{case.case}: state at {disp:.1f} d (step {sim.steps_done}) written to {out}")
+    return out
+
+
 def _new_records(spec: CaseSpec, sim: Simulation) -> Records:
     rec = Records()
     if spec.steady_window <= 0:
@@ -300,7 +354,8 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
     return out
 
 
-def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
+def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log, digest: str | None = None
+            ) -> Records | None:
     """Load a checkpoint into ``sim``; returns its records, or None (start from the packing)
     when it is for other settings or cannot be read (io/checkpoint.py: set aside as .corrupt)."""
     def load(d):
@@ -312,7 +367,7 @@ def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log) -> Records | None:
         sim.load_state_dict({k[6:]: v for k, v in d.items() if k.startswith("state_")})
         return rec
 
-    return read_checkpoint(ckpt, spec.digest(), spec.case, log, load)
+    return read_checkpoint(ckpt, digest or spec.digest(), spec.case, log, load)
 
 
 def potential_energy(sim: Simulation) -> float:
@@ -332,7 +387,8 @@ def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records,
                   parts_before=np.array(cost[2]))
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
-            np.savez(f, digest=np.array(spec.digest()), **arrays)
+            np.savez(f, digest=np.array(spec.digest()), spec=np.array(json.dumps(spec.__dict__)),
+                     **arrays)
 
 
 def drift(ds: xr.Dataset) -> dict:
