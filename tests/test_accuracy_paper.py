@@ -44,3 +44,46 @@ def test_noise_larger_than_the_target_widens_the_band():
 def test_phi_is_held_to_half_a_per_cent():
     assert ap.compare(_profile(scale_phi=1.004), _profile(), V=1.0, mu_pw=0.3)["phi_ok"]
     assert not ap.compare(_profile(scale_phi=1.01), _profile(), V=1.0, mu_pw=0.3)["phi_ok"]
+
+
+def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_path):
+    """accuracy-paper's table: a row for the reference, one per setting, and one per --also
+    profile (a paper run's production from the same state), each with its cost."""
+    import csv
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from wallfriction.cli import main
+
+    config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
+    acc = config["accuracy_paper"]
+    acc["cases"] = [{"V": 1, "M": 0.2, "mu_pw": 0.3}]
+    acc["settings"] = {"default": {"tol": 1.0e-3}}
+    group = "V1_M0.2_mu0.3_seed1"
+    for sub in ("raw", "prof"):
+        (tmp_path / sub / group).mkdir(parents=True)
+    # cost attributes as the two codes write them: 2 CPU s per d for the reference, and 400 CPU
+    # s over 20000 steps of 5e-3 d (4 CPU s per d) for the setting
+    xr.Dataset(attrs={"cpu_seconds_per_d": 2.0}).to_netcdf(tmp_path / "raw" / group / "lammps.nc")
+    xr.Dataset(attrs={"cpu_seconds": 400.0, "steps_timed": 20000, "dt": 5e-3}).to_netcdf(
+        tmp_path / "raw" / group / "default.nc")
+    _profile().to_netcdf(tmp_path / "prof" / group / "lammps.nc")
+    _profile(shift_vx=0.02).to_netcdf(tmp_path / "prof" / group / "default.nc")
+    # a reduced profile carries its raw file's attributes as run_*: 8 CPU s per d
+    paper = _profile(shift_vx=0.05)
+    paper.attrs.update(run_cpu_seconds=800.0, run_steps_timed=20000, run_dt=5e-3)
+    paper.to_netcdf(tmp_path / "paper.nc")
+    out = tmp_path / "table.csv"
+    assert main(["accuracy-paper", "--config", json.dumps(config), "--raw-dir", str(tmp_path / "raw"),
+                 "--profile-dir", str(tmp_path / "prof"), "-o", str(out), "--plot", str(tmp_path / "p.pdf"),
+                 "--also", f"{group}/paper_production={tmp_path / 'paper.nc'}"]) == 0
+    rows = {r["setting"]: r for r in csv.DictReader(out.open())}
+    assert list(rows) == ["lammps", "default", "paper_production"]
+    assert float(rows["lammps"]["cpu_s_per_d"]) == pytest.approx(2.0)
+    assert float(rows["default"]["cpu_s_per_d"]) == pytest.approx(4.0)
+    assert float(rows["paper_production"]["cpu_s_per_d"]) == pytest.approx(8.0)
+    assert float(rows["default"]["vx_max_diff"]) == pytest.approx(0.02, rel=1e-3)
+    assert float(rows["paper_production"]["vx_max_diff"]) == pytest.approx(0.05, rel=1e-3)
+    assert rows["default"]["vx_ok"] == "True" and rows["paper_production"]["vx_ok"] == "False"

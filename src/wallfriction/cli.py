@@ -378,6 +378,15 @@ def _accuracy_paper(args) -> int:
                              s["displacement_per_step"] / V, s["dt_max"]), "max_sweeps": s["max_sweeps"],
                          **ap.compare(prof, ref, V, mu_pw)})
             profiles[run["setting"]] = prof
+        for item in args.also or []:  # other project runs of this case from the same state
+            key, _, path = item.partition("=")
+            if key.split("/")[0] != group:
+                continue
+            prof = xr.load_dataset(path)
+            run_attrs = {k[4:]: v for k, v in prof.attrs.items() if k.startswith("run_")}
+            rows.append({"group": group, "setting": key.split("/", 1)[1], **ap.cost(run_attrs, V),
+                         **ap.compare(prof, ref, V, mu_pw)})
+            profiles[key.split("/", 1)[1]] = prof
         plots.append((group, profiles, ref, V, mu_pw))
     with atomic_path(args.output) as tmp:
         ap.table(rows, tmp)
@@ -539,6 +548,10 @@ def main(argv=None) -> int:
     p.add_argument("--profile-dir", required=True)
     p.add_argument("-o", "--output", required=True, help="CSV, one row per run")
     p.add_argument("--plot", required=True, help="PDF of the first case's profiles (the others beside it)")
+    p.add_argument("--also", action="append", metavar="GROUP/NAME=PROFILE",
+                   help="another run's profiles (reduce's output) compared with GROUP's reference, "
+                   "for example a paper run's production window from the state the study started "
+                   "from (repeatable)")
     p.set_defaults(func=_accuracy_paper)
 
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")
