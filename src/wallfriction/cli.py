@@ -136,13 +136,10 @@ def _simulate(args) -> int:
 
 
 def _state_from_checkpoint(args) -> int:
-    import xarray as xr
-
+    from wallfriction.io.packing import read_packing
     from wallfriction.simulate import state_from_checkpoint
 
-    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
-        packing = {k: ds[k].values for k in ds.data_vars}
-    state_from_checkpoint(args.checkpoint, packing, args.output,
+    state_from_checkpoint(args.checkpoint, read_packing(args.packing), args.output,
                           spec=json.loads(args.spec) if args.spec else None, log=_log,
                           provenance={"packing": str(args.packing)})
     return 0
@@ -380,13 +377,14 @@ def _accuracy_paper(args) -> int:
             profiles[run["setting"]] = prof
         for item in args.also or []:  # other project runs of this case from the same state
             key, _, path = item.partition("=")
-            if key.split("/")[0] != group:
+            also_group, _, name = key.partition("/")
+            if also_group != group:
                 continue
             prof = xr.load_dataset(path)
             run_attrs = {k[4:]: v for k, v in prof.attrs.items() if k.startswith("run_")}
-            rows.append({"group": group, "setting": key.split("/", 1)[1], **ap.cost(run_attrs, V),
+            rows.append({"group": group, "setting": name, **ap.cost(run_attrs, V),
                          **ap.compare(prof, ref, V, mu_pw)})
-            profiles[key.split("/", 1)[1]] = prof
+            profiles[name] = prof
         plots.append((group, profiles, ref, V, mu_pw))
     with atomic_path(args.output) as tmp:
         ap.table(rows, tmp)
