@@ -121,16 +121,13 @@ def _prepare(args) -> int:
 
 
 def _simulate(args) -> int:
-    import xarray as xr
-
+    from wallfriction.io.packing import read_packing
     from wallfriction.simulate import RUN_OPTIONS, CaseSpec, run_case
 
     spec = json.loads(args.spec)
     options = {k: spec.pop(k) for k in RUN_OPTIONS if k in spec}
     case = CaseSpec(**spec)
-    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
-        packing = {k: ds[k].values for k in ds.data_vars}
-    run_case(case, packing, args.output, checkpoint=args.checkpoint, log=_log,
+    run_case(case, read_packing(args.packing), args.output, checkpoint=args.checkpoint, log=_log,
              provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
     return 0
 
