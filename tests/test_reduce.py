@@ -147,3 +147,56 @@ def test_fit_recovers_known_parameters_within_its_interval():
     assert ci["A_ci95"][0] <= A <= ci["A_ci95"][1] and ci["B_ci95"][0] <= B <= ci["B_ci95"][1]
     # 240 residuals of sd 0.02: their rms has a relative sd of about 1/sqrt(480) = 4.6 %
     assert rms == pytest.approx(0.02, rel=0.2)
+
+
+def _side_ramp(n_samples=40, levels=(0.5, 0.1, 0.01), ramp=0.004, noise=0.002, seed=3):
+    """Grains on a sidewall in three slices (z = 1, 3, 5 d), ten per slice, with v_x at its
+    level plus seeded noise; the top slice's level ramps by ``ramp`` per sample."""
+    rng = np.random.default_rng(seed)
+    z = np.repeat([1.0, 3.0, 5.0], 10)
+    pos = np.zeros((n_samples, len(z), 3))
+    pos[:, :, 0] = np.arange(len(z)) * 1.5
+    pos[:, :, 1] = 0.5
+    pos[:, :, 2] = z
+    vel = np.zeros_like(pos)
+    for k, level in enumerate(levels):
+        vel[:, 10 * k:10 * k + 10, 0] = level + noise * rng.standard_normal((n_samples, 10))
+    vel[:, 20:, 0] += ramp * np.arange(n_samples)[:, None]
+    point = pos[0].copy()
+    point[:, 1] = 0.0
+    force = np.tile([0.1, 1.0, 0.0], (len(z), 1))
+    side = [(np.arange(len(z)), np.zeros(len(z), int), point, force)] * n_samples
+    return raw_dataset(pos, vel, np.full(len(z), 0.5), side=side)
+
+
+def test_production_trend_finds_a_ramp():
+    out = reduce_case(_side_ramp(), n_blocks=10, z_max=6.0)
+    k = {h: int(np.argmin(np.abs(out["z"].values - h))) for h in (1.0, 3.0, 5.0)}
+    # a straight line through the block means of an exact ramp has the ramp's slope: the change
+    # over the 40 sample intervals is 40 * 0.004, whatever the noise adds (its share: 0.002 /
+    # sqrt(4 samples x 10 grains) per block, 3e-4 in the change over the window)
+    assert out["vx_trend"].values[k[5.0]] == pytest.approx(40 * 0.004, abs=2e-3)
+    # the other slices are a constant plus independent noise: a trend within its own error
+    for h in (1.0, 3.0):
+        assert abs(out["vx_trend"].values[k[h]]) < 5.0 * out["vx_trend_err"].values[k[h]]
+    # Bonferroni over the 3 slices tested at 5 %, 8 degrees of freedom: Student's t at 0.99167
+    assert out.attrs["vx_trend_slices_tested"] == 3
+    assert out.attrs["vx_trend_threshold"] == pytest.approx(3.016, abs=1e-3)
+    assert 5.0 in out.attrs["vx_trend_flagged_z"]
+    assert out.attrs["vx_trend_relative_max"] == pytest.approx(0.16 / out["vx"].values[k[5.0]], rel=0.02)
+
+
+def test_trend_false_alarms_stay_at_the_stated_rate():
+    """2000 windows of 10 block means, 20 slices each, independent noise about a constant: the
+    share of windows with a flag is at most the alarm level (Bonferroni: 1 - (1 - 0.05 / 20)^20 =
+    4.9 %). Binomial spread over 2000 windows: 0.49 %, so 3.5-6.5 % holds it to three of those
+    both ways (below: a wrong degree of freedom or threshold would be too cautious)."""
+    from wallfriction.reduce.profiles import block_trend, trend_flags
+
+    rng = np.random.default_rng(11)
+    block_of = np.repeat(np.arange(10), 5)  # 50 samples, 10 blocks
+    alarms = 0
+    for _ in range(2000):
+        trend, err = block_trend(rng.standard_normal((10, 20)), block_of)
+        alarms += trend_flags(trend, err, np.ones(20, bool), 10)[1].any()
+    assert 0.035 < alarms / 2000 < 0.065

@@ -154,3 +154,42 @@ def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_p
         state_from_checkpoint(old, packing, tmp_path / "y.nc", log=quiet)
     state_from_checkpoint(old, packing, tmp_path / "y.nc", spec=given, log=quiet)
     np.testing.assert_array_equal(read_packing(tmp_path / "y.nc")["positions"], state["positions"])
+
+
+def test_production_trend_of_a_real_run_matches_a_naive_fit(packing, tmp_path):
+    """vx_trend through the real sampling code: a run from the unsheared packing (its flow
+    still starting, 8 samples), reduced in 4 blocks, against an obvious recomputation from the
+    raw records (each block's mean v_x of the grains touching a sidewall, by slice, and
+    scipy's linregress)."""
+    from scipy.stats import linregress
+
+    from wallfriction.reduce.profiles import reduce_case
+    from wallfriction.reduce.slabs import slice_edges
+    from wallfriction.simulate import run_case
+
+    spec = _spec(steady_window=0.0, warmup_displacement=0.1, production_displacement=1.0,
+                 sample_displacement=0.125)
+    raw = run_case(spec, packing, tmp_path / "t.nc", log=lambda *_: None)
+    with xr.open_dataset(raw, engine="netcdf4") as ds:
+        ds.load()
+    out = reduce_case(ds, n_blocks=4)
+    edges = slice_edges(float(ds["position"][:, :, 2].max()) + 1.0, 2.0)
+    S = ds.sizes["sample"]
+    assert S == 8
+    which = np.repeat(np.arange(S), ds["side_count"].values)
+    sums = np.zeros((4, len(edges) - 1))
+    counts = np.zeros_like(sums)
+    for s in range(S):
+        for g in np.unique(ds["side_grain"].values[which == s]):
+            k = np.searchsorted(edges, float(ds["position"][s, g, 2]), side="right") - 1
+            sums[s // 2, k] += float(ds["velocity"][s, g, 0])
+            counts[s // 2, k] += 1
+    t = np.array([0.5, 2.5, 4.5, 6.5])  # the blocks' mean sample index
+    checked = 0
+    for k in range(len(edges) - 1):
+        if (counts[:, k] > 0).all():
+            fit = linregress(t, sums[:, k] / counts[:, k])
+            assert out["vx_trend"].values[k] == pytest.approx(fit.slope * S, rel=1e-9, abs=1e-12)
+            assert out["vx_trend_err"].values[k] == pytest.approx(fit.stderr * S, rel=1e-9, abs=1e-12)
+            checked += 1
+    assert checked >= 2

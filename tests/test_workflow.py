@@ -377,8 +377,12 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
             top = z[np.isfinite(ds["vx"].values)].max()
             use = np.isfinite(mu) & (ds["n_side_contacts"].values >= fit["min_contacts"])
             use &= (z >= fit["wall_margin"]) & (z <= top - fit["wall_margin"])
+            flagged = [float(h) for h in ds.attrs["vx_trend_flagged_z"]]
         assert use.any() and len(row) == 1
         assert row[0].split(" | ")[2].startswith(f"{mu[use].mean():.3f} +- ")
+        # the production's trend test travels to the manifest and the summary
+        assert line["vx_trend_flagged_z"] == flagged
+        assert (" none found " if not flagged else " up to ") in row[0]
     with xr.open_dataset(archive / "profiles/V1_M0.2_mu0.3.nc", engine="netcdf4") as ds:
         assert ds.attrs["regime"] in ("A", "B", "C", "ambiguous")
         assert json.loads(ds.attrs["run_case_spec"])["tol"] > 0 and ds.attrs["run_n_grains"] == 1000

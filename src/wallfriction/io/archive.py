@@ -44,7 +44,22 @@ def _summary(prof_attrs: dict, label: str, folder_file: str) -> dict:
         "run_parts": int(prof_attrs["run_run_parts"]),
         "commit": str(prof_attrs["run_version_wallfriction_commit"]),
         "solver_sweeps_median": float(prof_attrs["solver_sweeps_median"]),
+        # the production's own trend test (reduce/profiles.trend_attrs); absent in profiles
+        # reduced before it existed
+        "vx_trend_flagged_z": [float(h) for h in prof_attrs.get("vx_trend_flagged_z", [])]
+        if "vx_trend_alarm" in prof_attrs else None,
+        "vx_trend_relative_max": float(prof_attrs.get("vx_trend_relative_max", float("nan"))),
     }
+
+
+def _trend_text(line: dict) -> str:
+    flagged = line.get("vx_trend_flagged_z")
+    if flagged is None:
+        return "not tested"
+    if not flagged:
+        return "none found"
+    return (f"up to {100 * line['vx_trend_relative_max']:.0f} % at z = "
+            + ", ".join(f"{h:g}" for h in flagged) + " d")
 
 
 def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
@@ -61,11 +76,16 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
         steady = {1: "met", 0: "NOT met", -1: "no test"}[line["warmup_steady"]]
         extra[cid] = {"warm-up d (steadiness)": f"{line['warmup_done_displacement']:.0f} ({steady})",
                       "production d": f"{line['production_displacement']:.0f}",
+                      "v_x trend in production": _trend_text(line),
                       "CPU h": f"{line['cpu_hours']:.2f}",
                       "commit": line["commit"][:10] + ("-dirty" if line["commit"].endswith("-dirty") else "")}
     text = ("# What the archived cases show\n\nWritten by `python -m wallfriction archive` from "
             f"the files in this folder ({manifest['packing']['spec']['n']} grains). Error bars: the "
-            "profiles' block standard errors (analysis/paper_check.py).\n\n" + summary_table(rows, extra))
+            "profiles' block standard errors (analysis/paper_check.py). \"v_x trend in production\": "
+            "the sidewall slices whose v_x drifted over the production beyond its noise (a line "
+            "through the block means, 5 % false-alarm rate over all slices; "
+            "reduce/profiles.trend_attrs), with the largest drift relative to the slice's mean "
+            "v_x.\n\n" + summary_table(rows, extra))
     from wallfriction.io.atomic import atomic_path
 
     with atomic_path(Path(folder, "summary.md")) as tmp:  # like the manifest: never half-written

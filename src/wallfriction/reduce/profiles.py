@@ -204,6 +204,12 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
         out[name] = ("z", value, {"units": unit, "long_name": long_name})
         out[f"{name}_err"] = ("z", err, {"units": unit, "long_name": f"standard error of {name} "
                                          f"({n_blocks} blocks)"})
+    trend, trend_err = block_trend(np.stack([bl["vx"] for bl in blocks]), block_of)
+    out["vx_trend"] = ("z", trend, {"units": "sqrt(g d)", "long_name": "change of vx over the "
+                                    f"window: a straight line through its {n_blocks} block means"})
+    out["vx_trend_err"] = ("z", trend_err, {"units": "sqrt(g d)", "long_name": "standard error of "
+                                            "vx_trend, from the line's residuals"})
+    out.attrs.update(trend_attrs(out, n_blocks))
     pdf_err = block_error(pdf_blocks)
     out["force_angle_pdf"] = (("pdf_height", "angle"), pdf,
                               {"units": "1/rad", "long_name": "PDF of the tangential wall-force "
@@ -218,6 +224,64 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
     if "case" in ds.attrs:
         out.attrs["case"] = ds.attrs["case"]
     return out
+
+
+def block_trend(values: np.ndarray, block_of: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per slice, the change over the window (its slope times the window's length of
+    n_samples sample intervals) of a least-squares line through the block values
+    ((n_blocks, n_slices), at the blocks' mean sample index), and its standard error from the
+    residuals (n - 2 degrees of freedom); NaN where fewer than 3 blocks have a value."""
+    n_samples = len(block_of)
+    t = np.array([np.flatnonzero(block_of == b).mean() for b in range(values.shape[0])])
+    trend = np.full(values.shape[1], np.nan)
+    err = np.full(values.shape[1], np.nan)
+    for k in range(values.shape[1]):
+        ok = np.isfinite(values[:, k])
+        if ok.sum() < 3:
+            continue
+        tk, yk = t[ok], values[ok, k]
+        tc = tk - tk.mean()
+        slope = (tc @ (yk - yk.mean())) / (tc @ tc)
+        resid = yk - yk.mean() - slope * tc
+        trend[k] = slope * n_samples
+        err[k] = np.sqrt(resid @ resid / (ok.sum() - 2) / (tc @ tc)) * n_samples
+    return trend, err
+
+
+def trend_flags(trend: np.ndarray, err: np.ndarray, tested: np.ndarray, n_blocks: int,
+                alarm: float = 0.05) -> tuple[float, np.ndarray]:
+    """(threshold, flagged slices): a tested slice is flagged when |trend| exceeds threshold
+    times its error, the threshold being the two-sided Student-t quantile (n_blocks - 2 degrees
+    of freedom) at ``alarm`` divided by the number of slices tested (Bonferroni). So a window
+    whose block means scatter independently about a constant raises a flag with probability at
+    most ``alarm``; block means correlated over more than one block make flags likelier."""
+    from scipy.stats import t as student_t
+
+    n = int(tested.sum())
+    if n == 0 or n_blocks < 4:
+        return float("nan"), np.zeros(len(trend), bool)
+    threshold = float(student_t.ppf(1.0 - alarm / (2.0 * n), n_blocks - 2))
+    return threshold, tested & (np.abs(trend) > threshold * np.where(tested, err, np.inf))
+
+
+def trend_attrs(profile: xr.Dataset, n_blocks: int, alarm: float = 0.05,
+                min_contacts: float = 5.0) -> dict:
+    """Whether the sidewall v_x still drifted over the window, relative to its own size.
+
+    The warm-up's steadiness test (steadiness.py) is in units of V, so a creeping region at
+    1 % of V can change by tens of per cent and pass. Here each slice with at least
+    ``min_contacts`` sidewall contacts per sample is tested for a trend (trend_flags). The
+    attributes: the alarm level, the slices tested, the threshold, the flagged slices' heights
+    (d), and the largest relative change among them (|vx_trend| / |vx|; 0 when none)."""
+    z = profile["z"].values
+    vx, trend, err = (profile[k].values for k in ("vx", "vx_trend", "vx_trend_err"))
+    tested = np.isfinite(trend) & (err > 0) & (profile["n_side_contacts"].values >= min_contacts)
+    threshold, flagged = trend_flags(trend, err, tested, n_blocks, alarm)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.abs(trend) / np.abs(vx)
+    return {"vx_trend_alarm": alarm, "vx_trend_slices_tested": int(tested.sum()),
+            "vx_trend_threshold": threshold, "vx_trend_flagged_z": z[flagged].astype(float),
+            "vx_trend_relative_max": float(np.nanmax(relative[flagged])) if flagged.any() else 0.0}
 
 
 # the raw file's global attributes that describe the file itself, not the run
