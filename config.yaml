@@ -135,6 +135,7 @@ accuracy_paper:
     tol1e-3_dt2e-2: {tol: 1.0e-3, displacement_per_step: 2.0e-3, dt_max: 2.0e-2}
     # the defaults since 2026-12-16 (dt 1e-2 at V~ = 0.1; the same as tol1e-3_dps5e-3 elsewhere)
     tol1e-3_dps5e-3_dt1e-2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2}
-    # the active-set schedule (opt-in; 9-17 % less CPU per d at V~ = 1 and 0.1, not yet judged
-    # on the paper's observables: docs/studies.md, "Skipping converged contacts")
+    # the active-set schedule (opt-in; 9-17 % less CPU per d at V~ = 1 and 0.1; from the steady
+    # V~ = 1 state as accurate as the default, about 10 % cheaper, not yet run at V~ = 10:
+    # docs/studies.md, "Skipping converged contacts" and "The active-set schedule")
     tol1e-3_dps5e-3_dt1e-2_active2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2, active_every: 2}
