@@ -57,6 +57,14 @@ simulate:
   steady_window: 50.0
   steady_velocity_tol: 0.03
   steady_top_tol: 0.1
+  # also no trend of the sidewall v_x profile over the last this many windows (steadiness.py;
+  # 0 = off). The window test above cannot see a creeping region change by tens of per cent of
+  # its own speed; 4 (200 d) would have kept the figure-3 mu_pw = 0.3 case warming up (its band's
+  # upper edge widened by 69 % in production) and passed mu_pw = 0.1 (docs/notes/
+  # 2026-12-17-paper-scale.md, "Session 11"). Off here because the archived paper cases ran
+  # without it and its cost at V~ = 10 and 0.1 is not measured yet; it makes a warm-up at least
+  # this many windows.
+  steady_trend_windows: 0
   max_warmup_displacement: 2000.0
   production_displacement: 200.0
   sample_displacement: 2.0

@@ -191,7 +191,8 @@ def test_trend_false_alarms_stay_at_the_stated_rate():
     share of windows with a flag is at most the alarm level (Bonferroni: 1 - (1 - 0.05 / 20)^20 =
     4.9 %). Binomial spread over 2000 windows: 0.49 %, so 3.5-6.5 % holds it to three of those
     both ways (below: a wrong degree of freedom or threshold would be too cautious)."""
-    from wallfriction.reduce.profiles import block_trend, trend_flags
+    from wallfriction.reduce.profiles import block_trend
+    from wallfriction.steadiness import trend_flags
 
     rng = np.random.default_rng(11)
     block_of = np.repeat(np.arange(10), 5)  # 50 samples, 10 blocks

@@ -35,6 +35,59 @@ def test_a_stationary_flow_passes_and_a_drifting_one_does_not():
     assert sinking.last_top_change == pytest.approx(0.1)
 
 
+def _creep_window(test, rng, creep_start, creep_end, grains=40, looks=50):
+    """One window as simulate feeds it (a step, then a look at the sidewall grains): a band at
+    0.3 V below 4 d and a creeping region above at creep_start ... creep_end V (linear in time),
+    with 0.001 V of scatter per grain."""
+    for k in range(looks):
+        test.add_step(0.0)
+        z = rng.uniform(0.0, 20.0, grains)
+        creep = creep_start + (creep_end - creep_start) * k / looks
+        test.add_sample(z, np.where(z < 4.0, 0.3, creep) + 0.001 * rng.standard_normal(grains))
+    return test.end_window()
+
+
+def test_the_trend_test_sees_a_creep_that_the_window_test_cannot():
+    """A creeping region speeding up by 20 % of its speed per window (0.002 V, far below the
+    0.03 V tolerance) passes the window test and fails the trend test until it stops; then two
+    flat windows pass. Noise: a block of a 2 d slice holds about 40 looks of 0.001 V scatter,
+    1.6e-4 V, so the 0.004 V rise over two windows stands at about 20 sigma, and a flat creep
+    raises a flag with probability at most 5 % (one fixed draw here)."""
+    rng = np.random.default_rng(5)
+    kw = dict(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05)
+    plain = SteadinessTest(**kw)
+    trend = SteadinessTest(**kw, trend_windows=2, window_steps=50)
+    levels = [0.010, 0.012, 0.014, 0.016, 0.018, 0.018, 0.018]
+    plain_says, trend_says = [], []
+    for a, b in zip(levels[:-1], levels[1:], strict=True):
+        state = rng.bit_generator.state
+        plain_says.append(_creep_window(plain, rng, a, b))
+        rng.bit_generator.state = state  # the same samples for both
+        trend_says.append(_creep_window(trend, rng, a, b))
+    assert plain_says == [False, True, True, True, True, True]
+    assert trend_says == [False, False, False, False, False, True]
+    assert trend.last_trend_flagged == 0 and trend.last_trend_relative == 0.0
+
+
+def test_the_trend_test_resumes_from_its_arrays():
+    rng = np.random.default_rng(6)
+    kw = dict(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, trend_windows=3, window_steps=50)
+    a = SteadinessTest(**kw)
+    for level in (0.010, 0.012, 0.014):
+        _creep_window(a, rng, level, level + 0.002)
+    b = SteadinessTest(**kw)
+    b.load_arrays(a.to_arrays())
+    for level in (0.016, 0.018, 0.018, 0.018, 0.018):
+        state = rng.bit_generator.state
+        said_a = _creep_window(a, rng, level, min(level + 0.002, 0.018))
+        rng.bit_generator.state = state
+        assert _creep_window(b, rng, level, min(level + 0.002, 0.018)) == said_a
+        assert (a.last_trend_flagged, a.last_trend_relative) == (b.last_trend_flagged, b.last_trend_relative)
+    # without the trend test its arrays are not stored (old checkpoints load as before)
+    plain = SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05)
+    assert "steady_hist_v" not in plain.to_arrays()
+
+
 def _spec(**kw):
     from wallfriction.simulate import CaseSpec
 
@@ -154,6 +207,22 @@ def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_p
         state_from_checkpoint(old, packing, tmp_path / "y.nc", log=quiet)
     state_from_checkpoint(old, packing, tmp_path / "y.nc", spec=given, log=quiet)
     np.testing.assert_array_equal(read_packing(tmp_path / "y.nc")["positions"], state["positions"])
+
+
+def test_a_run_with_the_trend_test_records_it(packing, tmp_path):
+    from wallfriction.simulate import run_case
+
+    # window tolerances no flow can miss: what ends the warm-up is the trend test (or the cap)
+    out = run_case(_spec(steady_velocity_tol=1e9, steady_top_tol=1e9, steady_trend_windows=2),
+                   packing, tmp_path / "a.nc", log=lambda *_: None)
+    with xr.open_dataset(out, engine="netcdf4") as ds:
+        a = ds.attrs
+    assert "trend over the last 2 windows" in a["warmup_test"]
+    assert a["warmup_last_trend_flagged"] >= 0
+    # steady when the last test flagged nothing; else the cap (1 d) ended the warm-up
+    assert a["warmup_steady"] == int(a["warmup_last_trend_flagged"] == 0)
+    if a["warmup_steady"] == 0:
+        assert a["warmup_done_displacement"] == pytest.approx(1.0)
 
 
 def test_production_trend_of_a_real_run_matches_a_naive_fit(packing, tmp_path):

@@ -119,6 +119,12 @@ CASE_OPTIONS: dict[str, Option] = {
                                   {"exclusiveMinimum": 0.0}),
     "steady_top_tol": Option(float, 0.05, "steady: the mean top wall height changes by at most this "
                              "(d) between two windows", {"exclusiveMinimum": 0.0}),
+    "steady_trend_windows": Option(int, 0, "steady: also no trend in the sidewall v_x profile "
+                                   "over the last this many windows (5 blocks each; a slice's "
+                                   "trend counts beyond its noise, 5 % false alarms over the "
+                                   "slices, and beyond 10 % of its own speed: steadiness.py); "
+                                   "0 = off, so a warm-up is at least this many windows",
+                                   {"minimum": 0}),
     "max_warmup_displacement": Option(float, 2000.0, "cap on a warm-up until steady",
                                       {"exclusiveMinimum": 0.0}),
 }

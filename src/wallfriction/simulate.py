@@ -313,7 +313,9 @@ def _new_records(spec: CaseSpec, sim: Simulation) -> Records:
     else:
         rec.steadiness = SteadinessTest(V=spec.V, z_max=float(sim.x[:, 2].max()) + 10.0,
                                         velocity_tol=spec.steady_velocity_tol,
-                                        top_tol=spec.steady_top_tol)
+                                        top_tol=spec.steady_top_tol,
+                                        trend_windows=spec.steady_trend_windows,
+                                        window_steps=spec.warmup_bounds()[2])
     return rec
 
 
@@ -329,7 +331,12 @@ def _warmup_step(rec: Records, sim: Simulation, s: int, least: int, most: int, w
         steady = test.end_window()
         log(f"{spec.case}: warm-up window {test.windows} at {s * spec.dt * spec.V:.0f} d: sidewall "
             f"profile change {test.last_velocity_change:.3g} V (tol {test.velocity_tol:g}), top wall "
-            f"{test.last_top_change:.3g} d (tol {test.top_tol:g})" + (", steady" if steady else ""))
+            f"{test.last_top_change:.3g} d (tol {test.top_tol:g})"
+            + (f", trend over {test.trend_windows} windows: {test.last_trend_flagged} slices flagged"
+               f" (largest {100 * test.last_trend_relative:.0f} %"
+               + (", z = " + ", ".join(f"{h:g}" for h in test.last_trend_z) + " d"
+                  if test.last_trend_flagged > 0 else "") + ")" if test.trend_windows > 0 else "")
+            + (", steady" if steady else ""))
         if (steady and s >= least) or s >= most:
             rec.warmup_steps, rec.steady_met = s, steady
     elif s >= most:
@@ -344,13 +351,19 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
            "warmup_test": ("fixed warm-up (no steadiness test)" if rec.steadiness is None else
                            f"windows of {spec.steady_window:g} d: sidewall v_x profile change <= "
                            f"{spec.steady_velocity_tol:g} V in every 2 d slice and top wall height "
-                           f"change <= {spec.steady_top_tol:g} d between consecutive windows; at "
+                           f"change <= {spec.steady_top_tol:g} d between consecutive windows"
+                           + (f", and no slice's v_x trend over the last {spec.steady_trend_windows}"
+                              " windows beyond its noise (5 % false alarms) and 10 % of its speed"
+                              if spec.steady_trend_windows > 0 else "") + "; at "
                            f"least {spec.warmup_displacement:g} d, at most "
                            f"{spec.max_warmup_displacement:g} d")}
     if rec.steadiness is not None:
         out["warmup_windows"] = rec.steadiness.windows
         out["warmup_last_velocity_change"] = rec.steadiness.last_velocity_change
         out["warmup_last_top_change"] = rec.steadiness.last_top_change
+        if rec.steadiness.trend_windows > 0:
+            out["warmup_last_trend_flagged"] = rec.steadiness.last_trend_flagged
+            out["warmup_last_trend_relative"] = rec.steadiness.last_trend_relative
     return out
 
 

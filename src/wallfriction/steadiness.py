@@ -12,6 +12,15 @@ The flow is called steady when, between two consecutive windows,
 So the test sees a drift faster than about velocity_tol V per window; a slower one passes. The
 window must be long enough that the window-to-window noise of a slice mean sits well below the
 tolerance (docs/studies.md, "Steadiness").
+
+That tolerance is in units of V, so a creeping region at 1 % of V can change by tens of per
+cent of its own speed and pass (docs/paper/README.md: the figure-3 band still widened in its
+production). With ``trend_windows`` > 0 the test also asks that over the last trend_windows
+windows, cut into ``blocks_per_window`` blocks each, no slice's profile has a trend (a straight
+line through its block means) beyond its noise (trend_flags: 5 % false alarms over the slices)
+and beyond ``RELEVANT_DRIFT`` of its own mean speed and ``RELEVANT_DRIFT_V`` V. The
+production's profiles carry the same test over the production window
+(reduce/profiles.trend_attrs).
 """
 
 from __future__ import annotations
@@ -19,6 +28,48 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+# a trend counts against the warm-up only beyond both 10 % of the slice's own mean speed (0.04
+# decades on the figures' log axes) and 1e-3 V (a thirtieth of the window test's 0.03 V): the bed
+# at rest under the top wall (1e-4 V) creeps on as it compacts, and would otherwise hold every
+# warm-up to its cap (in the figure-3 mu_pw = 0.3 production it went from 1e-4 to 6e-4 V)
+RELEVANT_DRIFT = 0.1
+RELEVANT_DRIFT_V = 1e-3
+
+
+def line_trend(values: np.ndarray, t: np.ndarray, span: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per column of ``values`` ((n_points, n_slices), NaN where missing), the change over
+    ``span`` of a least-squares line through (t, values), and its standard error from the
+    residuals (n - 2 degrees of freedom); NaN where fewer than 3 points have a value."""
+    trend = np.full(values.shape[1], np.nan)
+    err = np.full(values.shape[1], np.nan)
+    for k in range(values.shape[1]):
+        ok = np.isfinite(values[:, k])
+        if ok.sum() < 3:
+            continue
+        tk, yk = t[ok], values[ok, k]
+        tc = tk - tk.mean()
+        slope = (tc @ (yk - yk.mean())) / (tc @ tc)
+        resid = yk - yk.mean() - slope * tc
+        trend[k] = slope * span
+        err[k] = np.sqrt(resid @ resid / (ok.sum() - 2) / (tc @ tc)) * span
+    return trend, err
+
+
+def trend_flags(trend: np.ndarray, err: np.ndarray, tested: np.ndarray, n_blocks: int,
+                alarm: float = 0.05) -> tuple[float, np.ndarray]:
+    """(threshold, flagged slices): a tested slice is flagged when |trend| exceeds threshold
+    times its error, the threshold being the two-sided Student-t quantile (n_blocks - 2 degrees
+    of freedom) at ``alarm`` divided by the number of slices tested (Bonferroni). So a window
+    whose block means scatter independently about a constant raises a flag with probability at
+    most ``alarm``; block means correlated over more than one block make flags likelier."""
+    from scipy.stats import t as student_t
+
+    n = int(tested.sum())
+    if n == 0 or n_blocks < 4:
+        return float("nan"), np.zeros(len(trend), bool)
+    threshold = float(student_t.ppf(1.0 - alarm / (2.0 * n), n_blocks - 2))
+    return threshold, tested & (np.abs(trend) > threshold * np.where(tested, err, np.inf))
 
 
 @dataclass
@@ -29,6 +80,9 @@ class SteadinessTest:
     top_tol: float
     slice_width: float = 2.0
     min_samples: int = 20
+    trend_windows: int = 0  # 0: no trend test
+    window_steps: int = 0  # steps per window (the trend test's blocks are cut by step)
+    blocks_per_window: int = 5
     # running sums of the current window, and the previous window's means
     acc_v: np.ndarray = field(default=None, repr=False)
     acc_n: np.ndarray = field(default=None, repr=False)
@@ -40,6 +94,15 @@ class SteadinessTest:
     windows: int = 0
     last_velocity_change: float = np.nan
     last_top_change: float = np.nan
+    # the trend test: the current window's block sums, and the last trend_windows windows'
+    # (oldest first); the last test's flagged slices and their largest relative drift
+    blk_v: np.ndarray = field(default=None, repr=False)
+    blk_n: np.ndarray = field(default=None, repr=False)
+    hist_v: np.ndarray = field(default=None, repr=False)
+    hist_n: np.ndarray = field(default=None, repr=False)
+    last_trend_flagged: int = -1
+    last_trend_relative: float = np.nan
+    last_trend_z: np.ndarray = field(default=None, repr=False)  # the flagged slices' centres (log)
 
     def __post_init__(self):
         n = max(1, int(np.ceil(self.z_max / self.slice_width)))
@@ -47,6 +110,13 @@ class SteadinessTest:
             if getattr(self, name) is None:
                 setattr(self, name, np.zeros(n))
         self.prev_v = np.asarray(self.prev_v, float)
+        if self.trend_windows > 0 and self.window_steps < self.blocks_per_window:
+            raise ValueError(f"the trend test needs at least {self.blocks_per_window} steps per window")
+        b = self.blocks_per_window
+        for name, rows in (("blk_v", b), ("blk_n", b), ("hist_v", b * self.trend_windows),
+                           ("hist_n", b * self.trend_windows)):
+            if getattr(self, name) is None:
+                setattr(self, name, np.zeros((rows, n)))
 
     def add_step(self, top_z: float) -> None:
         self.acc_top += top_z
@@ -55,14 +125,47 @@ class SteadinessTest:
     def add_sample(self, z: np.ndarray, vx: np.ndarray) -> None:
         """The sidewall grains' heights and v_x at one sample."""
         k = np.clip((np.asarray(z) / self.slice_width).astype(int), 0, len(self.acc_v) - 1)
-        self.acc_v += np.bincount(k, weights=vx, minlength=len(self.acc_v))
-        self.acc_n += np.bincount(k, minlength=len(self.acc_n))
+        v = np.bincount(k, weights=vx, minlength=len(self.acc_v))
+        c = np.bincount(k, minlength=len(self.acc_n))
+        self.acc_v += v
+        self.acc_n += c
+        if self.trend_windows > 0:  # the block of the window this step falls in
+            b = min(self.blocks_per_window - 1,
+                    max(self.acc_steps - 1, 0) * self.blocks_per_window // self.window_steps)
+            self.blk_v[b] += v
+            self.blk_n[b] += c
+
+    def _trend_holds(self) -> bool:
+        """The trend test over the last trend_windows windows (True when off)."""
+        if self.trend_windows <= 0:
+            return True
+        b = self.blocks_per_window
+        self.hist_v = np.concatenate([self.hist_v[b:], self.blk_v])
+        self.hist_n = np.concatenate([self.hist_n[b:], self.blk_n])
+        self.blk_v, self.blk_n = np.zeros_like(self.blk_v), np.zeros_like(self.blk_n)
+        if self.windows + 1 < self.trend_windows:  # not yet enough windows
+            return False
+        least = max(1, self.min_samples // b)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = np.where(self.hist_n >= least, self.hist_v / self.hist_n, np.nan)
+        n_blocks = len(means)
+        trend, err = line_trend(means, np.arange(n_blocks, dtype=float), float(n_blocks))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            speed = np.abs(self.hist_v.sum(0) / self.hist_n.sum(0))
+        tested = np.isfinite(means).all(0) & (err > 0)
+        _, flagged = trend_flags(trend, err, tested, n_blocks)
+        flagged &= np.abs(trend) > np.maximum(RELEVANT_DRIFT * speed, RELEVANT_DRIFT_V * abs(self.V))
+        self.last_trend_z = (np.flatnonzero(flagged) + 0.5) * self.slice_width
+        self.last_trend_flagged = int(flagged.sum())
+        self.last_trend_relative = float((np.abs(trend) / speed)[flagged].max()) if flagged.any() else 0.0
+        return not flagged.any()
 
     def end_window(self) -> bool:
         """Close the window: True when it and the previous one pass the test."""
         with np.errstate(invalid="ignore", divide="ignore"):
             mean_v = self.acc_v / self.acc_n
         top = self.acc_top / max(self.acc_steps, 1)
+        trend_holds = self._trend_holds()
         steady = False
         if self.windows > 0:
             both = (self.acc_n >= self.min_samples) & (self.prev_n >= self.min_samples)
@@ -70,7 +173,7 @@ class SteadinessTest:
             self.last_velocity_change = float(change.max()) if both.any() else np.nan
             self.last_top_change = float(abs(top - self.prev_top))
             steady = bool(both.any() and self.last_velocity_change <= self.velocity_tol
-                          and self.last_top_change <= self.top_tol)
+                          and self.last_top_change <= self.top_tol and trend_holds)
         self.prev_v, self.prev_n, self.prev_top = mean_v, self.acc_n.copy(), top
         self.acc_v = np.zeros_like(self.acc_v)
         self.acc_n = np.zeros_like(self.acc_n)
@@ -81,14 +184,17 @@ class SteadinessTest:
     # checkpoints store the test as flat arrays
     _SCALARS = ("acc_top", "acc_steps", "prev_top", "windows", "last_velocity_change", "last_top_change")
     _ARRAYS = ("acc_v", "acc_n", "prev_v", "prev_n")
+    # only with the trend test (so checkpoints without it are as before)
+    _TREND = ("blk_v", "blk_n", "hist_v", "hist_n", "last_trend_flagged", "last_trend_relative")
+    _INTS = ("acc_steps", "windows", "last_trend_flagged")
+
+    def _keys(self):
+        return self._ARRAYS + self._SCALARS + (self._TREND if self.trend_windows > 0 else ())
 
     def to_arrays(self, prefix: str = "steady_") -> dict:
-        out = {prefix + k: np.asarray(getattr(self, k)) for k in self._ARRAYS + self._SCALARS}
-        return out
+        return {prefix + k: np.asarray(getattr(self, k)) for k in self._keys()}
 
     def load_arrays(self, d, prefix: str = "steady_") -> None:
-        for k in self._ARRAYS:
-            setattr(self, k, np.array(d[prefix + k], float))
-        for k in self._SCALARS:
-            v = d[prefix + k]
-            setattr(self, k, int(v) if k in ("acc_steps", "windows") else float(v))
+        for k in self._keys():
+            v = np.asarray(d[prefix + k])
+            setattr(self, k, int(v) if k in self._INTS else (float(v) if v.ndim == 0 else np.array(v, float)))

@@ -30,6 +30,7 @@ import xarray as xr
 from wallfriction import units
 from wallfriction.io.packing import box_of
 from wallfriction.reduce.slabs import bin_sum, centre_slice, slice_edges, volume_fractions
+from wallfriction.steadiness import line_trend, trend_flags
 
 
 class Sums:
@@ -227,41 +228,11 @@ def reduce_case(ds: xr.Dataset, width: float = 2.0, n_blocks: int = 10,
 
 
 def block_trend(values: np.ndarray, block_of: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per slice, the change over the window (its slope times the window's length of
-    n_samples sample intervals) of a least-squares line through the block values
-    ((n_blocks, n_slices), at the blocks' mean sample index), and its standard error from the
-    residuals (n - 2 degrees of freedom); NaN where fewer than 3 blocks have a value."""
-    n_samples = len(block_of)
+    """Per slice, the change over the window (n_samples sample intervals) of a straight line
+    through the block values ((n_blocks, n_slices), at the blocks' mean sample index), and its
+    standard error (steadiness.line_trend)."""
     t = np.array([np.flatnonzero(block_of == b).mean() for b in range(values.shape[0])])
-    trend = np.full(values.shape[1], np.nan)
-    err = np.full(values.shape[1], np.nan)
-    for k in range(values.shape[1]):
-        ok = np.isfinite(values[:, k])
-        if ok.sum() < 3:
-            continue
-        tk, yk = t[ok], values[ok, k]
-        tc = tk - tk.mean()
-        slope = (tc @ (yk - yk.mean())) / (tc @ tc)
-        resid = yk - yk.mean() - slope * tc
-        trend[k] = slope * n_samples
-        err[k] = np.sqrt(resid @ resid / (ok.sum() - 2) / (tc @ tc)) * n_samples
-    return trend, err
-
-
-def trend_flags(trend: np.ndarray, err: np.ndarray, tested: np.ndarray, n_blocks: int,
-                alarm: float = 0.05) -> tuple[float, np.ndarray]:
-    """(threshold, flagged slices): a tested slice is flagged when |trend| exceeds threshold
-    times its error, the threshold being the two-sided Student-t quantile (n_blocks - 2 degrees
-    of freedom) at ``alarm`` divided by the number of slices tested (Bonferroni). So a window
-    whose block means scatter independently about a constant raises a flag with probability at
-    most ``alarm``; block means correlated over more than one block make flags likelier."""
-    from scipy.stats import t as student_t
-
-    n = int(tested.sum())
-    if n == 0 or n_blocks < 4:
-        return float("nan"), np.zeros(len(trend), bool)
-    threshold = float(student_t.ppf(1.0 - alarm / (2.0 * n), n_blocks - 2))
-    return threshold, tested & (np.abs(trend) > threshold * np.where(tested, err, np.inf))
+    return line_trend(values, t, len(block_of))
 
 
 def trend_attrs(profile: xr.Dataset, n_blocks: int, alarm: float = 0.05,
