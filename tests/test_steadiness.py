@@ -209,14 +209,21 @@ def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_p
     np.testing.assert_array_equal(read_packing(tmp_path / "y.nc")["positions"], state["positions"])
 
 
-def test_a_run_with_the_trend_test_records_it(packing, tmp_path):
+@pytest.fixture(scope="module")
+def trend_run(packing, tmp_path_factory):
+    """A run with the warm-up's trend test (window tolerances no flow can miss, so what ends the
+    warm-up is the trend test or the 1 d cap), then 1 d of production in 8 samples."""
     from wallfriction.simulate import run_case
 
-    # window tolerances no flow can miss: what ends the warm-up is the trend test (or the cap)
-    out = run_case(_spec(steady_velocity_tol=1e9, steady_top_tol=1e9, steady_trend_windows=2),
-                   packing, tmp_path / "a.nc", log=lambda *_: None)
+    spec = _spec(steady_velocity_tol=1e9, steady_top_tol=1e9, steady_trend_windows=2,
+                 production_displacement=1.0, sample_displacement=0.125)
+    out = run_case(spec, packing, tmp_path_factory.mktemp("trend") / "t.nc", log=lambda *_: None)
     with xr.open_dataset(out, engine="netcdf4") as ds:
-        a = ds.attrs
+        return ds.load()
+
+
+def test_a_run_with_the_trend_test_records_it(trend_run):
+    a = trend_run.attrs
     assert "trend over the last 2 windows" in a["warmup_test"]
     assert a["warmup_last_trend_flagged"] >= 0
     # steady when the last test flagged nothing; else the cap (1 d) ended the warm-up
@@ -225,22 +232,17 @@ def test_a_run_with_the_trend_test_records_it(packing, tmp_path):
         assert a["warmup_done_displacement"] == pytest.approx(1.0)
 
 
-def test_production_trend_of_a_real_run_matches_a_naive_fit(packing, tmp_path):
-    """vx_trend through the real sampling code: a run from the unsheared packing (its flow
-    still starting, 8 samples), reduced in 4 blocks, against an obvious recomputation from the
+def test_production_trend_of_a_real_run_matches_a_naive_fit(trend_run):
+    """vx_trend through the real sampling code: a run of the small cell (8 samples), reduced in
+    4 blocks, against an obvious recomputation from the
     raw records (each block's mean v_x of the grains touching a sidewall, by slice, and
     scipy's linregress)."""
     from scipy.stats import linregress
 
     from wallfriction.reduce.profiles import reduce_case
     from wallfriction.reduce.slabs import slice_edges
-    from wallfriction.simulate import run_case
 
-    spec = _spec(steady_window=0.0, warmup_displacement=0.1, production_displacement=1.0,
-                 sample_displacement=0.125)
-    raw = run_case(spec, packing, tmp_path / "t.nc", log=lambda *_: None)
-    with xr.open_dataset(raw, engine="netcdf4") as ds:
-        ds.load()
+    ds = trend_run
     out = reduce_case(ds, n_blocks=4)
     edges = slice_edges(float(ds["position"][:, :, 2].max()) + 1.0, 2.0)
     S = ds.sizes["sample"]
