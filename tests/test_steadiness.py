@@ -58,14 +58,17 @@ def test_the_trend_test_sees_a_creep_that_the_window_test_cannot():
     plain = SteadinessTest(**kw)
     trend = SteadinessTest(**kw, trend_windows=2, window_steps=50)
     levels = [0.010, 0.012, 0.014, 0.016, 0.018, 0.018, 0.018]
-    plain_says, trend_says = [], []
+    plain_says, trend_says, texts = [], [], []
     for a, b in zip(levels[:-1], levels[1:], strict=True):
         state = rng.bit_generator.state
         plain_says.append(_creep_window(plain, rng, a, b))
         rng.bit_generator.state = state  # the same samples for both
         trend_says.append(_creep_window(trend, rng, a, b))
+        texts.append(trend.trend_text())
     assert plain_says == [False, True, True, True, True, True]
     assert trend_says == [False, False, False, False, False, True]
+    assert plain.trend_text() == "" and texts[-1].endswith("windows: none")
+    assert texts[0].endswith("not enough windows yet") and "slices flagged, up to" in texts[2]
     assert trend.last_trend_flagged == 0 and trend.last_trend_relative == 0.0
 
 

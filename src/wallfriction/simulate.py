@@ -331,11 +331,7 @@ def _warmup_step(rec: Records, sim: Simulation, s: int, least: int, most: int, w
         steady = test.end_window()
         log(f"{spec.case}: warm-up window {test.windows} at {s * spec.dt * spec.V:.0f} d: sidewall "
             f"profile change {test.last_velocity_change:.3g} V (tol {test.velocity_tol:g}), top wall "
-            f"{test.last_top_change:.3g} d (tol {test.top_tol:g})"
-            + (f", trend over {test.trend_windows} windows: {test.last_trend_flagged} slices flagged"
-               f" (largest {100 * test.last_trend_relative:.0f} %"
-               + (", z = " + ", ".join(f"{h:g}" for h in test.last_trend_z) + " d"
-                  if test.last_trend_flagged > 0 else "") + ")" if test.trend_windows > 0 else "")
+            f"{test.last_top_change:.3g} d (tol {test.top_tol:g})" + test.trend_text()
             + (", steady" if steady else ""))
         if (steady and s >= least) or s >= most:
             rec.warmup_steps, rec.steady_met = s, steady

@@ -160,6 +160,19 @@ class SteadinessTest:
         self.last_trend_relative = float((np.abs(trend) / speed)[flagged].max()) if flagged.any() else 0.0
         return not flagged.any()
 
+    def trend_text(self) -> str:
+        """The last trend test, for the log ("" when off)."""
+        if self.trend_windows <= 0:
+            return ""
+        head = f", trend over {self.trend_windows} windows: "
+        if self.last_trend_flagged < 0:
+            return head + "not enough windows yet"
+        if self.last_trend_flagged == 0:
+            return head + "none"
+        return (head + f"{self.last_trend_flagged} slices flagged, up to "
+                f"{100 * self.last_trend_relative:.0f} % at z = "
+                + ", ".join(f"{h:g}" for h in self.last_trend_z) + " d")
+
     def end_window(self) -> bool:
         """Close the window: True when it and the previous one pass the test."""
         with np.errstate(invalid="ignore", divide="ignore"):
