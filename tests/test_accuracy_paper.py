@@ -46,6 +46,16 @@ def test_phi_is_held_to_half_a_per_cent():
     assert not ap.compare(_profile(scale_phi=1.01), _profile(), V=1.0, mu_pw=0.3)["phi_ok"]
 
 
+def test_phi_in_the_bed_leaves_out_the_wall_slices():
+    # a 3 % error in the top slice alone (the top wall's layer at another height in the grid)
+    run = _profile()
+    run["phi"].values[-1] *= 1.03
+    out = ap.compare(run, _profile(), V=1.0, mu_pw=0.3)
+    assert out["phi_max_diff"] == pytest.approx(0.03) and not out["phi_ok"]
+    # the bed: slices from 3 to 19 d of the 1-21 d profile (BED_MARGIN 2 d from each end)
+    assert out["phi_bed_z"] == "3-19" and out["phi_bed_max_diff"] == 0.0
+
+
 def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_path):
     """accuracy-paper's table: a row for the reference, one per setting, and one per --also
     profile (a paper run's production from the same state), each with its cost."""

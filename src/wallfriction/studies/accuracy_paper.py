@@ -47,6 +47,11 @@ TARGETS = {
 }
 
 
+# phi_bed leaves out the slices whose centres lie within this of the lowest and highest slice
+# inside the bed (d: one slice each side at the default width of 2 d)
+BED_MARGIN = 2.0
+
+
 def observables(prof: xr.Dataset, V: float, mu_pw: float) -> dict:
     """(profile, standard error) along z of every compared quantity: the accuracy study's
     (studies/accuracy.py: v_x, mu_w, sqrt(T_x), mu_xz) and the bulk v_x, phi, sigma_zz and x."""
@@ -99,6 +104,17 @@ def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
         if gating:
             ok_all &= ok
     out["meets_target"] = bool(ok_all)
+    # phi away from the walls, reported: the slices next to the floor and the top wall hold the
+    # walls' own layers, which the two beds place at different heights in the slice grid (the
+    # top slice alone differed by 3-4 % in the steady V~ = 1 comparison)
+    bed = inside.copy()
+    if inside.any():
+        bed &= (z >= z[inside].min() + BED_MARGIN) & (z <= z[inside].max() - BED_MARGIN)
+    pa, pb = (np.asarray(o["phi"][0].values, float) for o in (oa, ob))
+    d = np.abs(pa - pb)[bed] / pb[bed]
+    out.update(phi_bed_max_diff=float(d.max()) if len(d) else math.nan,
+               phi_bed_rms_diff=float(np.sqrt(np.mean(d**2))) if len(d) else math.nan,
+               phi_bed_z=f"{z[bed].min():g}-{z[bed].max():g}" if bed.any() else "")
     return out
 
 
