@@ -182,7 +182,7 @@ def test_production_trend_finds_a_ramp():
     # Bonferroni over the 3 slices tested at 5 %, 8 degrees of freedom: Student's t at 0.99167
     assert out.attrs["vx_trend_slices_tested"] == 3
     assert out.attrs["vx_trend_threshold"] == pytest.approx(3.016, abs=1e-3)
-    assert 5.0 in out.attrs["vx_trend_flagged_z"]
+    assert 5.0 in out.attrs["vx_trend_flagged_z"]  # (in memory; see test_trend_attrs_survive_netcdf)
     assert out.attrs["vx_trend_relative_max"] == pytest.approx(0.16 / out["vx"].values[k[5.0]], rel=0.02)
 
 
@@ -201,3 +201,19 @@ def test_trend_false_alarms_stay_at_the_stated_rate():
         trend, err = block_trend(rng.standard_normal((10, 20)), block_of)
         alarms += trend_flags(trend, err, np.ones(20, bool), 10)[1].any()
     assert 0.035 < alarms / 2000 < 0.065
+
+
+def test_trend_attrs_survive_netcdf(tmp_path):
+    """One flagged slice comes back from netCDF as a scalar: the archive's reader takes both."""
+    from wallfriction.io.archive import _trend_text, flagged_z
+
+    out = reduce_case(_side_ramp(), n_blocks=10, z_max=6.0)
+    out.attrs["vx_trend_flagged_z"] = np.array([5.0])
+    out.attrs["run_case_spec"] = "{}"
+    out.to_netcdf(tmp_path / "p.nc", engine="netcdf4")
+    with xr.open_dataset(tmp_path / "p.nc", engine="netcdf4") as ds:
+        attrs = dict(ds.attrs)
+    flagged = flagged_z(attrs)
+    assert flagged == [5.0] and flagged_z({}) is None
+    line = {"vx_trend_flagged_z": flagged, "vx_trend_relative_max": attrs["vx_trend_relative_max"]}
+    assert _trend_text(line).endswith("at z = 5 d")

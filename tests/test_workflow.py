@@ -12,6 +12,7 @@ import xarray as xr
 import yaml
 
 from wallfriction import workflow as wf
+from wallfriction.io import archive as archive_io
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -377,7 +378,7 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
             top = z[np.isfinite(ds["vx"].values)].max()
             use = np.isfinite(mu) & (ds["n_side_contacts"].values >= fit["min_contacts"])
             use &= (z >= fit["wall_margin"]) & (z <= top - fit["wall_margin"])
-            flagged = [float(h) for h in ds.attrs["vx_trend_flagged_z"]]
+            flagged = archive_io.flagged_z(ds.attrs)
         assert use.any() and len(row) == 1
         assert row[0].split(" | ")[2].startswith(f"{mu[use].mean():.3f} +- ")
         # the production's trend test travels to the manifest and the summary

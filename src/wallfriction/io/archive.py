@@ -44,12 +44,20 @@ def _summary(prof_attrs: dict, label: str, folder_file: str) -> dict:
         "run_parts": int(prof_attrs["run_run_parts"]),
         "commit": str(prof_attrs["run_version_wallfriction_commit"]),
         "solver_sweeps_median": float(prof_attrs["solver_sweeps_median"]),
-        # the production's own trend test (reduce/profiles.trend_attrs); absent in profiles
-        # reduced before it existed
-        "vx_trend_flagged_z": [float(h) for h in prof_attrs.get("vx_trend_flagged_z", [])]
-        if "vx_trend_alarm" in prof_attrs else None,
+        "vx_trend_flagged_z": flagged_z(prof_attrs),
         "vx_trend_relative_max": float(prof_attrs.get("vx_trend_relative_max", float("nan"))),
     }
+
+
+def flagged_z(prof_attrs: dict) -> list | None:
+    """The heights the production's trend test flagged (reduce/profiles.trend_attrs), as a list;
+    None for a profile reduced before the test existed. netCDF gives a one-element list back as
+    a scalar."""
+    import numpy as np
+
+    if "vx_trend_alarm" not in prof_attrs:
+        return None
+    return [float(h) for h in np.atleast_1d(prof_attrs.get("vx_trend_flagged_z", ()))]
 
 
 def _trend_text(line: dict) -> str:
