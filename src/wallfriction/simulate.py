@@ -44,7 +44,7 @@ from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
 from wallfriction.settings import CaseSpec, spec_digest
-from wallfriction.steadiness import SteadinessTest
+from wallfriction.steadiness import SteadinessTest, trend_rule
 
 # keys of a simulate job's spec that are run_case's options, not part of the case (its digest)
 RUN_OPTIONS = ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
@@ -348,8 +348,7 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
                            f"windows of {spec.steady_window:g} d: sidewall v_x profile change <= "
                            f"{spec.steady_velocity_tol:g} V in every 2 d slice and top wall height "
                            f"change <= {spec.steady_top_tol:g} d between consecutive windows"
-                           + (f", and no slice's v_x trend over the last {spec.steady_trend_windows}"
-                              " windows beyond its noise (5 % false alarms) and 10 % of its speed"
+                           + (", and " + trend_rule(spec.steady_trend_windows)
                               if spec.steady_trend_windows > 0 else "") + "; at "
                            f"least {spec.warmup_displacement:g} d, at most "
                            f"{spec.max_warmup_displacement:g} d")}

@@ -35,6 +35,15 @@ import numpy as np
 # warm-up to its cap (in the figure-3 mu_pw = 0.3 production it went from 1e-4 to 6e-4 V)
 RELEVANT_DRIFT = 0.1
 RELEVANT_DRIFT_V = 1e-3
+# the trend tests' false-alarm rate over all slices of a window (trend_flags)
+TREND_ALARM = 0.05
+
+
+def trend_rule(windows: int) -> str:
+    """The warm-up's trend test in words, from the constants above (the run's warmup_test)."""
+    return (f"no slice's v_x trend over the last {windows} windows beyond its noise "
+            f"({100 * TREND_ALARM:g} % false alarms), {100 * RELEVANT_DRIFT:g} % of its speed "
+            f"and {RELEVANT_DRIFT_V:g} V")
 
 
 def line_trend(values: np.ndarray, t: np.ndarray, span: float) -> tuple[np.ndarray, np.ndarray]:
@@ -57,7 +66,7 @@ def line_trend(values: np.ndarray, t: np.ndarray, span: float) -> tuple[np.ndarr
 
 
 def trend_flags(trend: np.ndarray, err: np.ndarray, tested: np.ndarray, n_blocks: int,
-                alarm: float = 0.05) -> tuple[float, np.ndarray]:
+                alarm: float = TREND_ALARM) -> tuple[float, np.ndarray]:
     """(threshold, flagged slices): a tested slice is flagged when |trend| exceeds threshold
     times its error, the threshold being the two-sided Student-t quantile (n_blocks - 2 degrees
     of freedom) at ``alarm`` divided by the number of slices tested (Bonferroni). So a window

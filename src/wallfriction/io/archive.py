@@ -76,6 +76,7 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
     import xarray as xr
 
     from wallfriction.analysis.paper_check import case_statements, summary_table
+    from wallfriction.steadiness import TREND_ALARM
 
     rows, extra = [], {}
     for cid, line in manifest["cases"].items():
@@ -91,7 +92,7 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
             f"the files in this folder ({manifest['packing']['spec']['n']} grains). Error bars: the "
             "profiles' block standard errors (analysis/paper_check.py). \"v_x trend in production\": "
             "the sidewall slices whose v_x drifted over the production beyond its noise (a line "
-            "through the block means, 5 % false-alarm rate over all slices; "
+            f"through the block means, {100 * TREND_ALARM:g} % false-alarm rate over all slices; "
             "reduce/profiles.trend_attrs), with the largest drift relative to the slice's mean "
             "v_x.\n\n" + summary_table(rows, extra))
     from wallfriction.io.atomic import atomic_path

@@ -30,7 +30,7 @@ import xarray as xr
 from wallfriction import units
 from wallfriction.io.packing import box_of
 from wallfriction.reduce.slabs import bin_sum, centre_slice, slice_edges, volume_fractions
-from wallfriction.steadiness import line_trend, trend_flags
+from wallfriction.steadiness import TREND_ALARM, line_trend, trend_flags
 
 
 class Sums:
@@ -235,7 +235,7 @@ def block_trend(values: np.ndarray, block_of: np.ndarray) -> tuple[np.ndarray, n
     return line_trend(values, t, len(block_of))
 
 
-def trend_attrs(profile: xr.Dataset, n_blocks: int, alarm: float = 0.05,
+def trend_attrs(profile: xr.Dataset, n_blocks: int, alarm: float = TREND_ALARM,
                 min_contacts: float = 5.0) -> dict:
     """Whether the sidewall v_x still drifted over the window, relative to its own size.
 
