@@ -3,7 +3,14 @@
 The sequence that crashed the accuracy study (numba issue 8578): one process caches the
 default momentum solver, with nlgs.sweep_slabs; a second compiles the plain-NLGS solver around
 the cached sweep_slabs; a third loads that solver from the cache and, without
-jit.start_thread_pool, segfaults at its first step."""
+jit.start_thread_pool, segfaults at its first step.
+
+With numba 0.68 the sequence no longer crashes without jit.start_thread_pool, on one thread or
+two (measured 2026-12-17 by replacing it with a function that starts nothing): the
+numba.set_num_threads that the thread choice calls before every solve starts the pool too. The
+test stays as the check that a solver compiled around a cached parallel kernel runs when loaded
+by a later process, on two threads (the parallel path; one thread cost as much again, 2 min of
+compiling, and never crashed)."""
 
 import os
 import subprocess
@@ -24,9 +31,8 @@ SCRIPT = textwrap.dedent("""
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("threads", ["1", "2"])
-def test_cached_solvers_run_in_later_processes(tmp_path, threads):
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), NUMBA_NUM_THREADS=threads,
+def test_cached_solvers_run_in_later_processes(tmp_path):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), NUMBA_NUM_THREADS="2",
                WALLFRICTION_NUMBA_CACHE="1")
     for momentum in ("0.9", "0.0", "0.0"):  # the third loads what the second compiled
         run = subprocess.run([sys.executable, "-c", SCRIPT, momentum], env=env, capture_output=True,
