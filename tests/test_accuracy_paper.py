@@ -97,3 +97,17 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
     assert float(rows["default"]["vx_max_diff"]) == pytest.approx(0.02, rel=1e-3)
     assert float(rows["paper_production"]["vx_max_diff"]) == pytest.approx(0.05, rel=1e-3)
     assert rows["default"]["vx_ok"] == "True" and rows["paper_production"]["vx_ok"] == "False"
+
+
+def test_the_cost_of_a_resumed_run_counts_every_part():
+    """A run resumed once: its last part spent 300 CPU s on 10000 steps of 5e-3 d (6 CPU s per
+    d), the whole run 1200 CPU s on its 20 d warm-up and 100 d production: 10 CPU s per d."""
+    import json
+
+    from wallfriction.studies.accuracy_paper import cost
+
+    last_part = {"cpu_seconds": 300.0, "steps_timed": 10000, "dt": 5e-3}
+    assert cost(last_part, 1.0)["cpu_s_per_d"] == pytest.approx(6.0)  # files without totals
+    whole = dict(last_part, cpu_seconds_total=1200.0, warmup_done_displacement=20.0,
+                 case_spec=json.dumps({"production_displacement": 100.0}))
+    assert cost(whole, 1.0)["cpu_s_per_d"] == pytest.approx(10.0)

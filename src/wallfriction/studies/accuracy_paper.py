@@ -26,6 +26,7 @@ runs) count.
 from __future__ import annotations
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -119,10 +120,17 @@ def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
 
 
 def cost(raw_attrs: dict, V: float) -> dict:
-    """CPU seconds per d of bottom-wall displacement, from a raw file's attributes (the
-    project's: cpu_seconds over steps_timed; the reference's: cpu_seconds_per_d)."""
+    """CPU seconds per d of bottom-wall displacement, from a raw file's attributes. The
+    reference's: cpu_seconds_per_d. The project's: over the whole run, cpu_seconds_total over
+    its warm-up and production displacement, every part of a resumed run counted (a part's
+    own cpu_seconds over steps_timed can differ from the run's: 23.9 and 30.2 CPU s per d for
+    the two parts of one); files written before the totals existed give their last part's."""
     if "cpu_seconds_per_d" in raw_attrs:
         return {"cpu_s_per_d": float(raw_attrs["cpu_seconds_per_d"])}
+    if "cpu_seconds_total" in raw_attrs and "warmup_done_displacement" in raw_attrs:
+        disp = float(raw_attrs["warmup_done_displacement"]) + float(
+            json.loads(raw_attrs["case_spec"])["production_displacement"])
+        return {"cpu_s_per_d": float(raw_attrs["cpu_seconds_total"]) / disp if disp > 0 else math.nan}
     disp = int(raw_attrs["steps_timed"]) * float(raw_attrs["dt"]) * V
     return {"cpu_s_per_d": float(raw_attrs["cpu_seconds"]) / disp if disp > 0 else math.nan}
 
