@@ -25,10 +25,9 @@ STABILITY_POINTS = wf.stability_points(config)
 PAPER_RUNS = wf.accuracy_paper_runs(config)
 PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
 PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
-# Every rule that runs kernels starts its command with ENGINE: `--threads {threads}` (Snakemake
-# does not set NUMBA_NUM_THREADS) and `--numba-cache`, the job's NUMBA_CACHE_DIR when it is set,
-# else the project-local .numba_cache; `compile_kernels` fills it once.
-ENGINE = 'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
+# Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set
+# NUMBA_NUM_THREADS) and `--numba-cache`: the job's NUMBA_CACHE_DIR when it is set, else the
+# project-local .numba_cache; `compile_kernels` fills it once.
 
 
 wildcard_constraints:
