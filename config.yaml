@@ -61,10 +61,10 @@ simulate:
   # 0 = off). The window test above cannot see a creeping region change by tens of per cent of
   # its own speed; 4 (200 d) would have kept the figure-3 mu_pw = 0.3 case warming up (its band's
   # upper edge widened by 69 % in production) and passed mu_pw = 0.1 (docs/notes/
-  # 2026-12-17-paper-scale.md, "Session 11"). Off here because the archived paper cases ran
-  # without it and its cost at V~ = 10 and 0.1 is not measured yet; it makes a warm-up at least
-  # this many windows.
-  steady_trend_windows: 0
+  # 2026-12-17-paper-scale.md, "Session 11"). It makes a warm-up at least 200 d, and longer
+  # where the flow still changes. On since 2026-12-17 (session 13); the two archived V~ = 1
+  # cases ran before the option existed (their run_case_spec has no such key).
+  steady_trend_windows: 4
   max_warmup_displacement: 2000.0
   production_displacement: 200.0
   sample_displacement: 2.0

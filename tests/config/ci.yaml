@@ -21,6 +21,8 @@ simulate:
   # 50 d windows would warm this bed up for 100 d or more)
   steady_window: 1.0
   max_warmup_displacement: 4.0
+  # config.yaml's trend test needs 4 windows of 5 blocks: more than this bed's 4 d cap holds
+  steady_trend_windows: 0
   production_displacement: 4.0
   sample_displacement: 0.5
   progress_seconds: 10
