@@ -463,6 +463,21 @@ def test_estimate_prints_every_case_and_the_total(capsys):
     assert wf.case_cost(config, "V1_M0.2_mu0.3", threads=2)["hours"] < fast["hours"]
 
 
+def test_the_cost_model_counts_a_warm_up_of_at_least_the_trend_tests_windows():
+    """With the trend test on, a warm-up lasts at least steady_trend_windows windows (steadiness
+    tests it), so the estimate counts that many, not warmup_displacement."""
+    spec = wf.case_spec(_config(), "V1_M0.2_mu0.3")
+    spec.update(warmup_displacement=100.0, steady_window=50.0, displacement_per_step=5e-3,
+                dt_max=1e-2)
+    off = wf.spec_cost({**spec, "steady_trend_windows": 0}, 10000)
+    on = wf.spec_cost({**spec, "steady_trend_windows": 4}, 10000)
+    # 200 d instead of 100 d at 5e-3 d per step: 20000 more steps
+    assert on["steps"] - off["steps"] == 20000
+    assert wf.spec_cost({**spec, "steady_trend_windows": 1}, 10000)["steps"] == off["steps"]
+    fixed = {**spec, "steady_trend_windows": 4, "steady_window": 0.0}  # a fixed warm-up: no test
+    assert wf.spec_cost(fixed, 10000)["steps"] == off["steps"]
+
+
 def test_every_job_rule_declares_its_resources():
     """In the dry run of the full config, simulate jobs carry the cost model's runtime (x 2)."""
     res = _snakemake("-n", "-p", "--forceall", "results/raw/V1_M0.2_mu0.3.nc")

@@ -85,7 +85,8 @@ def _estimate(args) -> int:
     total = sum(r["hours"] for r in rows)
     if steady:
         sim = config["simulate"]
-        print(f"warm-ups until steady are counted at their least ({sim['warmup_displacement']:g} d); at "
+        least = wf.least_warmup_displacement(wf.case_spec(config, rows[0]["case"]))
+        print(f"warm-ups until steady are counted at their least ({least:g} d); at "
               f"their cap ({sim['max_warmup_displacement']:g} d) the total would be "
               f"{sum(r['hours_cap'] for r in rows):.3g} hours")
     prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0

@@ -454,12 +454,21 @@ def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL
     return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol * sweep_factor(V), float(max_sweeps))
 
 
+def least_warmup_displacement(spec: dict) -> float:
+    """The shortest warm-up a spec can end with (d): ``warmup_displacement``, and with a warm-up
+    until steady whose trend test is on, at least ``steady_trend_windows`` windows."""
+    least = spec["warmup_displacement"]
+    if spec["steady_window"] > 0:
+        least = max(least, spec.get("steady_trend_windows", 0) * spec["steady_window"])
+    return least
+
+
 def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     """The cost model's estimate for one simulate spec (a case_spec, or a study's run): steps,
     seconds per step and wall hours on ``threads``. A warm-up until steady is counted at its
-    least (``warmup_displacement``); ``hours_cap`` counts it at its cap."""
+    least (``least_warmup_displacement``); ``hours_cap`` counts it at its cap."""
     dt, warm, prod, _ = run_steps(spec["V"], spec["displacement_per_step"], spec["dt_max"],
-                                  spec["warmup_displacement"], spec["production_displacement"],
+                                  least_warmup_displacement(spec), spec["production_displacement"],
                                   spec["sample_displacement"])
     sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec["tol"], spec["V"])
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
