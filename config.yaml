@@ -51,7 +51,8 @@ simulate:
   # "Accuracy at paper scale")
   dt_max: 1.0e-2
   # warm up until steady (steadiness.py): at least 100 d, windows of 50 d compared pairwise, at
-  # most 2000 d (a plug case can need more than 1000 d); the window-to-window noise of the test
+  # most 3000 d (was 2000): in LAMMPS the V~ = 10, mu_pw = 0.05 plug formed only after about
+  # 1600 d, and the trend test then asks for 200 d more; the window-to-window noise of the test
   # at N = 10000 is about 0.01 V for 50 d windows (docs/studies.md, "Steadiness")
   warmup_displacement: 100.0
   steady_window: 50.0
@@ -65,7 +66,7 @@ simulate:
   # where the flow still changes. On since 2026-12-17 (session 13); the two archived V~ = 1
   # cases ran before the option existed (their run_case_spec has no such key).
   steady_trend_windows: 4
-  max_warmup_displacement: 2000.0
+  max_warmup_displacement: 3000.0
   production_displacement: 200.0
   sample_displacement: 2.0
   progress_seconds: 60
