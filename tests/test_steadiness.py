@@ -101,6 +101,22 @@ def _spec(**kw):
     return CaseSpec(**base)
 
 
+@pytest.mark.parametrize("k", [0, 3, 5])
+def test_the_least_warm_up_is_the_first_window_a_steady_flow_can_pass(k):
+    """CaseSpec.warmup_bounds' least, which run_case gates on and the cost model counts, is
+    where the test first holds for a flow that never changes: the second window without the
+    trend test (it compares two), the K-th with it. The flow: a flat creep at 0.018 V with
+    0.001 V of scatter, so no slice's trend stands out (one fixed draw)."""
+    spec = _spec(warmup_displacement=0.25, steady_trend_windows=k)
+    least, most, window = spec.warmup_bounds()
+    test = SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, trend_windows=k,
+                          window_steps=window)
+    rng = np.random.default_rng(7)
+    says = [_creep_window(test, rng, 0.018, 0.018, looks=window) for _ in range(6)]
+    assert says.index(True) + 1 == least // window == max(2, k)
+    assert all(says[says.index(True):])
+
+
 def test_warmup_ends_when_steady_and_says_so(packing, tmp_path):
     from wallfriction.simulate import run_case
 

@@ -123,11 +123,9 @@ def _prepare(args) -> int:
 
 def _simulate(args) -> int:
     from wallfriction.io.packing import read_packing
-    from wallfriction.simulate import RUN_OPTIONS, CaseSpec, run_case
+    from wallfriction.simulate import CaseSpec, run_case
 
-    spec = json.loads(args.spec)
-    options = {k: spec.pop(k) for k in RUN_OPTIONS if k in spec}
-    case = CaseSpec(**spec)
+    case, options = CaseSpec.from_job(json.loads(args.spec))
     run_case(case, read_packing(args.packing), args.output, checkpoint=args.checkpoint, log=_log,
              provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
     return 0

@@ -186,6 +186,10 @@ def spec_digest(fields: dict) -> str:
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 
+# keys of a simulate job's spec that are run_case's options, not part of the case (its digest)
+RUN_OPTIONS = ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
+
+
 class _CaseMethods:
     def __post_init__(self):
         _check_all(self, _CASE_CHECKS)
@@ -204,14 +208,25 @@ class _CaseMethods:
 
     def warmup_bounds(self) -> tuple[int, int, int]:
         """(least, most, window) warm-up steps; all three equal the fixed warm-up without a
-        steadiness test."""
+        steadiness test. ``least`` is the shortest warm-up the run can end with: the test
+        compares a window with the one before and its trend test looks at the last
+        ``steady_trend_windows``, so it cannot hold before max(2, K) windows."""
         dt, n_warm, _, _ = self._run_steps()
         if self.steady_window <= 0:
             return n_warm, n_warm, n_warm
         disp = self.V * dt
         window = max(1, round(self.steady_window / disp))
+        least = max(n_warm, max(2, self.steady_trend_windows) * window)
         most = max(n_warm, round(self.max_warmup_displacement / disp))
-        return n_warm, most, window
+        return least, most, window
+
+    @classmethod
+    def from_job(cls, spec: dict) -> tuple:
+        """A simulate job's spec (the workflow's ``case_spec``, or a study's run) as (the case,
+        its run options: ``RUN_OPTIONS``, which are not part of the case or its digest)."""
+        spec = dict(spec)
+        options = {k: spec.pop(k) for k in RUN_OPTIONS if k in spec}
+        return cls(**spec), options
 
     def solver_settings(self):
         """The engine's SolverSettings of this case (the engine-only rows at their defaults)."""

@@ -46,9 +46,6 @@ from wallfriction.scenes import shear_cell
 from wallfriction.settings import CaseSpec, spec_digest
 from wallfriction.steadiness import SteadinessTest, trend_rule
 
-# keys of a simulate job's spec that are run_case's options, not part of the case (its digest)
-RUN_OPTIONS = ("progress_seconds", "checkpoint_seconds", "on_failed_balance")
-
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
     """The case's simulation from a prepared packing (a mapping of arrays)."""
@@ -274,12 +271,12 @@ def state_from_checkpoint(checkpoint, packing, out, spec: dict | None = None,
         if stored is None:
             raise ValueError(f"{ckpt} does not hold its case's spec: give it (--spec)")
         spec = json.loads(stored)
-    spec = {k: v for k, v in spec.items() if k not in RUN_OPTIONS}
-    case = CaseSpec(**spec)
+    case, options = CaseSpec.from_job(spec)
+    given = {k: v for k, v in spec.items() if k not in options}
     # a run of an older version, with fewer options, has the digest of the spec it was given
     # (the workflow gives every option of its version); the options added since are at their
     # defaults, which keep the old behaviour
-    if held not in (case.digest(), spec_digest(spec)):
+    if held not in (case.digest(), spec_digest(given)):
         raise ValueError(f"{ckpt} is a checkpoint of other settings than the spec given for "
                          f"{case.case}")
     sim = build_case(case, packing)

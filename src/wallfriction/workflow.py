@@ -10,7 +10,14 @@ import json
 import math
 from importlib import resources
 
-from wallfriction.settings import CASE_OPTIONS, CASE_SOLVER_KEYS, SIMULATE_KEYS, SOLVER_OPTIONS, run_steps
+from wallfriction.settings import (
+    CASE_OPTIONS,
+    CASE_SOLVER_KEYS,
+    SIMULATE_KEYS,
+    SOLVER_OPTIONS,
+    CaseSpec,
+    run_steps,
+)
 
 
 def fmt(x: float) -> str:
@@ -455,30 +462,26 @@ def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL
 
 
 def least_warmup_displacement(spec: dict) -> float:
-    """The shortest warm-up a spec can end with (d): ``warmup_displacement``, and with a warm-up
-    until steady whose trend test is on, at least ``steady_trend_windows`` windows."""
-    least = spec["warmup_displacement"]
-    if spec["steady_window"] > 0:
-        least = max(least, spec.get("steady_trend_windows", 0) * spec["steady_window"])
-    return least
+    """The shortest warm-up a simulate spec can end with (d): ``CaseSpec.warmup_bounds``' least
+    (``warmup_displacement``, and with a warm-up until steady at least the windows its
+    steadiness test needs)."""
+    case, _ = CaseSpec.from_job(spec)
+    return case.warmup_bounds()[0] * case.dt * case.V
 
 
 def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     """The cost model's estimate for one simulate spec (a case_spec, or a study's run): steps,
     seconds per step and wall hours on ``threads``. A warm-up until steady is counted at its
-    least (``least_warmup_displacement``); ``hours_cap`` counts it at its cap."""
-    dt, warm, prod, _ = run_steps(spec["V"], spec["displacement_per_step"], spec["dt_max"],
-                                  least_warmup_displacement(spec), spec["production_displacement"],
-                                  spec["sample_displacement"])
-    sweeps = sweeps_per_step(n, spec["M"], spec["max_sweeps"], spec["tol"], spec["V"])
+    least (``CaseSpec.warmup_bounds``); ``hours_cap`` counts it at its cap."""
+    case, _ = CaseSpec.from_job(spec)
+    least, most, _ = case.warmup_bounds()
+    prod = case.steps()[1]
+    sweeps = sweeps_per_step(n, case.M, case.max_sweeps, case.tol, case.V)
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
     step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
     step += n * STEP_SECONDS_PER_GRAIN
-    cap = warm
-    if spec["steady_window"] > 0:
-        cap = max(warm, round(spec["max_warmup_displacement"] / (spec["V"] * dt)))
-    return {"steps": warm + prod, "seconds_per_step": step, "hours": (warm + prod) * step / 3600.0,
-            "hours_cap": (cap + prod) * step / 3600.0, "threads": threads}
+    return {"steps": least + prod, "seconds_per_step": step, "hours": (least + prod) * step / 3600.0,
+            "hours_cap": (most + prod) * step / 3600.0, "threads": threads}
 
 
 def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:

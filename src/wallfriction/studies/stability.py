@@ -29,10 +29,7 @@ def run_point(spec: dict, packing: dict, overlap: float, log=print) -> dict:
     from wallfriction.engine import SimulationError
     from wallfriction.simulate import CaseSpec, run_case
 
-    spec = dict(spec)
-    for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance"):
-        spec.pop(k, None)
-    case = CaseSpec(**spec)
+    case, _ = CaseSpec.from_job(spec)
     packing = dict(packing)
     # an initial overlap: every grain inflated by ``overlap`` d in diameter, in place
     packing["radii"] = packing["radii"] + 0.5 * overlap
