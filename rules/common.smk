@@ -5,9 +5,14 @@ SRC = str(Path(workflow.basedir) / "src")
 sys.path.insert(0, SRC)
 from wallfriction import workflow as wf  # noqa: E402
 
-# Every job runs this checkout's package (also in a conda env, which does not install it)
-# (Snakemake formats the prefix like a rule's shell: its braces are doubled)
-shell.prefix(f"export PYTHONPATH={SRC}${{{{PYTHONPATH:+:$PYTHONPATH}}}}; ")
+# Every job runs this checkout's package (also in a conda env, which does not install it) and
+# reads its compiled kernels from the job's NUMBA_CACHE_DIR when it is set, else from the
+# project-local .numba_cache, which `compile_kernels` fills once (so -j2 on a cold cache does
+# not race). Snakemake formats the prefix like a rule's shell: its braces are doubled.
+shell.prefix(
+    f"export PYTHONPATH={SRC}${{{{PYTHONPATH:+:$PYTHONPATH}}}}"
+    ' NUMBA_CACHE_DIR="${{NUMBA_CACHE_DIR:-.numba_cache}}"; '
+)
 
 wf.validate_config(config)
 CASES = wf.cases(config)
@@ -26,8 +31,7 @@ PAPER_RUNS = wf.accuracy_paper_runs(config)
 PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
 PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set
-# NUMBA_NUM_THREADS) and `--numba-cache`: the job's NUMBA_CACHE_DIR when it is set, else the
-# project-local .numba_cache; `compile_kernels` fills it once.
+# NUMBA_NUM_THREADS).
 
 
 wildcard_constraints:

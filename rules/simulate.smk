@@ -13,8 +13,7 @@ rule compile_kernels:
         runtime=15,
         mem_mb=1500,
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " compile -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} compile -o {output} 2> {log}"
 
 
 rule prepare:
@@ -38,8 +37,8 @@ rule prepare:
         spec=lambda w: wf.as_json(wf.packing_spec_for(config, w.n, w.seed)),
         checkpoint="results/checkpoints/prepare_N{n}_seed{seed}.npz",
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " prepare --spec {params.spec:q} --checkpoint {params.checkpoint} -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} prepare"
+        " --spec {params.spec:q} --checkpoint {params.checkpoint} -o {output} 2> {log}"
 
 
 rule simulate:
@@ -67,6 +66,6 @@ rule simulate:
         spec=lambda w: wf.as_json(wf.case_spec(config, w.case)),
         checkpoint="results/checkpoints/{case}.npz",
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " simulate --spec {params.spec:q} --packing {input.packing} --checkpoint {params.checkpoint}"
+        "python -m wallfriction --threads {threads} simulate"
+        " --spec {params.spec:q} --packing {input.packing} --checkpoint {params.checkpoint}"
         " -o {output} 2> {log}"

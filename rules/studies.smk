@@ -23,8 +23,8 @@ rule accuracy_simulate:
     params:
         spec=lambda w: wf.as_json(ACCURACY_RUNS[w.run]["spec"]),
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " simulate --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} simulate"
+        " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
 
 
 rule accuracy_reduce:
@@ -85,8 +85,8 @@ rule stability_point:
     params:
         spec=lambda w: wf.as_json(wf.stability_spec(config, w.point)),
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " stability-point --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
+        "python -m wallfriction --threads {threads} stability-point"
+        " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
 
 
 rule stability:
@@ -126,8 +126,8 @@ rule accuracy_paper_shear_in:
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " simulate --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
+        "python -m wallfriction --threads {threads} simulate"
+        " --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
         " --final-state {output.state} --checkpoint results/checkpoints/paper_{wildcards.group}.npz"
         " 2> {log}"
 
@@ -169,8 +169,8 @@ rule accuracy_paper_simulate:
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
     shell:
-        'python -m wallfriction --threads {threads} --numba-cache "${{NUMBA_CACHE_DIR:-.numba_cache}}"'
-        " simulate --spec {params.spec:q} --packing {input.state} -o {output}"
+        "python -m wallfriction --threads {threads} simulate"
+        " --spec {params.spec:q} --packing {input.state} -o {output}"
         " --checkpoint results/checkpoints/paper_{wildcards.group}_{wildcards.setting}.npz 2> {log}"
 
 
