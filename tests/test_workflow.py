@@ -356,6 +356,26 @@ def test_reduced_config_runs_end_to_end(reduced_run):
 
 
 @pytest.mark.slow
+def test_an_archives_settings_that_differ_from_the_config_are_listed_even_where_it_predates_them(tmp_path):
+    """archive_index lists every numerical setting an archived case ran with that the config
+    changes, and counts an option that the run's version did not have at its default (which is
+    what that version did). The case: a manifest whose V~ = 1 run predates the trend test."""
+    manifest = json.loads((ROOT / "archive/paper/manifest.json").read_text())
+    config = {**_config(), "archive": str(tmp_path)}
+    wf.validate_config(config)  # fills in the defaults, as the Snakefile does
+    cid = "V1_M0.2_mu0.3"
+    spec = {**wf.case_spec(config, cid), "tol": 3e-4}
+    for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance", "steady_trend_windows"):
+        spec.pop(k, None)
+    manifest["cases"] = {cid: {**manifest["cases"][cid], "case_spec": spec}}
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest))
+    index = wf.archive_index(config, ROOT)
+    trend = config["simulate"]["steady_trend_windows"]
+    assert trend > 0  # config.yaml's: the test is on
+    assert index["differences"] == {cid: {"tol": (3e-4, config["solver"]["tol"]),
+                                          "steady_trend_windows": (0, trend)}}
+
+
 def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path):
     """The reduced run's cases shipped into an archive (the `archive` command), then figures 1-3
     in an empty results tree with `--config archive=...`: the dry run plans the figure alone,

@@ -6,6 +6,7 @@ dry runs stay fast.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from importlib import resources
@@ -259,6 +260,8 @@ def archive_index(config: dict, basedir) -> dict:
                          + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
                          + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
     found, differences = {}, {}
+    defaults = {f.name: f.default for f in dataclasses.fields(CaseSpec)
+                if f.default is not dataclasses.MISSING}
     for cid in cases(config):
         entry = manifest["cases"].get(cid)
         if entry is None:
@@ -270,9 +273,11 @@ def archive_index(config: dict, basedir) -> dict:
                              + ", ".join(f"{k} = {ran[k]}" for k in off) + ", this config has "
                              + ", ".join(f"{k} = {spec[k]}" for k in off))
         found[cid] = str(folder / entry["file"])
-        bookkeeping = ("case", "progress_seconds", "checkpoint_seconds")
+        # an option the archived run's version did not have ran at its default (an option is
+        # added with the default that keeps the old behaviour); run options are not settings
+        ran = {**defaults, **ran}
         changed = {k: (ran[k], v) for k, v in spec.items()
-                   if k in ran and k not in bookkeeping and ran[k] != v}
+                   if k in defaults and ran[k] != v}
         if changed:
             differences[cid] = changed
     return {"packing": str(folder / manifest["packing"]["file"]), "cases": found,
