@@ -24,6 +24,12 @@ for _case, _changed in ARCHIVE["differences"].items():
         + ", ".join(f"{k} = {a} (config: {b})" for k, (a, b) in _changed.items()),
         file=sys.stderr,
     )
+for _fig, _missing in ARCHIVE["gaps"].items():
+    print(
+        f"archive: fig{_fig} also needs {len(_missing)} case(s) that {config['archive']} does "
+        "not hold, and simulates them" + (": " + ", ".join(_missing) if len(_missing) <= 4 else ""),
+        file=sys.stderr,
+    )
 PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
 ACCURACY_RUNS = wf.accuracy_runs(config)
 STABILITY_POINTS = wf.stability_points(config)

@@ -374,6 +374,10 @@ def test_an_archives_settings_that_differ_from_the_config_are_listed_even_where_
     assert trend > 0  # config.yaml's: the test is on
     assert index["differences"] == {cid: {"tol": (3e-4, config["solver"]["tol"]),
                                           "steady_trend_windows": (0, trend)}}
+    # and what a figure built from it would still simulate: figure 3 the other PDF case, the
+    # figures of every case (4, 5) all the others
+    assert index["gaps"][3] == ["V1_M0.2_mu0.1"]
+    assert index["gaps"][4] == index["gaps"][5] == [c for c in wf.cases(config) if c != cid]
 
 
 def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path):

@@ -238,15 +238,16 @@ def packing_path(n: int, seed: int) -> str:
 def archive_index(config: dict, basedir) -> dict:
     """With ``config['archive']`` set: {'packing': its path, 'cases': {case id: profile
     path} for the configured cases it holds, 'differences': {case id: {setting: (archived,
-    configured)}}}. The archive must hold this config's packing (N, seed, grain friction and
-    preparation alike) and its cases the same (V~, M~, mu_pw, grain friction), else ValueError;
-    numerical settings may differ and are listed. Without it: no cases and no packing."""
+    configured)}}, 'gaps': {figure number: the case ids it shows that the archive lacks}}.
+    The archive must hold this config's packing (N, seed, grain friction and preparation alike)
+    and its cases the same (V~, M~, mu_pw, grain friction), else ValueError; numerical settings
+    may differ and are listed. Without it: no cases, no packing, no gaps."""
     from pathlib import Path
 
     from wallfriction.io.archive import PHYSICAL_KEYS, read_manifest
 
     if config["archive"] is None:  # validated: the schema's default is filled in
-        return {"packing": None, "cases": {}, "differences": {}}
+        return {"packing": None, "cases": {}, "differences": {}, "gaps": {}}
     folder = Path(config["archive"])
     folder = folder if folder.is_absolute() else Path(basedir) / folder
     try:
@@ -280,8 +281,11 @@ def archive_index(config: dict, basedir) -> dict:
                    if k in defaults and ran[k] != v}
         if changed:
             differences[cid] = changed
+    # what a figure built "from the archive" would still simulate
+    gaps = {n: missing for n in range(1, 6)
+            if (missing := [c for c in figure_cases(config, n) if c not in found])}
     return {"packing": str(folder / manifest["packing"]["file"]), "cases": found,
-            "differences": differences}
+            "differences": differences, "gaps": gaps}
 
 
 # -- run time against error ------------------------------------------------------------------
