@@ -164,6 +164,9 @@ def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
         for key in ("warmup_steps", "warmup_steady", "warmup_last_velocity_change"):
             assert a.attrs[key] == b.attrs[key] or (np.isnan(a.attrs[key]) and np.isnan(b.attrs[key]))
+        # the window log survives the kill: the resumed file has every window's test
+        for key in ("warmup_window_velocity_change", "warmup_window_top_change"):
+            assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
 
 
 def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packing, tmp_path):
@@ -216,8 +219,8 @@ def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_p
                               spec={**spec.__dict__, "tol": 1e-4})
     # a checkpoint written before checkpoints held their spec, by a version without one of
     # today's options: its digest is that of the spec as the run was given it
-    with np.load(ckpt) as d:
-        arrays = {k: d[k] for k in d.files if k != "spec"}
+    with np.load(ckpt) as d:  # (nor the warm-up's window log)
+        arrays = {k: d[k] for k in d.files if k not in ("spec", "steady_window_log")}
     given = {k: v for k, v in spec.__dict__.items() if k != "active_scale"}
     arrays["digest"] = np.array(spec_digest(given))
     old = tmp_path / "old.npz"
@@ -249,6 +252,18 @@ def test_a_run_with_the_trend_test_records_it(trend_run):
     assert a["warmup_steady"] == int(a["warmup_last_trend_flagged"] == 0)
     if a["warmup_steady"] == 0:
         assert a["warmup_done_displacement"] == pytest.approx(1.0)
+    # every window's test is kept, the last row being the last test (netCDF gives a
+    # one-element array back as a scalar)
+    log = {k: np.atleast_1d(a[f"warmup_window_{k}"]) for k in
+           ("end_displacement", "velocity_change", "top_change", "trend_flagged", "trend_relative")}
+    assert all(len(v) == a["warmup_windows"] for v in log.values())
+    np.testing.assert_allclose(log["end_displacement"], 0.25 * np.arange(1, a["warmup_windows"] + 1))
+    assert log["end_displacement"][-1] == pytest.approx(a["warmup_done_displacement"])
+    assert np.isnan(log["velocity_change"][0])  # the first window has none to compare with
+    assert log["velocity_change"][-1] == a["warmup_last_velocity_change"]
+    assert log["top_change"][-1] == a["warmup_last_top_change"]
+    assert log["trend_flagged"][-1] == a["warmup_last_trend_flagged"]
+    assert log["trend_flagged"][0] == -1  # K = 2: no trend test after one window
 
 
 def test_production_trend_of_a_real_run_matches_a_naive_fit(trend_run):

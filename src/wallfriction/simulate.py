@@ -44,7 +44,7 @@ from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.scenes import shear_cell
 from wallfriction.settings import CaseSpec, spec_digest
-from wallfriction.steadiness import SteadinessTest, trend_rule
+from wallfriction.steadiness import WINDOW_LOG_COLUMNS, SteadinessTest, trend_rule
 
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
@@ -356,6 +356,13 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
         if rec.steadiness.trend_windows > 0:
             out["warmup_last_trend_flagged"] = rec.steadiness.last_trend_flagged
             out["warmup_last_trend_relative"] = rec.steadiness.last_trend_relative
+        # every window's test (NaN: not recorded, by a version before the window log)
+        log = rec.steadiness.window_log
+        window = spec.warmup_bounds()[2] * spec.dt * spec.V
+        out["warmup_window_end_displacement"] = window * np.arange(1, len(log) + 1)
+        columns = WINDOW_LOG_COLUMNS if rec.steadiness.trend_windows > 0 else WINDOW_LOG_COLUMNS[:2]
+        for k, name in enumerate(columns):
+            out[f"warmup_window_{name}"] = log[:, k]
     return out
 
 

@@ -37,6 +37,8 @@ RELEVANT_DRIFT = 0.1
 RELEVANT_DRIFT_V = 1e-3
 # the trend tests' false-alarm rate over all slices of a window (trend_flags)
 TREND_ALARM = 0.05
+# SteadinessTest.window_log's columns, as the output's warmup_window_<name> attributes
+WINDOW_LOG_COLUMNS = ("velocity_change", "top_change", "trend_flagged", "trend_relative")
 
 
 def trend_rule(windows: int) -> str:
@@ -112,6 +114,10 @@ class SteadinessTest:
     last_trend_flagged: int = -1
     last_trend_relative: float = np.nan
     last_trend_z: np.ndarray = field(default=None, repr=False)  # the flagged slices' centres (log)
+    # one row per window closed: profile change (V), top wall change (d), slices the trend test
+    # flagged (-1: off, or not enough windows yet) and their largest relative trend, so the
+    # output keeps the whole approach to steadiness (a resumed job's log starts afresh)
+    window_log: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         n = max(1, int(np.ceil(self.z_max / self.slice_width)))
@@ -121,6 +127,8 @@ class SteadinessTest:
         self.prev_v = np.asarray(self.prev_v, float)
         if self.trend_windows > 0 and self.window_steps < self.blocks_per_window:
             raise ValueError(f"the trend test needs at least {self.blocks_per_window} steps per window")
+        if self.window_log is None:
+            self.window_log = np.zeros((0, len(WINDOW_LOG_COLUMNS)))
         b = self.blocks_per_window
         for name, rows in (("blk_v", b), ("blk_n", b), ("hist_v", b * self.trend_windows),
                            ("hist_n", b * self.trend_windows)):
@@ -201,6 +209,9 @@ class SteadinessTest:
         self.acc_n = np.zeros_like(self.acc_n)
         self.acc_top, self.acc_steps = 0.0, 0
         self.windows += 1
+        row = (self.last_velocity_change if self.windows > 1 else np.nan, self.last_top_change
+               if self.windows > 1 else np.nan, self.last_trend_flagged, self.last_trend_relative)
+        self.window_log = np.vstack([self.window_log, np.array(row, float)])
         return steady
 
     # checkpoints store the test as flat arrays
@@ -214,9 +225,15 @@ class SteadinessTest:
         return self._ARRAYS + self._SCALARS + (self._TREND if self.trend_windows > 0 else ())
 
     def to_arrays(self, prefix: str = "steady_") -> dict:
-        return {prefix + k: np.asarray(getattr(self, k)) for k in self._keys()}
+        out = {prefix + k: np.asarray(getattr(self, k)) for k in self._keys()}
+        out[prefix + "window_log"] = self.window_log
+        return out
 
     def load_arrays(self, d, prefix: str = "steady_") -> None:
         for k in self._keys():
             v = np.asarray(d[prefix + k])
             setattr(self, k, int(v) if k in self._INTS else (float(v) if v.ndim == 0 else np.array(v, float)))
+        # checkpoints written before the window log (2026-12-17) hold only the window count
+        log = d[prefix + "window_log"] if prefix + "window_log" in d else None
+        self.window_log = (np.full((self.windows, len(WINDOW_LOG_COLUMNS)), np.nan) if log is None
+                           else np.array(log, float).reshape(-1, len(WINDOW_LOG_COLUMNS)))
