@@ -247,6 +247,7 @@ def trend_run(packing, tmp_path_factory):
 def test_a_run_with_the_trend_test_records_it(trend_run):
     a = trend_run.attrs
     assert "trend over the last 2 windows" in a["warmup_test"]
+    assert a["warmup_test"].endswith("at least 0.5 d, at most 1 d")  # 2 windows of 0.25 d
     assert a["warmup_last_trend_flagged"] >= 0
     # steady when the last test flagged nothing; else the cap (1 d) ended the warm-up
     assert a["warmup_steady"] == int(a["warmup_last_trend_flagged"] == 0)

@@ -338,6 +338,7 @@ def _warmup_step(rec: Records, sim: Simulation, s: int, least: int, most: int, w
 
 def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
     disp = rec.warmup_steps * spec.dt * spec.V
+    least = spec.warmup_bounds()[0]  # warmup_displacement, or the windows the test needs
     # warmup_steady: 1 the test was met, 0 it was not (the cap ended the warm-up), -1 no test
     steady = -1 if rec.steadiness is None else int(rec.steady_met)
     out = {"warmup_done_displacement": disp, "warmup_steady": steady,
@@ -347,7 +348,7 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
                            f"change <= {spec.steady_top_tol:g} d between consecutive windows"
                            + (", and " + trend_rule(spec.steady_trend_windows)
                               if spec.steady_trend_windows > 0 else "") + "; at "
-                           f"least {spec.warmup_displacement:g} d, at most "
+                           f"least {least * spec.dt * spec.V:g} d, at most "
                            f"{spec.max_warmup_displacement:g} d")}
     if rec.steadiness is not None:
         out["warmup_windows"] = rec.steadiness.windows
