@@ -338,7 +338,8 @@ def _warmup_step(rec: Records, sim: Simulation, s: int, least: int, most: int, w
 
 def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
     disp = rec.warmup_steps * spec.dt * spec.V
-    least = spec.warmup_bounds()[0]  # warmup_displacement, or the windows the test needs
+    # least: warmup_displacement, or the windows the test needs
+    least, _, window_steps = spec.warmup_bounds()
     # warmup_steady: 1 the test was met, 0 it was not (the cap ended the warm-up), -1 no test
     steady = -1 if rec.steadiness is None else int(rec.steady_met)
     out = {"warmup_done_displacement": disp, "warmup_steady": steady,
@@ -359,8 +360,7 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
             out["warmup_last_trend_relative"] = rec.steadiness.last_trend_relative
         # every window's test (NaN: not recorded, by a version before the window log)
         log = rec.steadiness.window_log
-        window = spec.warmup_bounds()[2] * spec.dt * spec.V
-        out["warmup_window_end_displacement"] = window * np.arange(1, len(log) + 1)
+        out["warmup_window_end_displacement"] = window_steps * spec.dt * spec.V * np.arange(1, len(log) + 1)
         columns = WINDOW_LOG_COLUMNS if rec.steadiness.trend_windows > 0 else WINDOW_LOG_COLUMNS[:2]
         for k, name in enumerate(columns):
             out[f"warmup_window_{name}"] = log[:, k]
