@@ -299,3 +299,69 @@ def test_production_trend_of_a_real_run_matches_a_naive_fit(trend_run):
             assert out["vx_trend_err"].values[k] == pytest.approx(fit.stderr * S, rel=1e-9, abs=1e-12)
             checked += 1
     assert checked >= 2
+
+
+def test_the_block_history_holds_each_blocks_mean_of_the_flow_fed_to_it():
+    """block_history (what warmup-progress prints): a creep speeding up from 0.01 to 0.05 V over
+    two windows, then held, over a 0.3 V band below 4 d. Each 10-look block of a window holds
+    the mean of its looks' levels: level(k) = start + (end - start) k / 50 for looks k = 10 b
+    ... 10 b + 9, so start + (end - start) (10 b + 4.5) / 50. Noise: a 2 d slice gets about 40
+    looks of 0.001 V scatter per block, 1.6e-4 V; 1e-3 V is six of those."""
+    rng = np.random.default_rng(8)
+    test = SteadinessTest(V=2.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, trend_windows=3,
+                          window_steps=50)
+    assert len(SteadinessTest(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05)
+               .block_history()["block_end"]) == 0  # no trend test, no blocks
+    levels = [(0.01, 0.03), (0.03, 0.05), (0.05, 0.05)]
+    for i, (a, b) in enumerate(levels):
+        _creep_window(test, rng, a, b)
+        hist = test.block_history()
+        # the blocks of the windows closed so far (none from before the first), oldest first
+        np.testing.assert_allclose(hist["block_end"], np.arange(1, 5 * (i + 1) + 1) / 5)
+    expected = np.array([a + (b - a) * (10 * k + 4.5) / 50 for a, b in levels for k in range(5)])
+    vx = hist["vx"] * 2.0  # in units of V = 2
+    np.testing.assert_allclose(hist["z"], np.arange(1.0, 20.0, 2.0))
+    for k in range(2, 10):  # the creep's slices
+        np.testing.assert_allclose(vx[:, k], expected, atol=1e-3)
+    np.testing.assert_allclose(vx[:, :2], 0.3, atol=1e-3)  # the band
+    assert np.all(np.diff(vx[:10, 5]) > 0)  # it sped up block by block, then held
+
+
+def test_warmup_progress_reads_a_running_cases_checkpoint(packing, tmp_path, capsys):
+    """`warmup-progress` on the checkpoint of a real run stopped in its third warm-up window
+    (K = 2 windows of 0.25 d, 50 steps, 5 blocks each): where the run is, one row per closed
+    window, and the block table the trend test fitted, at the heights asked for. A checkpoint of
+    a version before the window log shows its last window only."""
+    from wallfriction.cli import main
+    from wallfriction.simulate import run_case, warmup_progress
+
+    spec = _spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12, steady_trend_windows=2)
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=lambda *_: None,
+                    stop_after_steps=130) is None
+    assert main(["warmup-progress", str(ckpt), "--heights", "3,7"]) == 0
+    text = capsys.readouterr().out.splitlines()
+    assert text[0].startswith(f"{spec.case}: 0.65 d of bottom-wall travel (step 130), warming up: "
+                              "2 windows of 0.25 d closed")
+    windows = [r.split() for r in text[2:4]]
+    assert [w[:2] for w in windows] == [["1", "0.25"], ["2", "0.5"]]
+    assert windows[0][2:] == ["nan", "nan", "not", "enough", "windows"]  # nothing to compare yet
+    with np.load(ckpt) as d:
+        log = d["steady_window_log"]
+    assert windows[1][2:4] == [f"{log[1, 0]:.3g}", f"{log[1, 1]:.3g}"]  # printed with 3 digits
+    assert windows[1][4] == f"{int(log[1, 2])},"
+    table = text[text.index(next(r for r in text if r.startswith(" end d"))) + 1:]
+    assert len(table) == 10  # two windows of five blocks
+    with np.load(ckpt) as d:
+        hv, hn = d["steady_hist_v"], d["steady_hist_n"]
+    cols = [1, 3]  # the slices of 3 and 7 d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        want = np.where(hn >= 4, hv / hn, np.nan)[:, cols] / spec.V
+    got = np.array([[float(x) for x in row.split()[1:]] for row in table])
+    np.testing.assert_allclose([float(r.split()[0]) for r in table], 0.05 * np.arange(1, 11))
+    np.testing.assert_allclose(got, want, atol=5e-5)  # printed with 4 decimals
+    with np.load(ckpt) as d:
+        old = {k: d[k] for k in d.files if k != "steady_window_log"}
+    np.savez(tmp_path / "old.npz", **old)
+    text = warmup_progress(tmp_path / "old.npz").splitlines()
+    assert text[2] == "(earlier windows: in the run's log)" and text[3].split()[:2] == ["2", "0.5"]

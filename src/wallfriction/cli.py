@@ -141,6 +141,15 @@ def _state_from_checkpoint(args) -> int:
     return 0
 
 
+def _warmup_progress(args) -> int:
+    from wallfriction.simulate import warmup_progress
+
+    heights = [float(h) for h in args.heights.split(",")] if args.heights else None
+    print(warmup_progress(args.checkpoint, spec=json.loads(args.spec) if args.spec else None,
+                          heights=heights))
+    return 0
+
+
 def _compile(args) -> int:
     """Write the flag file: main() has compiled every kernel (engine/warmup.py) if this cache
     folder did not have them yet, so that parallel jobs only read the cache."""
@@ -484,6 +493,13 @@ def main(argv=None) -> int:
     p.add_argument("--checkpoint", required=True)
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_state_from_checkpoint)
+    p = sub.add_parser("warmup-progress", help="a running case's approach to steadiness, from its "
+                       "checkpoint: every window's test and the trend test's block profiles")
+    p.add_argument("checkpoint", help="the case's checkpoint (results/checkpoints/<case>.npz)")
+    p.add_argument("--spec", help="JSON: the case's spec (only for checkpoints written before "
+                   "2026-12-17, which do not hold it)")
+    p.add_argument("--heights", help="comma-separated heights in d (default: every third slice)")
+    p.set_defaults(func=_warmup_progress)
     p = sub.add_parser("reduce", help="profiles along z of one case")
     p.add_argument("--spec", default="{}", help="JSON: width, n_blocks, pdf_heights, pdf_width")
     p.add_argument("--raw", required=True)

@@ -303,6 +303,58 @@ def state_from_checkpoint(checkpoint, packing, out, spec: dict | None = None,
     return out
 
 
+def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
+    """How a running case's warm-up approaches steadiness, read from its checkpoint (which is
+    written atomically, so a running job's is whole; it is only read): where the run is, every
+    window's test, and the sidewall v_x / V of the trend test's blocks over its last windows at
+    ``heights`` (d; default every third slice), to see whether a slow creep or a forming plug
+    is still speeding up. ``spec`` as for state_from_checkpoint."""
+    with np.load(checkpoint) as f:
+        d = {k: f[k] for k in f.files if not k.startswith(("sample_", "step_", "side_"))}
+    if spec is None:
+        if "spec" not in d:
+            raise ValueError(f"{checkpoint} does not hold its case's spec: give it (--spec)")
+        spec = json.loads(str(d["spec"]))
+    case, _ = CaseSpec.from_job(spec)
+    if case.steady_window <= 0 or "steady_acc_v" not in d:
+        raise ValueError(f"{checkpoint}: {case.case} has a fixed warm-up (no steadiness test)")
+    test = SteadinessTest(V=case.V, z_max=len(d["steady_acc_v"]) * SteadinessTest.slice_width,
+                          velocity_tol=case.steady_velocity_tol, top_tol=case.steady_top_tol,
+                          trend_windows=case.steady_trend_windows,
+                          window_steps=case.warmup_bounds()[2])
+    test.load_arrays(d)
+    steps = int(d["state_scalars"][2])
+    per_step = case.dt * case.V
+    warm = int(d["warmup_steps"])
+    lines = [f"{case.case}: {steps * per_step:.5g} d of bottom-wall travel (step {steps}), "
+             + (f"in production since {warm * per_step:.5g} d (warm-up "
+                f"{'met the test' if bool(d['steady_met']) else 'ended at its cap, unsteady'})"
+                if warm >= 0 else f"warming up: {test.windows} windows of "
+                f"{case.steady_window:g} d closed, at most {case.max_warmup_displacement:g} d")]
+    lines.append(f"window  end d  profile change (V, tol {case.steady_velocity_tol:g})  top wall "
+                 f"(d, tol {case.steady_top_tol:g})  trend: slices flagged, largest (% of speed)")
+    rows = list(enumerate(test.window_log, 1))
+    if "steady_window_log" not in d and test.windows:  # by a version before the window log
+        lines.append("(earlier windows: in the run's log)")
+        rows = [(test.windows, (test.last_velocity_change, test.last_top_change,
+                                test.last_trend_flagged, test.last_trend_relative))]
+    for k, (dv, dz, flagged, rel) in rows:
+        trend = ("off" if case.steady_trend_windows <= 0 else "not enough windows" if flagged < 0
+                 else f"{int(flagged)}, {100 * rel:.0f}")
+        lines.append(f"{k:6d} {k * case.steady_window:6.5g}  {dv:30.3g}  {dz:16.3g}  {trend}")
+    hist = test.block_history()
+    if len(hist["block_end"]):
+        seen = np.isfinite(hist["vx"]).any(0)
+        cols = (np.flatnonzero(seen)[::3] if heights is None else
+                np.unique([int(np.argmin(np.abs(hist["z"] - h))) for h in heights]))
+        lines.append(f"sidewall v_x / V per block of {case.steady_window / test.blocks_per_window:g} d "
+                     f"(the trend test's), last {case.steady_trend_windows} windows")
+        lines.append(" end d " + "".join(f"  z={hist['z'][c]:<5g}" for c in cols))
+        for end, row in zip(hist["block_end"], hist["vx"], strict=True):
+            lines.append(f"{end * case.steady_window:6.5g} " + "".join(f"  {row[c]:7.4f}" for c in cols))
+    return "\n".join(lines)
+
+
 def _new_records(spec: CaseSpec, sim: Simulation) -> Records:
     rec = Records()
     if spec.steady_window <= 0:

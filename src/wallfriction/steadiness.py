@@ -177,6 +177,24 @@ class SteadinessTest:
         self.last_trend_relative = float((np.abs(trend) / speed)[flagged].max()) if flagged.any() else 0.0
         return not flagged.any()
 
+    def block_history(self) -> dict:
+        """What the trend test last looked at: the sidewall v_x / V of each block of the last
+        trend_windows closed windows (oldest first; NaN where a block saw a slice fewer than
+        the test's least looks), with each block's end in windows since the warm-up began and
+        the slices' centres. Blocks from before the first window are left out. Empty without
+        the trend test."""
+        if self.trend_windows <= 0:
+            return {"block_end": np.zeros(0), "vx": np.zeros((0, len(self.acc_v))),
+                    "z": (np.arange(len(self.acc_v)) + 0.5) * self.slice_width}
+        b = self.blocks_per_window
+        least = max(1, self.min_samples // b)
+        end = self.windows - self.trend_windows + (np.arange(len(self.hist_v)) + 1) / b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            vx = np.where(self.hist_n >= least, self.hist_v / self.hist_n, np.nan) / abs(self.V)
+        keep = end > 0
+        return {"block_end": end[keep], "vx": vx[keep],
+                "z": (np.arange(len(self.acc_v)) + 0.5) * self.slice_width}
+
     def trend_text(self) -> str:
         """The last trend test, for the log ("" when off)."""
         if self.trend_windows <= 0:
