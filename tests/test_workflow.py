@@ -48,6 +48,11 @@ def test_case_ids_are_readable():
     (lambda c: c.update(n_grains=1000), r"n_grains: 1000 grains make a bed of about 4\.4 d"),
     (lambda c: c["cases"].append({"V": 1.0000001, "M": 0.2, "mu_pw": 0.3}),
      r"cases\.16: case V1_M0\.2_mu0\.3 is configured twice: case ids keep 6 significant digits"),
+    # a case's own settings are checked as the sections' are, and name the case
+    (lambda c: c["cases"][5].update(settings={"warmup_length": 5.0}), r"cases\.5\.settings.*warmup_length"),
+    (lambda c: c["cases"][5].update(settings={"tol": -1.0}), r"cases\.5\.settings\.tol"),
+    (lambda c: c["cases"][11].update(settings={"production_displacement": 10.0}),
+     r"cases\.11\.settings\.production_displacement: case V10_M0\.2_mu0\.3 would have 5 samples"),
 ])
 def test_bad_configs_are_refused(edit, message):
     config = _config()
@@ -500,6 +505,24 @@ def test_the_cost_model_counts_a_warm_up_of_at_least_the_trend_tests_windows():
     assert wf.spec_cost({**spec, "steady_trend_windows": 1}, 10000)["steps"] == off["steps"]
     fixed = {**spec, "steady_trend_windows": 4, "steady_window": 0.0}  # a fixed warm-up: no test
     assert wf.spec_cost(fixed, 10000)["steps"] == off["steps"]
+
+
+def test_a_cases_own_settings_reach_its_spec_its_cost_and_its_job_only():
+    """config.yaml gives the V~ = 10 plug case a least warm-up of 1600 d (cases.N.settings):
+    its spec has it, the other cases keep the simulate section's, the cost model counts 1400 d
+    more of its steps (at 5e-3 d per step), and the job Snakemake plans passes it."""
+    config = _config()
+    wf.validate_config(config)
+    plug, other = wf.case_spec(config, "V10_M0.2_mu0.05"), wf.case_spec(config, "V10_M0.2_mu0.1")
+    assert plug["warmup_displacement"] == 1600.0
+    assert other["warmup_displacement"] == config["simulate"]["warmup_displacement"] == 100.0
+    assert {k: v for k, v in plug.items() if plug[k] != other[k]} == {
+        "case": "V10_M0.2_mu0.05", "mu_pw": 0.05, "warmup_displacement": 1600.0}
+    steps = {c: wf.case_cost(config, c)["steps"] for c in ("V10_M0.2_mu0.05", "V10_M0.2_mu0.1")}
+    assert steps["V10_M0.2_mu0.05"] - steps["V10_M0.2_mu0.1"] == round(1400 / 5e-3)
+    res = _snakemake("-n", "-p", "--forceall", "results/raw/V10_M0.2_mu0.05.nc")
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert '"warmup_displacement": 1600.0' in res.stdout
 
 
 def test_every_job_rule_declares_its_resources():

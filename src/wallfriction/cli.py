@@ -85,10 +85,13 @@ def _estimate(args) -> int:
     total = sum(r["hours"] for r in rows)
     if steady:
         sim = config["simulate"]
-        least = wf.least_warmup_displacement(wf.case_spec(config, rows[0]["case"]))
-        print(f"warm-ups until steady are counted at their least ({least:g} d); at "
-              f"their cap ({sim['max_warmup_displacement']:g} d) the total would be "
-              f"{sum(r['hours_cap'] for r in rows):.3g} hours")
+        least = {r["case"]: wf.least_warmup_displacement(wf.case_spec(config, r["case"])) for r in rows}
+        common = wf.least_warmup_displacement({"case": "-", "V": 1.0, "M": 1.0, "mu_pw": 0.0,
+                                               "mu": config["grain_friction"], **sim, **config["solver"]})
+        own = ", ".join(f"{c}: {d:g} d" for c, d in least.items() if d != common)
+        print(f"warm-ups until steady are counted at their least ({common:g} d"
+              + (f"; {own}" if own else "") + f"); at their cap ({sim['max_warmup_displacement']:g} d) "
+              f"the total would be {sum(r['hours_cap'] for r in rows):.3g} hours")
     prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
     print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "
           f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the packing's "

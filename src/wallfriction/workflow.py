@@ -82,6 +82,7 @@ def config_schema() -> dict:
     # the studies' settings override any of them (no defaults: the config's apply)
     overrides = {**{k: CASE_OPTIONS[k].schema(with_default=False) for k in SIMULATE_KEYS},
                  **{k: SOLVER_OPTIONS[k].schema(with_default=False) for k in CASE_SOLVER_KEYS}}
+    schema["properties"]["cases"]["items"]["properties"]["settings"]["properties"] = dict(overrides)
     acc = schema["properties"]["accuracy"]["properties"]
     acc["reference"]["properties"] = dict(overrides)
     acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in ACCURACY_FACTORS}
@@ -125,9 +126,12 @@ MAX_DISPLACEMENT_PER_STEP = 0.1
 def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
-    sim = config["simulate"]
     n_blocks = int(config["reduce"]["n_blocks"])
-    for cid, c in cases(config).items():
+    for k, (cid, c) in enumerate(cases(config).items()):
+        sim = case_spec(config, cid)  # the simulate section with the case's own settings
+        own = case_settings(config, cid)
+        key = {n: f"cases.{k}.settings.{n}" if n in own else f"simulate.{n}"  # where it came from
+               for n in ("sample_displacement", "production_displacement")}
         dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
                                          sim["warmup_displacement"], sim["production_displacement"],
                                          sim["sample_displacement"])
@@ -136,11 +140,11 @@ def check_settings(config: dict) -> None:
             raise ValueError(f"config: simulate: case {cid} moves the bottom wall by {disp:g} d per "
                              f"step, above {MAX_DISPLACEMENT_PER_STEP:g} d (overlaps grow as 0.45 V dt)")
         if disp > sim["sample_displacement"] * (1 + 1e-9):
-            raise ValueError(f"config: simulate.sample_displacement: {sim['sample_displacement']:g} d "
+            raise ValueError(f"config: {key['sample_displacement']}: {sim['sample_displacement']:g} d "
                              f"is shorter than one step of case {cid} ({disp:g} d)")
         n_samples = n_prod // every
         if n_samples < max(2, n_blocks):
-            raise ValueError(f"config: simulate.production_displacement: case {cid} would have "
+            raise ValueError(f"config: {key['production_displacement']}: case {cid} would have "
                              f"{n_samples} samples, fewer than reduce.n_blocks = {n_blocks} (and at "
                              "least 2 are needed for an uncertainty)")
 
@@ -209,11 +213,21 @@ def figure_cases(config: dict, number: int) -> list[str]:
     return list(cases(config))
 
 
+def case_settings(config: dict, cid: str) -> dict:
+    """The settings that case ``cid`` sets for itself (its ``settings`` entry; {} if none)."""
+    for c in config["cases"]:
+        if case_id(c["V"], c["M"], c["mu_pw"]) == cid:
+            return dict(c.get("settings", {}))
+    raise KeyError(cid)
+
+
 def case_spec(config: dict, cid: str) -> dict:
-    """Everything the simulate step of one case reads (the config slice passed to the rule)."""
+    """Everything the simulate step of one case reads (the config slice passed to the rule):
+    the simulate and solver sections, with the case's own settings over them."""
     c = cases(config)[cid]
     sim = config["simulate"]
-    return {"case": cid, **c, "mu": config["grain_friction"], **sim, **config["solver"]}
+    return {"case": cid, **c, "mu": config["grain_friction"], **sim, **config["solver"],
+            **case_settings(config, cid)}
 
 
 def packing_spec(config: dict) -> dict:

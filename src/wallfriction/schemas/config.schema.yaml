@@ -49,6 +49,14 @@ properties:
         V: {type: number, exclusiveMinimum: 0, description: "bottom wall velocity / sqrt(g d)"}
         M: {type: number, exclusiveMinimum: 0, description: "top wall mass / (N m)"}
         mu_pw: {type: number, minimum: 0, description: "grain-sidewall friction coefficient"}
+        settings:
+          type: object
+          additionalProperties: false
+          # its properties are the simulate and solver settings (filled in from settings.py)
+          description: >
+            this case's own values of any simulate or solver setting, over those of the simulate
+            and solver sections (for example a longer least warm-up for a case whose flow takes
+            long to settle); the case's spec, its cost estimate and its checks use them
   preparation:
     type: object
     additionalProperties: false
