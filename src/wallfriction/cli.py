@@ -84,10 +84,11 @@ def _estimate(args) -> int:
               + (f" {r['hours_cap']:>26.2f}" if steady else ""))
     total = sum(r["hours"] for r in rows)
     if steady:
+        from collections import Counter
+
         sim = config["simulate"]
         least = {r["case"]: wf.least_warmup_displacement(wf.case_spec(config, r["case"])) for r in rows}
-        common = wf.least_warmup_displacement({"case": "-", "V": 1.0, "M": 1.0, "mu_pw": 0.0,
-                                               "mu": config["grain_friction"], **sim, **config["solver"]})
+        common = Counter(least.values()).most_common(1)[0][0]  # the simulate section's, as a rule
         own = ", ".join(f"{c}: {d:g} d" for c, d in least.items() if d != common)
         print(f"warm-ups until steady are counted at their least ({common:g} d"
               + (f"; {own}" if own else "") + f"); at their cap ({sim['max_warmup_displacement']:g} d) "
