@@ -162,9 +162,7 @@ class SteadinessTest:
         self.blk_v, self.blk_n = np.zeros_like(self.blk_v), np.zeros_like(self.blk_n)
         if self.windows + 1 < self.trend_windows:  # not yet enough windows
             return False
-        least = max(1, self.min_samples // b)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            means = np.where(self.hist_n >= least, self.hist_v / self.hist_n, np.nan)
+        means = self._block_means()
         n_blocks = len(means)
         trend, err = line_trend(means, np.arange(n_blocks, dtype=float), float(n_blocks))
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -183,17 +181,19 @@ class SteadinessTest:
         the test's least looks), with each block's end in windows since the warm-up began and
         the slices' centres. Blocks from before the first window are left out. Empty without
         the trend test."""
+        z = (np.arange(len(self.acc_v)) + 0.5) * self.slice_width
         if self.trend_windows <= 0:
-            return {"block_end": np.zeros(0), "vx": np.zeros((0, len(self.acc_v))),
-                    "z": (np.arange(len(self.acc_v)) + 0.5) * self.slice_width}
-        b = self.blocks_per_window
-        least = max(1, self.min_samples // b)
-        end = self.windows - self.trend_windows + (np.arange(len(self.hist_v)) + 1) / b
-        with np.errstate(invalid="ignore", divide="ignore"):
-            vx = np.where(self.hist_n >= least, self.hist_v / self.hist_n, np.nan) / abs(self.V)
+            return {"block_end": np.zeros(0), "vx": np.zeros((0, len(z))), "z": z}
+        end = self.windows - self.trend_windows + (np.arange(len(self.hist_v)) + 1) / self.blocks_per_window
         keep = end > 0
-        return {"block_end": end[keep], "vx": vx[keep],
-                "z": (np.arange(len(self.acc_v)) + 0.5) * self.slice_width}
+        return {"block_end": end[keep], "vx": self._block_means()[keep] / abs(self.V), "z": z}
+
+    def _block_means(self) -> np.ndarray:
+        """The history's block means of v_x, NaN where a block saw a slice fewer than
+        min_samples / blocks_per_window times (what the trend test fits)."""
+        least = max(1, self.min_samples // self.blocks_per_window)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.hist_n >= least, self.hist_v / self.hist_n, np.nan)
 
     def trend_text(self) -> str:
         """The last trend test, for the log ("" when off)."""
