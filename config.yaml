@@ -70,6 +70,12 @@ simulate:
   # where the flow still changes. On since 2026-12-17 (session 13); the two archived V~ = 1
   # cases ran before the option existed (their run_case_spec has no such key).
   steady_trend_windows: 4
+  # a trend counts beyond 3 % of a slice's own speed over those 200 d (was 10 %, the code's
+  # default): about the accuracy target (v_x within 0.03 V). At 10 % the V~ = 10, mu_pw = 0.05
+  # warm-up passed at 1100 d with its plug still speeding up by 4.5 % (0.033 V) per 200 d
+  # (17 slices flagged at 3 %); the two V~ = 10 shear-band cases' warm-ups and productions get
+  # the same verdicts at 10, 5, 3 and 2 % (docs/notes/2026-12-17-paper-scale.md, "Session 16")
+  steady_relevant_drift: 0.03
   max_warmup_displacement: 3000.0
   production_displacement: 200.0
   sample_displacement: 2.0

@@ -72,6 +72,46 @@ def test_the_trend_test_sees_a_creep_that_the_window_test_cannot():
     assert trend.last_trend_flagged == 0 and trend.last_trend_relative == 0.0
 
 
+def test_a_plug_still_speeding_up_by_a_few_per_cent_passes_a_loose_relevance_only():
+    """A block at 0.7 V above a 0.3 V layer, speeding up by 0.0175 V (2.5 % of its speed) per
+    window, as the V~ = 10, mu_pw = 0.05 plug did near 1000 d: the window test passes it
+    (0.0175 < 0.03 V). Over the trend test's 2 windows it rises by 0.035 V, 4.9 % of its mean
+    speed: below a relevance of 10 %, so that test passes it too, and above 3 %, so that one
+    holds the warm-up. Noise: a block of a 2 d slice holds about 40 looks of 0.001 V scatter,
+    1.6e-4 V, so the rise stands at over 100 sigma and is significant for both."""
+    rng = np.random.default_rng(11)
+    kw = dict(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, trend_windows=2, window_steps=50)
+    loose, strict = SteadinessTest(**kw, relevant_drift=0.1), SteadinessTest(**kw, relevant_drift=0.03)
+    levels = [0.700, 0.7175, 0.735, 0.7525]
+    loose_says, strict_says = [], []
+    for a, b in zip(levels[:-1], levels[1:], strict=True):
+        state = rng.bit_generator.state
+        loose_says.append(_creep_window(loose, rng, a, b))
+        rng.bit_generator.state = state  # the same samples for both
+        strict_says.append(_creep_window(strict, rng, a, b))
+    assert loose_says == [False, True, True]  # K = 2: no verdict after one window
+    assert strict_says == [False, False, False]
+    assert 0.03 < strict.last_trend_relative < 0.1
+    assert strict.last_trend_flagged == 8  # every slice of the block (4-20 d), none of the layer
+    # once the block stops speeding up, two flat windows pass the strict test too
+    for _ in range(2):
+        said = _creep_window(strict, rng, 0.7525, 0.7525)
+    assert said
+
+
+def test_a_cases_relevance_reaches_its_warmup_test():
+    """steady_relevant_drift goes from the case spec into the warm-up's test and its words."""
+    from types import SimpleNamespace
+
+    from wallfriction.simulate import _new_records, _warmup_attrs
+
+    spec = _spec(steady_trend_windows=2, steady_relevant_drift=0.03)
+    rec = _new_records(spec, SimpleNamespace(x=np.zeros((4, 3))))
+    assert rec.steadiness.relevant_drift == 0.03
+    rec.warmup_steps = 0
+    assert "3 % of its speed" in _warmup_attrs(spec, rec)["warmup_test"]
+
+
 def test_the_trend_test_resumes_from_its_arrays():
     rng = np.random.default_rng(6)
     kw = dict(V=1.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, trend_windows=3, window_steps=50)

@@ -13,6 +13,7 @@ import yaml
 
 from wallfriction import workflow as wf
 from wallfriction.io import archive as archive_io
+from wallfriction.steadiness import RELEVANT_DRIFT
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -370,15 +371,19 @@ def test_an_archives_settings_that_differ_from_the_config_are_listed_even_where_
     wf.validate_config(config)  # fills in the defaults, as the Snakefile does
     cid = "V1_M0.2_mu0.3"
     spec = {**wf.case_spec(config, cid), "tol": 3e-4}
-    for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance", "steady_trend_windows"):
+    for k in ("progress_seconds", "checkpoint_seconds", "on_failed_balance", "steady_trend_windows",
+              "steady_relevant_drift"):
         spec.pop(k, None)
     manifest["cases"] = {cid: {**manifest["cases"][cid], "case_spec": spec}}
     (tmp_path / "manifest.json").write_text(json.dumps(manifest))
     index = wf.archive_index(config, ROOT)
     trend = config["simulate"]["steady_trend_windows"]
     assert trend > 0  # config.yaml's: the test is on
+    relevant = config["simulate"]["steady_relevant_drift"]
+    assert relevant != RELEVANT_DRIFT  # config.yaml's is not the code's default (the old rule)
     assert index["differences"] == {cid: {"tol": (3e-4, config["solver"]["tol"]),
-                                          "steady_trend_windows": (0, trend)}}
+                                          "steady_trend_windows": (0, trend),
+                                          "steady_relevant_drift": (RELEVANT_DRIFT, relevant)}}
     # and what a figure built from it would still simulate: figure 3 the other PDF case, the
     # figures of every case (4, 5) all the others
     assert index["gaps"][3] == ["V1_M0.2_mu0.1"]

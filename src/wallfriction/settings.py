@@ -122,10 +122,14 @@ CASE_OPTIONS: dict[str, Option] = {
     "steady_trend_windows": Option(int, 0, "steady: also no trend in the sidewall v_x profile "
                                    "over the last this many windows (5 blocks each; a slice's "
                                    "trend counts beyond its noise, 5 % false alarms over the "
-                                   "slices, and beyond 10 % of its own speed and 1e-3 V: "
-                                   "steadiness.py); "
+                                   "slices, and beyond steady_relevant_drift of its own speed "
+                                   "and 1e-3 V: steadiness.py); "
                                    "0 = off, so a warm-up is at least this many windows",
                                    {"minimum": 0}),
+    "steady_relevant_drift": Option(float, 0.1, "steady, trend test: a slice's trend over the "
+                                    "last steady_trend_windows windows counts only beyond this "
+                                    "share of its own mean speed (and 1e-3 V)",
+                                    {"exclusiveMinimum": 0.0}),
     "max_warmup_displacement": Option(float, 2000.0, "cap on a warm-up until steady",
                                       {"exclusiveMinimum": 0.0}),
 }

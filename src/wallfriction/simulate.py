@@ -303,12 +303,10 @@ def state_from_checkpoint(checkpoint, packing, out, spec: dict | None = None,
     return out
 
 
-def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
-    """How a running case's warm-up approaches steadiness, read from its checkpoint (which is
-    written atomically, so a running job's is whole; it is only read): where the run is, every
-    window's test, and the sidewall v_x / V of the trend test's blocks over its last windows at
-    ``heights`` (d; default every third slice), to see whether a slow creep or a forming plug
-    is still speeding up. ``spec`` as for state_from_checkpoint."""
+def checkpoint_steadiness(checkpoint, spec: dict | None = None) -> tuple[CaseSpec, SteadinessTest, dict]:
+    """(case, its warm-up's steadiness test as the checkpoint holds it, the checkpoint's arrays
+    but the records). It only reads the file (a running job's is whole: it is written
+    atomically). ``spec`` as for state_from_checkpoint."""
     with np.load(checkpoint) as f:
         d = {k: f[k] for k in f.files if not k.startswith(("sample_", "step_", "side_"))}
     if spec is None:
@@ -318,11 +316,25 @@ def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
     case, _ = CaseSpec.from_job(spec)
     if case.steady_window <= 0 or "steady_acc_v" not in d:
         raise ValueError(f"{checkpoint}: {case.case} has a fixed warm-up (no steadiness test)")
-    test = SteadinessTest(V=case.V, z_max=len(d["steady_acc_v"]) * SteadinessTest.slice_width,
-                          velocity_tol=case.steady_velocity_tol, top_tol=case.steady_top_tol,
-                          trend_windows=case.steady_trend_windows,
-                          window_steps=case.warmup_bounds()[2])
+    test = _steadiness_test(case, z_max=len(d["steady_acc_v"]) * SteadinessTest.slice_width)
     test.load_arrays(d)
+    return case, test, d
+
+
+def _steadiness_test(spec: CaseSpec, z_max: float) -> SteadinessTest:
+    return SteadinessTest(V=spec.V, z_max=z_max, velocity_tol=spec.steady_velocity_tol,
+                          top_tol=spec.steady_top_tol, trend_windows=spec.steady_trend_windows,
+                          relevant_drift=spec.steady_relevant_drift,
+                          window_steps=spec.warmup_bounds()[2])
+
+
+def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
+    """How a running case's warm-up approaches steadiness, read from its checkpoint (which is
+    written atomically, so a running job's is whole; it is only read): where the run is, every
+    window's test, and the sidewall v_x / V of the trend test's blocks over its last windows at
+    ``heights`` (d; default every third slice), to see whether a slow creep or a forming plug
+    is still speeding up. ``spec`` as for state_from_checkpoint."""
+    case, test, d = checkpoint_steadiness(checkpoint, spec)
     steps = int(d["state_scalars"][2])
     per_step = case.dt * case.V
     warm = int(d["warmup_steps"])
@@ -360,11 +372,7 @@ def _new_records(spec: CaseSpec, sim: Simulation) -> Records:
     if spec.steady_window <= 0:
         rec.warmup_steps = spec.steps()[0]  # a fixed warm-up
     else:
-        rec.steadiness = SteadinessTest(V=spec.V, z_max=float(sim.x[:, 2].max()) + 10.0,
-                                        velocity_tol=spec.steady_velocity_tol,
-                                        top_tol=spec.steady_top_tol,
-                                        trend_windows=spec.steady_trend_windows,
-                                        window_steps=spec.warmup_bounds()[2])
+        rec.steadiness = _steadiness_test(spec, z_max=float(sim.x[:, 2].max()) + 10.0)
     return rec
 
 
@@ -399,7 +407,7 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
                            f"windows of {spec.steady_window:g} d: sidewall v_x profile change <= "
                            f"{spec.steady_velocity_tol:g} V in every 2 d slice and top wall height "
                            f"change <= {spec.steady_top_tol:g} d between consecutive windows"
-                           + (", and " + trend_rule(spec.steady_trend_windows)
+                           + (", and " + trend_rule(spec.steady_trend_windows, spec.steady_relevant_drift)
                               if spec.steady_trend_windows > 0 else "") + "; at "
                            f"least {least * spec.dt * spec.V:g} d, at most "
                            f"{spec.max_warmup_displacement:g} d")}

@@ -18,7 +18,7 @@ cent of its own speed and pass (docs/paper/README.md: the figure-3 band still wi
 production). With ``trend_windows`` > 0 the test also asks that over the last trend_windows
 windows, cut into ``blocks_per_window`` blocks each, no slice's profile has a trend (a straight
 line through its block means) beyond its noise (trend_flags: 5 % false alarms over the slices)
-and beyond ``RELEVANT_DRIFT`` of its own mean speed and ``RELEVANT_DRIFT_V`` V. The
+and beyond ``relevant_drift`` of its own mean speed and ``RELEVANT_DRIFT_V`` V. The
 production's profiles carry the same test over the production window
 (reduce/profiles.trend_attrs).
 """
@@ -29,10 +29,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# a trend counts against the warm-up only beyond both 10 % of the slice's own mean speed (0.04
-# decades on the figures' log axes) and 1e-3 V (a thirtieth of the window test's 0.03 V): the bed
-# at rest under the top wall (1e-4 V) creeps on as it compacts, and would otherwise hold every
-# warm-up to its cap (in the figure-3 mu_pw = 0.3 production it went from 1e-4 to 6e-4 V)
+# a trend counts against the warm-up only beyond both a share of the slice's own mean speed
+# (SteadinessTest.relevant_drift, the case's steady_relevant_drift; this default, 10 %, is 0.04
+# decades on the figures' log axes) and 1e-3 V (a thirtieth of the window test's 0.03 V): the
+# bed at rest under the top wall (1e-4 V) creeps on as it compacts, and would otherwise hold
+# every warm-up to its cap (in the figure-3 mu_pw = 0.3 production it went from 1e-4 to 6e-4 V)
 RELEVANT_DRIFT = 0.1
 RELEVANT_DRIFT_V = 1e-3
 # the trend tests' false-alarm rate over all slices of a window (trend_flags)
@@ -41,10 +42,10 @@ TREND_ALARM = 0.05
 WINDOW_LOG_COLUMNS = ("velocity_change", "top_change", "trend_flagged", "trend_relative")
 
 
-def trend_rule(windows: int) -> str:
+def trend_rule(windows: int, relevant_drift: float = RELEVANT_DRIFT) -> str:
     """The warm-up's trend test in words, from the constants above (the run's warmup_test)."""
     return (f"no slice's v_x trend over the last {windows} windows beyond its noise "
-            f"({100 * TREND_ALARM:g} % false alarms), {100 * RELEVANT_DRIFT:g} % of its speed "
+            f"({100 * TREND_ALARM:g} % false alarms), {100 * relevant_drift:g} % of its speed "
             f"and {RELEVANT_DRIFT_V:g} V")
 
 
@@ -94,6 +95,7 @@ class SteadinessTest:
     trend_windows: int = 0  # 0: no trend test
     window_steps: int = 0  # steps per window (the trend test's blocks are cut by step)
     blocks_per_window: int = 5
+    relevant_drift: float = RELEVANT_DRIFT  # a trend counts beyond this share of the slice's speed
     # running sums of the current window, and the previous window's means
     acc_v: np.ndarray = field(default=None, repr=False)
     acc_n: np.ndarray = field(default=None, repr=False)
@@ -162,18 +164,26 @@ class SteadinessTest:
         self.blk_v, self.blk_n = np.zeros_like(self.blk_v), np.zeros_like(self.blk_n)
         if self.windows + 1 < self.trend_windows:  # not yet enough windows
             return False
+        flagged, relative = self.trend_verdict()
+        self.last_trend_z = (np.flatnonzero(flagged) + 0.5) * self.slice_width
+        self.last_trend_flagged = int(flagged.sum())
+        self.last_trend_relative = float(relative[flagged].max()) if flagged.any() else 0.0
+        return not flagged.any()
+
+    def trend_verdict(self) -> tuple[np.ndarray, np.ndarray]:
+        """The trend test on the history as it stands (the last trend_windows closed windows):
+        the flagged slices, and every slice's |trend| over them relative to its mean speed. So a
+        checkpoint's test can be redone with another ``relevant_drift``."""
         means = self._block_means()
         n_blocks = len(means)
         trend, err = line_trend(means, np.arange(n_blocks, dtype=float), float(n_blocks))
         with np.errstate(invalid="ignore", divide="ignore"):
             speed = np.abs(self.hist_v.sum(0) / self.hist_n.sum(0))
+            relative = np.abs(trend) / speed
         tested = np.isfinite(means).all(0) & (err > 0)
         _, flagged = trend_flags(trend, err, tested, n_blocks)
-        flagged &= np.abs(trend) > np.maximum(RELEVANT_DRIFT * speed, RELEVANT_DRIFT_V * abs(self.V))
-        self.last_trend_z = (np.flatnonzero(flagged) + 0.5) * self.slice_width
-        self.last_trend_flagged = int(flagged.sum())
-        self.last_trend_relative = float((np.abs(trend) / speed)[flagged].max()) if flagged.any() else 0.0
-        return not flagged.any()
+        flagged &= np.abs(trend) > np.maximum(self.relevant_drift * speed, RELEVANT_DRIFT_V * abs(self.V))
+        return flagged, relative
 
     def block_history(self) -> dict:
         """What the trend test last looked at: the sidewall v_x / V of each block of the last
