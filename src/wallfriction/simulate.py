@@ -344,7 +344,8 @@ def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
                 if warm >= 0 else f"warming up: {test.windows} windows of "
                 f"{case.steady_window:g} d closed, at most {case.max_warmup_displacement:g} d")]
     lines.append(f"window  end d  profile change (V, tol {case.steady_velocity_tol:g})  top wall "
-                 f"(d, tol {case.steady_top_tol:g})  trend: slices flagged, largest (% of speed)")
+                 f"(d, tol {case.steady_top_tol:g})  trend: slices flagged (beyond "
+                 f"{100 * case.steady_relevant_drift:g} % of speed), largest (%)")
     rows = list(enumerate(test.window_log, 1))
     if "steady_window_log" not in d and test.windows:  # by a version before the window log
         lines.append("(earlier windows: in the run's log)")
