@@ -83,10 +83,10 @@ def main() -> None:
     for path in args.raw:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             ds.load()
-        for k, r in ((k, r) for k in args.trend_windows for r in args.relevant_drift):
-            rows = replay(ds, args.window_samples, k, args.velocity_tol, r)
-            result[f"{path} :: trend_windows {k} :: relevant_drift {r:g}"] = rows
-            print(path, f"trend_windows {k}, relevant_drift {r:g}:", "; ".join(
+        for k, rel in ((k, rel) for k in args.trend_windows for rel in args.relevant_drift):
+            rows = replay(ds, args.window_samples, k, args.velocity_tol, rel)
+            result[f"{path} :: trend_windows {k} :: relevant_drift {rel:g}"] = rows
+            print(path, f"trend_windows {k}, relevant_drift {rel:g}:", "; ".join(
                 f"w{r['window']} {'steady' if r['steady'] else '-'} dv {r['velocity_change']:.3g}"
                 + (f" flagged z {r['trend_flagged_z']} ({100 * r['trend_relative_max']:.0f} %)"
                    if r["trend_flagged_z"] else "") for r in rows))
