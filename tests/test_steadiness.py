@@ -405,3 +405,13 @@ def test_warmup_progress_reads_a_running_cases_checkpoint(packing, tmp_path, cap
     np.savez(tmp_path / "old.npz", **old)
     text = warmup_progress(tmp_path / "old.npz").splitlines()
     assert text[2] == "(earlier windows: in the run's log)" and text[3].split()[:2] == ["2", "0.5"]
+    # that checkpoint resumed by this version: its later windows are logged, the earlier ones not
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=tmp_path / "old.npz",
+                    log=lambda *_: None, stop_after_steps=50) is None
+    text = warmup_progress(tmp_path / "old.npz").splitlines()
+    assert "3 windows of 0.25 d closed" in text[0]
+    assert text[2] == "(windows 1-2: not recorded, by a version before the window log; in the run's log)"
+    with np.load(tmp_path / "old.npz") as d:
+        log = d["steady_window_log"]
+    assert np.isnan(log[:2]).all() and np.isfinite(log[2, :3]).all()
+    assert text[3].split()[:4] == ["3", "0.75", f"{log[2, 0]:.3g}", f"{log[2, 1]:.3g}"]
