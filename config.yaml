@@ -22,6 +22,7 @@ cases:
   # after about 1600 d, and here at 903 d the block above 15 d still sped up by 10 % of its
   # speed per 200 d (0.07 V, 30 sigma), just at the trend test's relevance threshold, with the
   # block at 0.68 V and the floor at 0.9 V (docs/notes/2026-12-17-paper-scale.md, "Session 15")
+  # It met the test at 1700 d, the plug at 0.83 V (archive/paper; docs/paper/README.md)
   - {V: 10, M: 0.2, mu_pw: 0.05, settings: {warmup_displacement: 1600.0}}
   - {V: 10, M: 0.2, mu_pw: 0.1}
   - {V: 10, M: 0.2, mu_pw: 0.2}
