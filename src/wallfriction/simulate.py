@@ -352,11 +352,11 @@ def warmup_progress(checkpoint, spec: dict | None = None, heights=None) -> str:
         rows = [(test.windows, (test.last_velocity_change, test.last_top_change,
                                 test.last_trend_flagged, test.last_trend_relative))]
     # a run resumed from such a version's checkpoint logs its later windows only (NaN rows)
-    unrecorded = [k for k, row in rows if np.isnan(row).all()]
+    unrecorded = {k for k, row in rows if np.isnan(row).all()}
     if unrecorded:
-        lines.append(f"(windows {unrecorded[0]}-{unrecorded[-1]}: not recorded, by a version "
+        lines.append(f"(windows {min(unrecorded)}-{max(unrecorded)}: not recorded, by a version "
                      "before the window log; in the run's log)")
-        rows = [(k, row) for k, row in rows if not np.isnan(row).all()]
+        rows = [(k, row) for k, row in rows if k not in unrecorded]
     for k, (dv, dz, flagged, rel) in rows:
         trend = ("off" if case.steady_trend_windows <= 0 else "not enough windows" if flagged < 0
                  else f"{int(flagged)}, {100 * rel:.0f}")
