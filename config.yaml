@@ -137,12 +137,15 @@ stability:
 # the lammps extra; docs/studies.md, "Accuracy at paper scale"). Hours of CPU per run.
 accuracy_paper:
   n_grains: 10000
-  seeds: [1]
+  # two packings: the second seed's run-to-run spread, in both codes, is the study's noise floor
+  seeds: [1, 2]
   cases:
     - {V: 1, M: 0.2, mu_pw: 0.3}
     - {V: 1, M: 0.2, mu_pw: 0.05}
     - {V: 0.1, M: 0.2, mu_pw: 0.3}
-  shear_in: {steady_window: 20.0, warmup_displacement: 100.0, max_warmup_displacement: 2000.0}
+  # each state is sheared in by the simulate section's steadiness test (50 d windows, the trend
+  # test), as the paper runs were whose checkpoints gave the seed-1 states (docs/studies.md)
+  shear_in: {}
   warmup_displacement: 20.0
   production_displacement: 100.0
   sample_displacement: 1.0
