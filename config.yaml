@@ -139,6 +139,7 @@ accuracy_paper:
   n_grains: 10000
   # two packings: the second seed's run-to-run spread, in both codes, is the study's noise floor
   seeds: [1, 2]
+  every_seed: [tol1e-3_dps5e-3_dt1e-2]  # the defaults; the other settings run from seed 1 only
   cases:
     - {V: 1, M: 0.2, mu_pw: 0.3}
     - {V: 1, M: 0.2, mu_pw: 0.05}

@@ -69,8 +69,8 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
 
     config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
     acc = config["accuracy_paper"]
-    acc["cases"] = [{"V": 1, "M": 0.2, "mu_pw": 0.3}]
-    acc["settings"] = {"default": {"tol": 1.0e-3}}
+    acc.update(cases=[{"V": 1, "M": 0.2, "mu_pw": 0.3}], seeds=[1], settings={"default": {"tol": 1.0e-3}})
+    acc.pop("every_seed", None)
     group = "V1_M0.2_mu0.3_seed1"
     for sub in ("raw", "prof"):
         (tmp_path / sub / group).mkdir(parents=True)
@@ -111,3 +111,45 @@ def test_the_cost_of_a_resumed_run_counts_every_part():
     whole = dict(last_part, cpu_seconds_total=1200.0, warmup_done_displacement=20.0,
                  case_spec=json.dumps({"production_displacement": 100.0}))
     assert cost(whole, 1.0)["cpu_s_per_d"] == pytest.approx(10.0)
+
+
+def test_the_table_gives_the_run_to_run_floor_between_seeds(tmp_path):
+    """With two seeds, each of the second seed's runs (the reference and every_seed's settings)
+    is compared with the first seed's run of the same name; --pair compares any two profiles."""
+    import csv
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from wallfriction.cli import main
+
+    config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
+    acc = config["accuracy_paper"]
+    acc.update(cases=[{"V": 1, "M": 0.2, "mu_pw": 0.3}], seeds=[1, 2], every_seed=["default"],
+               settings={"default": {"tol": 1.0e-3}, "loose": {"tol": 3.0e-3}})
+    shifts = {("seed1", "lammps"): 0.0, ("seed1", "default"): 0.01, ("seed1", "loose"): 0.04,
+              ("seed2", "lammps"): 0.02, ("seed2", "default"): 0.025}
+    for (seed, name), shift in shifts.items():
+        group = f"V1_M0.2_mu0.3_{seed}"
+        for sub in ("raw", "prof"):
+            (tmp_path / sub / group).mkdir(parents=True, exist_ok=True)
+        xr.Dataset(attrs={"cpu_seconds_per_d": 2.0}).to_netcdf(tmp_path / "raw" / group / f"{name}.nc")
+        _profile(shift_vx=shift).to_netcdf(tmp_path / "prof" / group / f"{name}.nc")
+    out = tmp_path / "table.csv"
+    prof = tmp_path / "prof"
+    pair = (f"V1_M0.2_mu0.3_seed2/default_vs_lammps_seed1={prof / 'V1_M0.2_mu0.3_seed2' / 'default.nc'},"
+            f"{prof / 'V1_M0.2_mu0.3_seed1' / 'lammps.nc'}")
+    assert main(["accuracy-paper", "--config", json.dumps(config), "--raw-dir", str(tmp_path / "raw"),
+                 "--profile-dir", str(prof), "-o", str(out), "--plot", str(tmp_path / "p.pdf"),
+                 "--pair", pair]) == 0
+    rows = {(r["group"], r["setting"]): r for r in csv.DictReader(out.open())}
+    floor = {k: float(r["vx_max_diff"]) for k, r in rows.items() if "_vs_" in k[1]}
+    # seed 2 against seed 1: 0.02 between the references, 0.015 between the defaults; "loose"
+    # ran from seed 1 only, so it has no floor row
+    assert floor == pytest.approx({("V1_M0.2_mu0.3_seed2", "lammps_vs_V1_M0.2_mu0.3_seed1"): 0.02,
+                                   ("V1_M0.2_mu0.3_seed2", "default_vs_V1_M0.2_mu0.3_seed1"): 0.015,
+                                   ("V1_M0.2_mu0.3_seed2", "default_vs_lammps_seed1"): 0.025}, rel=1e-3)
+    # each seed's runs are still compared with their own seed's reference
+    assert float(rows[("V1_M0.2_mu0.3_seed2", "default")]["vx_max_diff"]) == pytest.approx(0.005, rel=1e-3)
+    assert ("V1_M0.2_mu0.3_seed2", "loose") not in rows

@@ -101,3 +101,10 @@ def test_the_studies_take_any_setting_of_the_tables():
     config["accuracy_paper"]["settings"]["typo"] = {"tolerance": 1.0e-3}
     with pytest.raises(ValueError, match="tolerance"):
         workflow.validate_config(config)
+
+
+def test_the_settings_run_from_every_seed_must_be_named_settings():
+    config = _config()
+    config["accuracy_paper"]["every_seed"] = ["tol1e-3_dps5e-3_dt1e-2", "tol1e-3_dsp5e-3"]
+    with pytest.raises(ValueError, match="every_seed: tol1e-3_dsp5e-3 is not one of"):
+        workflow.validate_config(config)

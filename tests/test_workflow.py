@@ -561,8 +561,15 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     runs = wf.accuracy_paper_runs(config)
     acc = config["accuracy_paper"]
     groups = {r["group"] for r in runs.values()}
-    assert len(groups) == len(acc["cases"]) * len(acc.get("seeds", [1]))
-    assert len(runs) == len(groups) * (2 + len(acc["settings"]))
+    seeds = acc.get("seeds", [1])
+    assert len(groups) == len(acc["cases"]) * len(seeds)
+    # every setting from the first seed's state, only every_seed's from the others'
+    every = acc.get("every_seed", list(acc["settings"]))
+    n_settings = len(acc["cases"]) * (len(acc["settings"]) + (len(seeds) - 1) * len(every))
+    assert len(runs) == 2 * len(groups) + n_settings
+    for key, r in runs.items():
+        if r["kind"] == "run" and r["seed"] != seeds[0]:
+            assert r["setting"] in every, key
     for key, r in runs.items():
         state = f"results/accuracy_paper/state/{r['group']}.nc"
         if r["kind"] == "shear_in":
@@ -575,4 +582,4 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
             assert s["warmup_displacement"] == acc["warmup_displacement"] and s["steady_window"] == 0
     snake = subprocess.run(["snakemake", "-n", "accuracy_paper"], capture_output=True, text=True)
     assert snake.returncode == 0, snake.stderr
-    assert f"accuracy_paper_simulate        {len(groups) * len(acc['settings'])}" in snake.stdout
+    assert f"accuracy_paper_simulate        {n_settings}" in snake.stdout

@@ -363,6 +363,7 @@ def _accuracy_paper(args) -> int:
     runs = wf.accuracy_paper_runs(json.loads(args.config))
     rows = []
     plots = []
+    by_group = {}  # group -> {name: profile}: the reference's, every setting's and --also's
     for group in dict.fromkeys(k.split("/")[0] for k in runs):
         ref_key = f"{group}/lammps"
         spec = runs[ref_key]["spec"]
@@ -395,14 +396,36 @@ def _accuracy_paper(args) -> int:
                          **ap.compare(prof, ref, V, mu_pw)})
             profiles[name] = prof
         plots.append((group, profiles, ref, V, mu_pw))
+        by_group[group] = {"lammps": ref, **profiles}
+    # the run-to-run floor: each later seed's runs against the first seed's run of the same name
+    first = {}
+    for run in runs.values():
+        g = run["group"]
+        first.setdefault(run["case"], g)
+        g0 = first[run["case"]]
+        if g == g0 or run["kind"] == "shear_in":
+            continue
+        name = "lammps" if run["kind"] == "reference" else run["setting"]
+        if name in by_group[g0]:
+            V, mu_pw = run["spec"]["V"], run["spec"]["mu_pw"]
+            rows.append({"group": g, "setting": f"{name}_vs_{g0}",
+                         **ap.compare(by_group[g][name], by_group[g0][name], V, mu_pw)})
+    for item in args.pair or []:  # any two profiles, e.g. two project runs from different packings
+        label, _, paths = item.partition("=")
+        run_path, _, ref_path = paths.partition(",")
+        group, _, name = label.partition("/")
+        spec = runs[f"{group}/lammps"]["spec"]
+        rows.append({"group": group, "setting": name, **ap.compare(
+            xr.load_dataset(run_path), xr.load_dataset(ref_path), spec["V"], spec["mu_pw"])})
     with atomic_path(args.output) as tmp:
         ap.table(rows, tmp)
     for k, (group, profiles, ref, V, mu_pw) in enumerate(plots):
         path = Path(args.plot) if k == 0 else Path(args.plot).with_name(f"{Path(args.plot).stem}_{group}.pdf")
         ap.plot(profiles, ref, V, mu_pw, path, title=group)
     for r in rows:
-        _log(f"{r['group']} {r['setting']}: {r['cpu_s_per_d']:.3g} CPU s per d"
-             + (f", meets the target: {r['meets_target']}" if "meets_target" in r else ""))
+        _log(f"{r['group']} {r['setting']}: "
+             + ", ".join(([f"{r['cpu_s_per_d']:.3g} CPU s per d"] if "cpu_s_per_d" in r else [])
+                         + ([f"meets the target: {r['meets_target']}"] if "meets_target" in r else [])))
     return 0
 
 
@@ -566,6 +589,10 @@ def main(argv=None) -> int:
                    help="another run's profiles (reduce's output) compared with GROUP's reference, "
                    "for example a paper run's production window from the state the study started "
                    "from (repeatable)")
+    p.add_argument("--pair", action="append", metavar="GROUP/NAME=RUN,REFERENCE",
+                   help="two profiles compared with each other, RUN against REFERENCE, in GROUP's "
+                   "terms: for example two project runs from different packings (repeatable). "
+                   "The table always compares each later seed's runs with the first seed's")
     p.set_defaults(func=_accuracy_paper)
 
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")

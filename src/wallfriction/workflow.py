@@ -126,6 +126,11 @@ MAX_DISPLACEMENT_PER_STEP = 0.1
 def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
+    unknown = sorted(set(config.get("accuracy_paper", {}).get("every_seed", []))
+                     - set(config.get("accuracy_paper", {}).get("settings", {})))
+    if unknown:
+        raise ValueError(f"config: accuracy_paper.every_seed: {', '.join(unknown)} is not one of "
+                         "accuracy_paper.settings")
     n_blocks = int(config["reduce"]["n_blocks"])
     for k, (cid, c) in enumerate(cases(config).items()):
         sim = case_spec(config, cid)  # the simulate section with the case's own settings
@@ -354,7 +359,9 @@ def accuracy_paper_runs(config: dict) -> dict:
       with config.yaml's settings and the steadiness test (its end state is every other run's
       start: a plug case is sheared into the plug once);
     - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
-    - '<case>_seed<s>/<setting>': the project with each named setting from that state.
+    - '<case>_seed<s>/<setting>': the project with each named setting from that state; from the
+      second seed on, only the settings of ``every_seed`` (where given), which with the
+      reference measure the run-to-run spread between two starting states.
 
     Each entry: kind ('shear_in', 'reference', 'run'), case id, seed, spec (simulate's or the
     reference's) and start (the packing or shear-in state file it starts from).
@@ -369,7 +376,7 @@ def accuracy_paper_runs(config: dict) -> dict:
     for c in acc["cases"]:
         cid = case_id(c["V"], c["M"], c["mu_pw"])
         triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
-        for seed in acc.get("seeds", [1]):
+        for seed_index, seed in enumerate(acc.get("seeds", [1])):
             group = f"{cid}_seed{int(seed)}"
             state = f"results/accuracy_paper/state/{group}.nc"
             shear = {**base, **acc.get("shear_in", {}), **triple, "case": f"{group}/shear_in"}
@@ -383,6 +390,8 @@ def accuracy_paper_runs(config: dict) -> dict:
                                                **acc.get("reference", {}), **window,
                                                "case": f"{group}/lammps"}}
             for name, settings in acc["settings"].items():
+                if seed_index > 0 and name not in acc.get("every_seed", acc["settings"]):
+                    continue
                 # dt = min(displacement_per_step / V, dt_max): a setting names both
                 spec = {**base, **settings, **window, **triple, "case": f"{group}/{name}",
                         "steady_window": 0.0}

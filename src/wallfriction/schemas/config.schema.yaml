@@ -197,6 +197,11 @@ properties:
     properties:
       n_grains: {type: integer, minimum: 10}
       seeds: {type: array, minItems: 1, items: {type: integer, minimum: 0}, description: "packings (starting states)"}
+      every_seed:
+        type: array
+        items: {type: string}
+        description: "settings run from every seed's state (the noise floor); the others run from the
+          first seed's only. Absent: every setting from every seed"
       cases:
         type: array
         minItems: 1

@@ -18,9 +18,10 @@ The accuracy target, stated before the runs (docs/studies.md, "Accuracy at paper
   soft model's normal damping and finite contact time make a few per cent different.
 
 A slice passes when |difference| <= max(target, 2 sigma), sigma = sqrt(se_run^2 + se_ref^2)
-from the two runs' block standard errors (the noise floor of a single pair of runs; a second
-seed, where the study has one, adds its spread). Only slices inside the bed (phi >= 0.4 in both
-runs) count.
+from the two runs' block standard errors (the noise floor of a single pair of runs). A second
+seed gives the floor between starting states: the table compares each later seed's runs (the
+reference and the config's every_seed settings) with the first seed's, in the same terms. Only
+slices inside the bed (phi >= 0.4 in both runs) count.
 """
 
 from __future__ import annotations
