@@ -149,7 +149,7 @@ rule accuracy_paper_reference:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
     shell:
         "python -m wallfriction reference-dem --spec {params.spec:q} --packing {input.state}"
-        " -o {output} 2> {log}"
+        " -o {output} --checkpoint results/checkpoints/paper_{wildcards.group}_lammps.npz 2> {log}"
 
 
 rule accuracy_paper_simulate:

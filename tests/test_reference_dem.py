@@ -57,3 +57,71 @@ def test_the_reduction_reads_the_reference(reference):
     assert ds.attrs["stiffness_number"] > 1e3 and ds.attrs["dt_over_collision_time"] < 0.05
     # the bed carries its weight: the contact stress is compressive where the grains are
     assert float(prof["sigma_zz_contact"].where(prof["phi"] > 0.2).min()) > 0
+
+
+def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
+    """SIGTERM after the first production sample: the run saves LAMMPS's restart file and its
+    samples, raises StopRequested and writes no output; a rerun resumes and finishes."""
+    import os
+    import signal
+
+    from wallfriction.io.stopping import StopRequested
+
+    packing, whole = reference
+    args = dict(V=0.5, M=0.2, mu_pw=0.3, warmup_displacement=0.25, production_displacement=0.5,
+                sample_displacement=0.25)
+    out, ckpt = tmp_path / "raw.nc", tmp_path / "ref.npz"
+    lines = []
+
+    def stop_after_the_first_sample(line):
+        lines.append(line)
+        if line.startswith("reference production 1/"):
+            os.kill(os.getpid(), signal.SIGTERM)  # handled after the sample: the flag is set
+
+    with pytest.raises(StopRequested):
+        reference_dem.run_reference(packing, out, **args, checkpoint=ckpt, log=stop_after_the_first_sample)
+    assert not out.exists() and ckpt.exists() and len(list(tmp_path.glob("ref.npz.*.lammps"))) == 1
+    ds = reference_dem.run_reference(packing, out, **args, checkpoint=ckpt, log=lines.append)
+    assert any("resumed from" in line and "after 2 of 3 samples" in line for line in lines)
+    assert out.exists() and not ckpt.exists() and not list(tmp_path.glob("ref.npz.*.lammps"))
+    np.testing.assert_array_equal(ds["time"].values, whole["time"].values)
+    # the sample taken before the stop comes back from the checkpoint bit for bit
+    for name in ("position", "velocity", "contact_moment"):
+        np.testing.assert_array_equal(ds[name][0].values, whole[name][0].values)
+    np.testing.assert_array_equal(ds["side_force"][: int(ds["side_count"][0])].values,
+                                  whole["side_force"][: int(whole["side_count"][0])].values)
+    assert ds.attrs["run_parts"] == 2 and whole.attrs["run_parts"] == 1
+    # the sample after it: the resumed run parts from the uninterrupted one (the restart does
+    # not keep every pair contact's spring: test below), by about 2e-3 d over these 0.5 time
+    # units (5000 steps). 0.05 d, 25 times that, still catches a lost bottom-wall origin (it
+    # would shift the floor and its grains by 0.5 V t = 0.25 d) or a lost top wall
+    moved = ds["position"][1].values - whole["position"][1].values
+    moved[:, 0] -= 20.0 * np.round(moved[:, 0] / 20.0)
+    assert 0 < np.abs(moved).max() < 0.05
+    assert float(ds["top_z"][1]) == pytest.approx(float(whole["top_z"][1]), abs=0.01)
+
+
+def test_what_a_lammps_restart_keeps(packing, tmp_path):
+    """From one state, before and after write_restart / read_restart: the grains' positions,
+    velocities and spins and the sidewall contacts (their tangential springs: the force is
+    recomputed from them) are the same to the bit. The pair contacts' springs are not all
+    kept (the docstring of run_reference): this test records that, so that a LAMMPS that
+    keeps them shows up here."""
+    a = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3)
+    a.run(0.5)
+    restart = tmp_path / "state.lammps"
+    a.lmp.command(f"write_restart {restart}")
+    a.lmp.command("run 0")  # forces from the full-step velocities, as after a restart
+    before = {k: a._by_id(k) for k in ("x", "v", "omega", "f")}
+    side_before = a._by_id("side", "fix")
+    a.close()
+    b = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3, restart=str(restart), top_z0=a.top_z0)
+    for k in ("x", "v", "omega"):
+        np.testing.assert_array_equal(b._by_id(k), before[k])
+    touching = side_before[:, 0] > 0
+    assert touching.any()
+    np.testing.assert_array_equal(b._by_id("side", "fix"), side_before)
+    grains = slice(0, a.n)
+    lost = np.abs(b._by_id("f")[grains] - before["f"][grains]).max(axis=1) > 1e-6
+    assert lost.any()
+    b.close()

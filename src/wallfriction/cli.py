@@ -346,7 +346,7 @@ def _reference_dem(args) -> int:
     from wallfriction.studies.reference_dem import run_reference
 
     spec = json.loads(args.spec)
-    run_reference(read_packing(args.packing), args.output, **spec, log=_log,
+    run_reference(read_packing(args.packing), args.output, **spec, log=_log, checkpoint=args.checkpoint,
                   provenance={"packing": str(args.packing), "reference_spec": args.spec})
     return 0
 
@@ -576,6 +576,7 @@ def main(argv=None) -> int:
                    "production_displacement, sample_displacement, kn, dt")
     p.add_argument("--packing", required=True, help="packing or final-state file to start from")
     p.add_argument("-o", "--output", required=True)
+    p.add_argument("--checkpoint", help="saved every 10 min and on SIGINT/SIGTERM; a rerun resumes from it")
     p.set_defaults(func=_reference_dem)
 
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")

@@ -78,7 +78,11 @@ class Cell:
     spheres type 2, the top wall's type 3."""
 
     def __init__(self, packing, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
-                 kn: float = KN, dt: float = DT, damping: float = DAMPING):
+                 kn: float = KN, dt: float = DT, damping: float = DAMPING, restart: str | None = None,
+                 top_z0: float | None = None, time: float = 0.0):
+        """From ``packing``; or, with ``restart``, from a LAMMPS restart file that this cell
+        wrote (write_restart), ``packing`` then giving the radii and box, ``top_z0`` and
+        ``time`` the run's own origin of the top wall height and of time."""
         lammps = import_lammps().lammps
 
         self.grains = np.asarray(packing["positions"], float)
@@ -90,33 +94,47 @@ class Cell:
         self.lx, self.ly = box_of(packing)
         self.n = n = len(self.radii)
         self.V, self.M, self.mu_pw, self.mu, self.kn, self.dt = V, M, mu_pw, mu, kn, dt
-        zlo = float(bottom[:, 2].min() - 2.0)
-        zhi = float(top[:, 2].max() + 10.0)
         self.lmp = lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
         gamma_n = 2.0 * math.sqrt(kn * 0.5) * damping
-        for c in ("units lj", "atom_style sphere", "dimension 3", "boundary p f f", "newton off",
-                  "comm_modify vel yes",
-                  f"region box block 0 {self.lx} 0 {self.ly} {zlo} {zhi} units box",
-                  "create_box 3 box", "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes",
-                  f"pair_style gran/hooke/history {kn} NULL {gamma_n} NULL {mu} 1",
-                  "pair_coeff * *", f"timestep {dt}"):
-            lmp.command(c)
-        for t, pos in ((1, self.grains), (2, bottom), (3, top)):
-            for p in pos:
-                y = min(max(p[1], 1e-6), self.ly - 1e-6)
-                lmp.command(f"create_atoms {t} single {p[0] % self.lx} {y} {p[2]} units box")
-        for i, dd in enumerate(np.concatenate([2 * self.radii, 2 * bottom_r, 2 * top_r]), start=1):
-            lmp.command(f"set atom {i} diameter {dd}")
-        lmp.command(f"set type 1*3 density {units.RHO}")
-        top_mass = float((units.RHO * math.pi / 6.0 * (2 * top_r) ** 3).sum())
-        lmp.command(f"set type 3 density {units.RHO * M * n / top_mass}")
-        if "velocities" in packing:  # the packing's grain velocities, written into LAMMPS's array
-            ids = lmp.numpy.extract_atom("id")[: lmp.extract_global("nlocal")]
-            grain = ids <= n
-            v = np.asarray(packing["velocities"], float)
-            lmp.numpy.extract_atom("v")[: len(ids)][grain] = v[ids[grain] - 1]
-        for c in ("group grains type 1", "group bottom type 2", "group top type 3",
-                  "group mobile type 1 3", "fix grav mobile gravity 1.0 vector 0 0 -1",
+        # what a restart file does not hold (newton's pair setting, communication, neighbour
+        # lists) is set again; the atoms, groups, pair style and contact histories come from
+        # the file. The histories are stored per pair as the neighbour list held them, so
+        # the list must be built the same way (newton off) for them to match their pairs
+        settings = ("comm_modify vel yes", "neighbor 0.2 bin", "neigh_modify delay 0 every 1 check yes",
+                    f"timestep {dt}")
+        lmp.command("newton off")  # before the box: the bond setting is fixed with it
+        if restart is not None:
+            lmp.command(f"read_restart {restart}")
+            for c in settings:
+                lmp.command(c)
+        else:
+            zlo = float(bottom[:, 2].min() - 2.0)
+            zhi = float(top[:, 2].max() + 10.0)
+            for c in ("units lj", "atom_style sphere", "dimension 3", "boundary p f f",
+                      f"region box block 0 {self.lx} 0 {self.ly} {zlo} {zhi} units box",
+                      "create_box 3 box", *settings,
+                      f"pair_style gran/hooke/history {kn} NULL {gamma_n} NULL {mu} 1", "pair_coeff * *"):
+                lmp.command(c)
+            for t, pos in ((1, self.grains), (2, bottom), (3, top)):
+                for p in pos:
+                    y = min(max(p[1], 1e-6), self.ly - 1e-6)
+                    lmp.command(f"create_atoms {t} single {p[0] % self.lx} {y} {p[2]} units box")
+            for i, dd in enumerate(np.concatenate([2 * self.radii, 2 * bottom_r, 2 * top_r]), start=1):
+                lmp.command(f"set atom {i} diameter {dd}")
+            lmp.command(f"set type 1*3 density {units.RHO}")
+            top_mass = float((units.RHO * math.pi / 6.0 * (2 * top_r) ** 3).sum())
+            lmp.command(f"set type 3 density {units.RHO * M * n / top_mass}")
+            if "velocities" in packing:  # the packing's grain velocities, written into LAMMPS's array
+                ids = lmp.numpy.extract_atom("id")[: lmp.extract_global("nlocal")]
+                grain = ids <= n
+                v = np.asarray(packing["velocities"], float)
+                lmp.numpy.extract_atom("v")[: len(ids)][grain] = v[ids[grain] - 1]
+            for c in ("group grains type 1", "group bottom type 2", "group top type 3",
+                      "group mobile type 1 3"):
+                lmp.command(c)
+        # the fixes, by the same ids after a restart: fix move and wall/gran take their state
+        # (the wall's origin, the sidewall contacts' tangential springs) back from the file
+        for c in ("fix grav mobile gravity 1.0 vector 0 0 -1",
                   "fix integ grains nve/sphere", f"fix drive bottom move linear {V} 0.0 0.0",
                   "fix lid top rigid single force * off off on torque * off off off",
                   f"fix side grains wall/gran hooke/history {kn} NULL {gamma_n} NULL {mu_pw} 1 "
@@ -124,8 +142,8 @@ class Cell:
                   "compute moment grains stress/atom NULL pair", "thermo 0"):
             lmp.command(c)
         self.every = None  # steps between samples, set by the first run
-        self.time = 0.0
-        self.top_z0 = float(top[:, 2].mean())
+        self.time = time
+        self.top_z0 = float(top[:, 2].mean()) if top_z0 is None else top_z0
         lmp.command("run 0")
 
     def run(self, duration: float) -> None:
@@ -135,7 +153,8 @@ class Cell:
         if self.every != steps:
             if self.every is not None:
                 self.lmp.command("unfix moments")
-            self.lmp.command("reset_timestep 0")
+            if self.lmp.extract_global("ntimestep") % steps:  # ave/atom writes on multiples of steps
+                self.lmp.command("reset_timestep 0")
             self.lmp.command(f"fix moments grains ave/atom 1 1 {steps} "
                              "c_moment[1] c_moment[2] c_moment[3] c_moment[5]")
             self.every = steps
@@ -194,32 +213,92 @@ class Cell:
 def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
                   warmup_displacement: float, production_displacement: float,
                   sample_displacement: float, kn: float = KN, dt: float = DT, case: str = "",
-                  log=print, provenance: dict | None = None) -> xr.Dataset:
+                  log=print, provenance: dict | None = None, checkpoint=None,
+                  checkpoint_seconds: float = 600.0) -> xr.Dataset:
     """Warm up, then sample the production window; writes the raw records to ``out``.
 
     Every ``sample_displacement`` of the warm-up a light sample (top wall height, sidewall
     v_x profile) is also kept, as ``warmup_*`` variables, so that steadiness can be judged.
+
+    With ``checkpoint`` (an .npz path) the run saves itself every ``checkpoint_seconds``, after
+    a sample, and when SIGINT or SIGTERM asks it to stop (it then raises StopRequested); a run
+    started with a checkpoint of the same settings resumes from it. LAMMPS's own restart file
+    (``<checkpoint>.<sample>.lammps``) holds the atoms; the .npz, replaced atomically and
+    naming that file, holds the samples so far.
+
+    A resume is not seamless. LAMMPS (the 22 Jul 2025 wheel) restores the grains' positions,
+    velocities and spins, the bottom wall's motion and the sidewall contacts' tangential springs
+    exactly, but not all the springs of the pair contacts (gran/hooke/history): from the same
+    state, the forces on about half the grains of a small sheared cell differed by up to a
+    third of the largest force, as if those springs had been reset. So each resume is a small
+    perturbation of the bed's static friction, and the run carries on as another realisation of
+    the same flow. The raw file's ``run_parts`` counts the processes that took part (1: never
+    resumed).
     """
+    from pathlib import Path
+
+    from wallfriction.io.checkpoint import read_checkpoint
+    from wallfriction.io.stopping import StopRequested, stop_requests
+    from wallfriction.settings import spec_digest
+
     t0 = time.process_time()
-    cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt)
     interval = sample_displacement / V
     n_warm = int(round(warmup_displacement / sample_displacement))
     n_prod = int(round(production_displacement / sample_displacement))
-    warm_t, warm_top = [], []
-    for k in range(n_warm):
-        cell.run(interval)
-        s = cell.sample()
-        warm_t.append(s["time"])
-        warm_top.append(s["top_z"])
-        if (k + 1) % max(1, n_warm // 10) == 0:
-            log(f"reference warm-up {k + 1}/{n_warm}: t = {s['time']:.1f}, top dz = {s['top_z']:.3f}")
-    samples = []
-    for k in range(n_prod):
-        cell.run(interval)
-        samples.append(cell.sample())
-        if (k + 1) % max(1, n_prod // 10) == 0:
-            log(f"reference production {k + 1}/{n_prod}: t = {cell.time:.1f}")
-    cpu = time.process_time() - t0
+    digest = spec_digest(dict(V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, case=case,
+                              warmup_displacement=warmup_displacement,
+                              production_displacement=production_displacement,
+                              sample_displacement=sample_displacement, n_grains=len(packing["radii"])))
+    ckpt = Path(checkpoint) if checkpoint else None
+    held = read_checkpoint(ckpt, digest, case or "reference", log) if ckpt and ckpt.exists() else None
+    if held is not None:
+        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, restart=str(held["restart"]),
+                    top_z0=float(held["top_z0"]), time=float(held["time"]))
+        done, cpu_before, parts_before = int(held["done"]), float(held["cpu_seconds"]), int(held["parts"])
+        warm_t, warm_top = list(held["warm_t"]), list(held["warm_top"])
+        samples = _samples_from_arrays(held)
+        log(f"reference: resumed from {ckpt} after {done} of {n_warm + n_prod} samples")
+    else:
+        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt)
+        done, cpu_before, parts_before, warm_t, warm_top, samples = 0, 0.0, 0, [], [], []
+
+    def save():
+        restart = ckpt.with_name(f"{ckpt.name}.{done}.lammps")
+        cell.lmp.command(f"write_restart {restart}")
+        with atomic_path(ckpt) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez(f, digest=np.array(digest), restart=np.array(str(restart)), done=done,
+                         parts=parts_before + 1,
+                         time=cell.time, top_z0=cell.top_z0, cpu_seconds=cpu_before + time.process_time() - t0,
+                         warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
+                         **_samples_as_arrays(samples))
+        for old in ckpt.parent.glob(f"{ckpt.name}.*.lammps"):  # the .npz names only the newest
+            if old != restart:
+                old.unlink()
+
+    last = time.perf_counter()
+    with stop_requests() as stop:
+        while done < n_warm + n_prod:
+            cell.run(interval)
+            s = cell.sample()
+            done += 1
+            if done <= n_warm:
+                warm_t.append(s["time"])
+                warm_top.append(s["top_z"])
+                if done % max(1, n_warm // 10) == 0:
+                    log(f"reference warm-up {done}/{n_warm}: t = {s['time']:.1f}, top dz = {s['top_z']:.3f}")
+            else:
+                samples.append(s)
+                if (done - n_warm) % max(1, n_prod // 10) == 0:
+                    log(f"reference production {done - n_warm}/{n_prod}: t = {cell.time:.1f}")
+            if ckpt and (stop.requested or time.perf_counter() - last >= checkpoint_seconds):
+                save()
+                last = time.perf_counter()
+            if stop.requested:
+                where = f"checkpoint {ckpt} written" if ckpt else "no checkpoint file given"
+                log(f"reference: stopped after sample {done}/{n_warm + n_prod} on signal {stop.signum} ({where})")
+                raise StopRequested(stop.signum, f"reference stopped after {done} samples ({where})")
+    cpu = cpu_before + time.process_time() - t0
     radii = cell.radii
     cell.close()
     ds = _dataset(samples, radii, V=V, M=M, mu_pw=mu_pw, lx=cell.lx, ly=cell.ly)
@@ -237,7 +316,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         warmup_displacement=warmup_displacement, production_displacement=production_displacement,
         sample_displacement=sample_displacement, cpu_seconds=cpu,
         cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
-        warmup_steps=0, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
+        warmup_steps=0, run_parts=parts_before + 1, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
         box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=1)
     from wallfriction.io.cf import conform
 
@@ -245,8 +324,39 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
             source=f"LAMMPS {import_lammps().__version__} soft-sphere DEM, driven by wallfriction")
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
+    if ckpt:
+        for f in [ckpt, *ckpt.parent.glob(f"{ckpt.name}.*.lammps")]:
+            f.unlink(missing_ok=True)
     log(f"wrote {out}: {cpu:.0f} CPU s, {ds.attrs['cpu_seconds_per_d']:.1f} CPU s per d")
     return ds
+
+
+# the samples of a checkpoint: the per-grain arrays stacked, the sidewall contacts concatenated
+_GRAIN_KEYS = ("position", "velocity", "contact_moment")
+_SIDE_KEYS = ("side_grain", "side_wall", "side_point", "side_force")
+_SCALAR_KEYS = ("time", "top_z", "max_overlap")
+_FLOAT32 = ("position", "velocity", "contact_moment", "side_point", "side_force")
+
+
+def _samples_as_arrays(samples) -> dict:
+    out = {f"s_{k}": np.asarray([s[k] for s in samples], float) for k in _SCALAR_KEYS}
+    out["s_count"] = np.asarray([len(s["side_grain"]) for s in samples], np.int64)
+    for k in _GRAIN_KEYS + _SIDE_KEYS:
+        # float32, as the raw file stores them (_dataset): half the size, the same output
+        parts = [np.asarray(s[k], np.float32 if k in _FLOAT32 else None) for s in samples]
+        out[f"s_{k}"] = (np.stack if k in _GRAIN_KEYS else np.concatenate)(parts) if parts else np.zeros(0)
+    return out
+
+
+def _samples_from_arrays(d) -> list[dict]:
+    ends = np.cumsum(d["s_count"])
+    samples = []
+    for i, end in enumerate(ends):
+        side = slice(end - d["s_count"][i], end)
+        samples.append({**{k: float(d[f"s_{k}"][i]) for k in _SCALAR_KEYS},
+                        **{k: d[f"s_{k}"][i] for k in _GRAIN_KEYS},
+                        **{k: d[f"s_{k}"][side] for k in _SIDE_KEYS}})
+    return samples
 
 
 def _dataset(samples, radii, *, V, M, mu_pw, lx, ly) -> xr.Dataset:
@@ -292,12 +402,13 @@ def main(argv=None) -> int:
                     "production_displacement, sample_displacement, kn, dt")
     ap.add_argument("--packing", required=True)
     ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--checkpoint", help="resume from / save to this .npz")
     args = ap.parse_args(argv)
     spec = json.loads(args.spec)
     with xr.open_dataset(args.packing, engine="netcdf4") as ds:
         packing = {k: ds[k].values for k in ds.data_vars}
-    run_reference(packing, args.output, **spec, provenance={"packing": args.packing,
-                                                             "reference_spec": args.spec})
+    run_reference(packing, args.output, **spec, checkpoint=args.checkpoint,
+                  provenance={"packing": args.packing, "reference_spec": args.spec})
     return 0
 
 
