@@ -268,8 +268,8 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         with atomic_path(ckpt) as tmp:
             with open(tmp, "wb") as f:
                 np.savez(f, digest=np.array(digest), restart=np.array(str(restart)), done=done,
-                         parts=parts_before + 1,
-                         time=cell.time, top_z0=cell.top_z0, cpu_seconds=cpu_before + time.process_time() - t0,
+                         parts=parts_before + 1, time=cell.time, top_z0=cell.top_z0,
+                         cpu_seconds=cpu_before + time.process_time() - t0,
                          warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
                          **_samples_as_arrays(samples))
         for old in ckpt.parent.glob(f"{ckpt.name}.*.lammps"):  # the .npz names only the newest
@@ -296,7 +296,8 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                 last = time.perf_counter()
             if stop.requested:
                 where = f"checkpoint {ckpt} written" if ckpt else "no checkpoint file given"
-                log(f"reference: stopped after sample {done}/{n_warm + n_prod} on signal {stop.signum} ({where})")
+                log(f"reference: stopped after sample {done}/{n_warm + n_prod} on signal {stop.signum} "
+                    f"({where})")
                 raise StopRequested(stop.signum, f"reference stopped after {done} samples ({where})")
     cpu = cpu_before + time.process_time() - t0
     radii = cell.radii
