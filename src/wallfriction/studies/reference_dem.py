@@ -23,6 +23,7 @@ the samples (``max_overlap``, in d).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import time
@@ -245,15 +246,21 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     interval = sample_displacement / V
     n_warm = int(round(warmup_displacement / sample_displacement))
     n_prod = int(round(production_displacement / sample_displacement))
-    digest = spec_digest(dict(V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, case=case,
+    # keyed by the settings and by the starting state itself (a new shear-in voids the checkpoint)
+    start = hashlib.sha256(np.ascontiguousarray(packing["positions"], float).tobytes()).hexdigest()[:16]
+    digest = spec_digest(dict(V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, case=case, start=start,
                               warmup_displacement=warmup_displacement,
                               production_displacement=production_displacement,
                               sample_displacement=sample_displacement, n_grains=len(packing["radii"])))
     ckpt = Path(checkpoint) if checkpoint else None
     held = read_checkpoint(ckpt, digest, case or "reference", log) if ckpt and ckpt.exists() else None
+    if held is not None and not (ckpt.parent / str(held["restart"])).exists():
+        log(f"reference: ignoring checkpoint {ckpt}: its LAMMPS restart file {held['restart']} is missing")
+        held = None
     if held is not None:
-        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, restart=str(held["restart"]),
-                    top_z0=float(held["top_z0"]), time=float(held["time"]))
+        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt,
+                    restart=str(ckpt.parent / str(held["restart"])), top_z0=float(held["top_z0"]),
+                    time=float(held["time"]))
         done, cpu_before, parts_before = int(held["done"]), float(held["cpu_seconds"]), int(held["parts"])
         warm_t, warm_top = list(held["warm_t"]), list(held["warm_top"])
         samples = _samples_from_arrays(held)
@@ -267,7 +274,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         cell.lmp.command(f"write_restart {restart}")
         with atomic_path(ckpt) as tmp:
             with open(tmp, "wb") as f:
-                np.savez(f, digest=np.array(digest), restart=np.array(str(restart)), done=done,
+                np.savez(f, digest=np.array(digest), restart=np.array(restart.name), done=done,
                          parts=parts_before + 1, time=cell.time, top_z0=cell.top_z0,
                          cpu_seconds=cpu_before + time.process_time() - t0,
                          warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
