@@ -554,6 +554,31 @@ def test_a_yaml_syntax_error_in_config_yaml_names_its_line(tmp_path):
     assert f"line {line}" in err or f"line {line + 1}" in err  # where the parser notices it
 
 
+def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
+    """A case's own production window applies to its reference and to every setting alike; the
+    other cases keep the study's; and the SLURM runtime follows the window."""
+    from wallfriction import workflow as wf
+
+    config = wf.load_config(["config.yaml"])
+    acc = config["accuracy_paper"]
+    acc["cases"] = [{"V": 1, "M": 0.2, "mu_pw": 0.3},
+                    {"V": 0.1, "M": 0.2, "mu_pw": 0.3, "production_displacement": 50.0}]
+    wf.validate_config(config)
+    runs = wf.accuracy_paper_runs(config)
+    for key, r in runs.items():
+        if r["kind"] == "shear_in":
+            continue
+        want = 50.0 if r["case"] == "V0.1_M0.2_mu0.3" else acc["production_displacement"]
+        assert r["spec"]["production_displacement"] == want, key
+        assert r["spec"]["warmup_displacement"] == acc["warmup_displacement"], key
+    slow = wf.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps")
+    acc["cases"][1].pop("production_displacement")
+    assert wf.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps") > slow
+    acc["cases"][1]["sample_displacement"] = -1.0
+    with pytest.raises(ValueError, match="sample_displacement"):
+        wf.validate_config(config)
+
+
 def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     from wallfriction import workflow as wf
 

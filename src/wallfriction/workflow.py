@@ -359,7 +359,8 @@ def accuracy_paper_runs(config: dict) -> dict:
       with config.yaml's settings and the steadiness test (its end state is every other run's
       start: a plug case is sheared into the plug once);
     - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
-    - '<case>_seed<s>/<setting>': the project with each named setting from that state; from the
+    - '<case>_seed<s>/<setting>': the project with each named setting from that state, over the
+      study's window or the case's own; from the
       second seed on, only the settings of ``every_seed`` (where given), which with the
       reference measure the run-to-run spread between two starting states.
 
@@ -369,11 +370,13 @@ def accuracy_paper_runs(config: dict) -> dict:
     acc = config.get("accuracy_paper")
     if not acc:
         return {}
-    window = {k: acc[k] for k in ("warmup_displacement", "production_displacement", "sample_displacement")}
     base = {**config["simulate"], **config["solver"], "mu": config["grain_friction"],
             "progress_seconds": 300, "checkpoint_seconds": 600}
     out = {}
     for c in acc["cases"]:
+        # the study's window, or the case's own (the same for the reference and every setting)
+        window = {k: c.get(k, acc[k]) for k in ("warmup_displacement", "production_displacement",
+                                                "sample_displacement")}
         cid = case_id(c["V"], c["M"], c["mu_pw"])
         triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
         for seed_index, seed in enumerate(acc.get("seeds", [1])):

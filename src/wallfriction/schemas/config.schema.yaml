@@ -209,8 +209,12 @@ properties:
           type: object
           additionalProperties: false
           required: [V, M, mu_pw]
+          description: "a case, optionally with its own window (the reference and every setting alike)"
           properties: {V: {type: number, exclusiveMinimum: 0}, M: {type: number, exclusiveMinimum: 0},
-                       mu_pw: {type: number, minimum: 0}}
+                       mu_pw: {type: number, minimum: 0},
+                       warmup_displacement: {type: number, minimum: 0},
+                       production_displacement: {type: number, exclusiveMinimum: 0},
+                       sample_displacement: {type: number, exclusiveMinimum: 0}}
       shear_in:
         type: object
         additionalProperties: false
