@@ -397,19 +397,7 @@ def _accuracy_paper(args) -> int:
             profiles[name] = prof
         plots.append((group, profiles, ref, V, mu_pw))
         by_group[group] = {"lammps": ref, **profiles}
-    # the run-to-run floor: each later seed's runs against the first seed's run of the same name
-    first = {}
-    for run in runs.values():
-        g = run["group"]
-        first.setdefault(run["case"], g)
-        g0 = first[run["case"]]
-        if g == g0 or run["kind"] == "shear_in":
-            continue
-        name = "lammps" if run["kind"] == "reference" else run["setting"]
-        if name in by_group[g0]:
-            V, mu_pw = run["spec"]["V"], run["spec"]["mu_pw"]
-            rows.append({"group": g, "setting": f"{name}_vs_{g0}",
-                         **ap.compare(by_group[g][name], by_group[g0][name], V, mu_pw)})
+    rows += ap.seed_floor_rows(runs, by_group)
     for item in args.pair or []:  # any two profiles, e.g. two project runs from different packings
         label, _, paths = item.partition("=")
         run_path, _, ref_path = paths.partition(",")

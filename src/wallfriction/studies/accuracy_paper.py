@@ -120,6 +120,24 @@ def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
     return out
 
 
+def seed_floor_rows(runs: dict, profiles: dict) -> list[dict]:
+    """The run-to-run floor between starting states: each later seed's run (the reference and
+    every setting run from that seed) against the first seed's run of the same name, a row
+    ``<name>_vs_<first group>`` each. ``runs``: workflow.accuracy_paper_runs; ``profiles``:
+    group -> {name ('lammps' for the reference): reduced profile}."""
+    rows, first = [], {}
+    for run in runs.values():
+        group = run["group"]
+        g0 = first.setdefault(run["case"], group)
+        if group == g0 or run["kind"] == "shear_in":
+            continue
+        name = "lammps" if run["kind"] == "reference" else run["setting"]
+        if name in profiles.get(g0, {}) and name in profiles.get(group, {}):
+            rows.append({"group": group, "setting": f"{name}_vs_{g0}", **compare(
+                profiles[group][name], profiles[g0][name], run["spec"]["V"], run["spec"]["mu_pw"])})
+    return rows
+
+
 def cost(raw_attrs: dict, V: float) -> dict:
     """CPU seconds per d of bottom-wall displacement, from a raw file's attributes. The
     reference's: cpu_seconds_per_d. The project's: over the whole run, cpu_seconds_total over
