@@ -360,9 +360,9 @@ def accuracy_paper_runs(config: dict) -> dict:
       start: a plug case is sheared into the plug once);
     - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
     - '<case>_seed<s>/<setting>': the project with each named setting from that state, over the
-      study's window or the case's own; from the
-      second seed on, only the settings of ``every_seed`` (where given), which with the
-      reference measure the run-to-run spread between two starting states.
+      study's window or the case's own; from the second seed on, only the settings of
+      ``every_seed`` (where given), which with the reference measure the run-to-run spread
+      between two starting states.
 
     Each entry: kind ('shear_in', 'reference', 'run'), case id, seed, spec (simulate's or the
     reference's) and start (the packing or shear-in state file it starts from).
