@@ -98,6 +98,8 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     moved = ds["position"][1].values - whole["position"][1].values
     moved[:, 0] -= 20.0 * np.round(moved[:, 0] / 20.0)
     assert 0 < np.abs(moved).max() < 0.05
+    # the top wall: 0.01 d is 5 times the grains' divergence above, and a fifteenth of how far
+    # the wall moved between these samples (from -0.074 to +0.078 d), which a lost rigid body would upset
     assert float(ds["top_z"][1]) == pytest.approx(float(whole["top_z"][1]), abs=0.01)
 
 
@@ -121,7 +123,9 @@ def test_what_a_lammps_restart_keeps(packing, tmp_path):
     touching = side_before[:, 0] > 0
     assert touching.any()
     np.testing.assert_array_equal(b._by_id("side", "fix"), side_before)
+    # the lost springs: a force change beyond 1 m g (a grain's weight). Recomputing the forces
+    # twice in one process, with every spring kept, changes them by 3e-5; resetting the springs
+    # changed them by up to 11.5 (docs/notes/2026-12-18-second-seed.md)
     grains = slice(0, a.n)
-    lost = np.abs(b._by_id("f")[grains] - before["f"][grains]).max(axis=1) > 1e-6
-    assert lost.any()
+    assert np.abs(b._by_id("f")[grains] - before["f"][grains]).max() > 1.0
     b.close()

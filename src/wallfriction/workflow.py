@@ -126,8 +126,8 @@ MAX_DISPLACEMENT_PER_STEP = 0.1
 def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
-    unknown = sorted(set(config.get("accuracy_paper", {}).get("every_seed", []))
-                     - set(config.get("accuracy_paper", {}).get("settings", {})))
+    acc = config.get("accuracy_paper", {})
+    unknown = sorted(set(acc.get("every_seed", [])) - set(acc.get("settings", {})))
     if unknown:
         raise ValueError(f"config: accuracy_paper.every_seed: {', '.join(unknown)} is not one of "
                          "accuracy_paper.settings")

@@ -24,7 +24,6 @@ the samples (``max_overlap``, in d).
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import time
 
@@ -269,6 +268,9 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt)
         done, cpu_before, parts_before, warm_t, warm_top, samples = 0, 0.0, 0, [], [], []
 
+    def cpu_so_far():  # this run's CPU seconds, every earlier part included
+        return cpu_before + time.process_time() - t0
+
     def save():
         restart = ckpt.with_name(f"{ckpt.name}.{done}.lammps")
         cell.lmp.command(f"write_restart {restart}")
@@ -276,7 +278,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
             with open(tmp, "wb") as f:
                 np.savez(f, digest=np.array(digest), restart=np.array(restart.name), done=done,
                          parts=parts_before + 1, time=cell.time, top_z0=cell.top_z0,
-                         cpu_seconds=cpu_before + time.process_time() - t0,
+                         cpu_seconds=cpu_so_far(),
                          warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
                          **_samples_as_arrays(samples))
         for old in ckpt.parent.glob(f"{ckpt.name}.*.lammps"):  # the .npz names only the newest
@@ -306,7 +308,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                 log(f"reference: stopped after sample {done}/{n_warm + n_prod} on signal {stop.signum} "
                     f"({where})")
                 raise StopRequested(stop.signum, f"reference stopped after {done} samples ({where})")
-    cpu = cpu_before + time.process_time() - t0
+    cpu = cpu_so_far()
     radii = cell.radii
     cell.close()
     ds = _dataset(samples, radii, V=V, M=M, mu_pw=mu_pw, lx=cell.lx, ly=cell.ly)
@@ -403,21 +405,13 @@ def _dataset(samples, radii, *, V, M, mu_pw, lx, ly) -> xr.Dataset:
 
 
 def main(argv=None) -> int:
-    import argparse
+    """``python -m wallfriction.studies.reference_dem``: the same as ``python -m wallfriction
+    reference-dem`` (its arguments and exit status; the CLI reads the packing and handles a stop)."""
+    import sys
 
-    ap = argparse.ArgumentParser(description="the shear cell in LAMMPS, raw records in the project's format")
-    ap.add_argument("--spec", required=True, help="JSON: case, V, M, mu_pw, mu, warmup_displacement, "
-                    "production_displacement, sample_displacement, kn, dt")
-    ap.add_argument("--packing", required=True)
-    ap.add_argument("-o", "--output", required=True)
-    ap.add_argument("--checkpoint", help="resume from / save to this .npz")
-    args = ap.parse_args(argv)
-    spec = json.loads(args.spec)
-    with xr.open_dataset(args.packing, engine="netcdf4") as ds:
-        packing = {k: ds[k].values for k in ds.data_vars}
-    run_reference(packing, args.output, **spec, checkpoint=args.checkpoint,
-                  provenance={"packing": args.packing, "reference_spec": args.spec})
-    return 0
+    from wallfriction.cli import main as cli_main
+
+    return cli_main(["reference-dem", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
