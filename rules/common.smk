@@ -33,7 +33,7 @@ for _fig, _missing in ARCHIVE["gaps"].items():
 PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
 ACCURACY_RUNS = wf.accuracy_runs(config)
 STABILITY_POINTS = wf.stability_points(config)
-PAPER_RUNS = wf.accuracy_paper_runs(config)
+PAPER_RUNS = wf.accuracy_paper_runs(config, workflow.basedir)
 PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
 PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set

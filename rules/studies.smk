@@ -134,27 +134,28 @@ rule accuracy_paper_shear_in:
 
 rule accuracy_paper_reference:
     input:
-        state="results/accuracy_paper/state/{group}.nc",
+        state=lambda w: PAPER_RUNS[f"{w.group}/lammps"]["start"],  # shipped, or sheared in here
     output:
         protected("results/accuracy_paper/raw/{group}/lammps.nc"),
     log:
         "results/logs/accuracy_paper/{group}_lammps.log",
     conda:
         "../envs/reference.yaml"
-    threads: 1
+    # OpenMP threads (LAMMPS's OPENMP package): they busy-wait, so they get cores of their own
+    threads: config.get("accuracy_paper", {}).get("reference_threads", 1)
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/lammps"),
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
     shell:
-        "python -m wallfriction reference-dem --spec {params.spec:q} --packing {input.state}"
+        "python -m wallfriction --threads {threads} reference-dem --spec {params.spec:q} --packing {input.state}"
         " -o {output} --checkpoint results/checkpoints/paper_{wildcards.group}_lammps.npz 2> {log}"
 
 
 rule accuracy_paper_simulate:
     input:
-        state="results/accuracy_paper/state/{group}.nc",
+        state=lambda w: PAPER_RUNS[f"{w.group}/{w.setting}"]["start"],
         compiled=ancient(rules.compile_kernels.output),
     output:
         protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
@@ -194,12 +195,8 @@ rule accuracy_paper_reduce:
 
 rule accuracy_paper:
     input:
-        raw=[f"results/accuracy_paper/raw/{k}.nc" for k, r in PAPER_RUNS.items() if r["kind"] != "shear_in"],
-        profiles=[
-            f"results/accuracy_paper/profiles/{k}.nc"
-            for k, r in PAPER_RUNS.items()
-            if r["kind"] != "shear_in"
-        ],
+        # each run's profiles: shipped in accuracy_paper.archive, or reduced from its run here
+        profiles=[r["profile"] for r in PAPER_RUNS.values() if r["kind"] != "shear_in"],
     output:
         csv="results/accuracy_paper/accuracy_paper.csv",
         plot="results/accuracy_paper/profiles.pdf",
@@ -211,7 +208,7 @@ rule accuracy_paper:
         config=wf.as_json(
             {k: config[k] for k in ("accuracy_paper", "simulate", "solver", "grain_friction") if k in config}
         ),
+        basedir=workflow.basedir,
     shell:
         "python -m wallfriction accuracy-paper --config {params.config:q}"
-        " --raw-dir results/accuracy_paper/raw --profile-dir results/accuracy_paper/profiles"
-        " -o {output.csv} --plot {output.plot} 2> {log}"
+        " --basedir {params.basedir:q} -o {output.csv} --plot {output.plot} 2> {log}"

@@ -72,21 +72,22 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
     acc.update(cases=[{"V": 1, "M": 0.2, "mu_pw": 0.3}], seeds=[1], settings={"default": {"tol": 1.0e-3}})
     acc.pop("every_seed", None)
     group = "V1_M0.2_mu0.3_seed1"
-    for sub in ("raw", "prof"):
-        (tmp_path / sub / group).mkdir(parents=True)
-    # cost attributes as the two codes write them: 2 CPU s per d for the reference, and 400 CPU
-    # s over 20000 steps of 5e-3 d (4 CPU s per d) for the setting
-    xr.Dataset(attrs={"cpu_seconds_per_d": 2.0}).to_netcdf(tmp_path / "raw" / group / "lammps.nc")
-    xr.Dataset(attrs={"cpu_seconds": 400.0, "steps_timed": 20000, "dt": 5e-3}).to_netcdf(
-        tmp_path / "raw" / group / "default.nc")
-    _profile().to_netcdf(tmp_path / "prof" / group / "lammps.nc")
-    _profile(shift_vx=0.02).to_netcdf(tmp_path / "prof" / group / "default.nc")
-    # a reduced profile carries its raw file's attributes as run_*: 8 CPU s per d
+    (tmp_path / "prof" / group).mkdir(parents=True)
+    # a reduced profile carries its raw file's attributes as run_*, cost included, as the two
+    # codes write it: 2 CPU s per d for the reference, and 400 CPU s over 20000 steps of 5e-3 d
+    # (4 CPU s per d) for the setting
+    ref = _profile()
+    ref.attrs.update(run_cpu_seconds_per_d=2.0)
+    ref.to_netcdf(tmp_path / "prof" / group / "lammps.nc")
+    run = _profile(shift_vx=0.02)
+    run.attrs.update(run_cpu_seconds=400.0, run_steps_timed=20000, run_dt=5e-3)
+    run.to_netcdf(tmp_path / "prof" / group / "default.nc")
+    # 8 CPU s per d
     paper = _profile(shift_vx=0.05)
     paper.attrs.update(run_cpu_seconds=800.0, run_steps_timed=20000, run_dt=5e-3)
     paper.to_netcdf(tmp_path / "paper.nc")
     out = tmp_path / "table.csv"
-    assert main(["accuracy-paper", "--config", json.dumps(config), "--raw-dir", str(tmp_path / "raw"),
+    assert main(["accuracy-paper", "--config", json.dumps(config),
                  "--profile-dir", str(tmp_path / "prof"), "-o", str(out), "--plot", str(tmp_path / "p.pdf"),
                  "--also", f"{group}/paper_production={tmp_path / 'paper.nc'}"]) == 0
     rows = {r["setting"]: r for r in csv.DictReader(out.open())}
@@ -132,15 +133,15 @@ def test_the_table_gives_the_run_to_run_floor_between_seeds(tmp_path):
               ("seed2", "lammps"): 0.02, ("seed2", "default"): 0.025}
     for (seed, name), shift in shifts.items():
         group = f"V1_M0.2_mu0.3_{seed}"
-        for sub in ("raw", "prof"):
-            (tmp_path / sub / group).mkdir(parents=True, exist_ok=True)
-        xr.Dataset(attrs={"cpu_seconds_per_d": 2.0}).to_netcdf(tmp_path / "raw" / group / f"{name}.nc")
-        _profile(shift_vx=shift).to_netcdf(tmp_path / "prof" / group / f"{name}.nc")
+        (tmp_path / "prof" / group).mkdir(parents=True, exist_ok=True)
+        prof = _profile(shift_vx=shift)
+        prof.attrs.update(run_cpu_seconds_per_d=2.0)
+        prof.to_netcdf(tmp_path / "prof" / group / f"{name}.nc")
     out = tmp_path / "table.csv"
     prof = tmp_path / "prof"
     pair = (f"V1_M0.2_mu0.3_seed2/default_vs_lammps_seed1={prof / 'V1_M0.2_mu0.3_seed2' / 'default.nc'},"
             f"{prof / 'V1_M0.2_mu0.3_seed1' / 'lammps.nc'}")
-    assert main(["accuracy-paper", "--config", json.dumps(config), "--raw-dir", str(tmp_path / "raw"),
+    assert main(["accuracy-paper", "--config", json.dumps(config),
                  "--profile-dir", str(prof), "-o", str(out), "--plot", str(tmp_path / "p.pdf"),
                  "--pair", pair]) == 0
     rows = {(r["group"], r["setting"]): r for r in csv.DictReader(out.open())}

@@ -129,3 +129,23 @@ def test_what_a_lammps_restart_keeps(packing, tmp_path):
     grains = slice(0, a.n)
     assert np.abs(b._by_id("f")[grains] - before["f"][grains]).max() > 1.0
     b.close()
+
+
+def test_openmp_threads_give_the_same_forces(packing):
+    """Two OpenMP threads (gran/hooke/history/omp, nve/sphere/omp, rigid/omp) run the same model
+    as one: after 20 steps from the same state, positions and forces agree to round-off. The
+    threads sum each grain's pair forces in another order (relative 1e-16 per step); over 20
+    steps of a dense bed that grows by far less than the 1e-9 allowed here, while a different
+    model or a lost contact would change a force by order 1 (a grain's weight)."""
+    a = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3)
+    b = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3, threads=2)
+    assert (a.threads, b.threads) == (1, 2)
+    out = []
+    for cell in (a, b):
+        cell.run(20 * cell.dt)
+        out.append({k: cell._by_id(k)[: cell.n] for k in ("x", "f")})
+        cell.close()
+    scale = np.abs(out[0]["f"]).max()
+    assert scale > 1.0  # the bed is loaded: the comparison sees its contact forces
+    np.testing.assert_allclose(out[1]["x"], out[0]["x"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(out[1]["f"], out[0]["f"], rtol=0, atol=1e-9 * scale)

@@ -347,6 +347,7 @@ def _reference_dem(args) -> int:
 
     spec = json.loads(args.spec)
     run_reference(read_packing(args.packing), args.output, **spec, log=_log, checkpoint=args.checkpoint,
+                  threads=args.threads or 1,
                   provenance={"packing": str(args.packing), "reference_spec": args.spec})
     return 0
 
@@ -360,7 +361,15 @@ def _accuracy_paper(args) -> int:
     from wallfriction.io.atomic import atomic_path
     from wallfriction.studies import accuracy_paper as ap
 
-    runs = wf.accuracy_paper_runs(json.loads(args.config))
+    runs = wf.accuracy_paper_runs(json.loads(args.config), args.basedir)
+
+    def profile_of(key):
+        run = runs[key]
+        return run["profile"] if run["shipped"] else Path(args.profile_dir) / f"{key}.nc"
+
+    def run_cost(prof, V):  # from the run's attributes, which its profile file keeps (run_*)
+        return ap.cost({k[4:]: v for k, v in prof.attrs.items() if k.startswith("run_")}, V)
+
     rows = []
     plots = []
     by_group = {}  # group -> {name: profile}: the reference's, every setting's and --also's
@@ -368,19 +377,17 @@ def _accuracy_paper(args) -> int:
         ref_key = f"{group}/lammps"
         spec = runs[ref_key]["spec"]
         V, mu_pw = spec["V"], spec["mu_pw"]
-        ref = xr.load_dataset(Path(args.profile_dir) / f"{ref_key}.nc")
-        with xr.open_dataset(Path(args.raw_dir) / f"{ref_key}.nc") as raw:
-            ref_cost = ap.cost(dict(raw.attrs), V)
-        rows.append({"group": group, "setting": "lammps", **ref_cost, "regime": ap.regime(ref, V)})
+        ref = xr.load_dataset(profile_of(ref_key))
+        rows.append({"group": group, "setting": "lammps", **run_cost(ref, V), "regime": ap.regime(ref, V),
+                     "shipped": runs[ref_key]["shipped"]})
         profiles = {}
         for key, run in runs.items():
             if not key.startswith(group + "/") or run["kind"] != "run":
                 continue
-            prof = xr.load_dataset(Path(args.profile_dir) / f"{key}.nc")
-            with xr.open_dataset(Path(args.raw_dir) / f"{key}.nc") as raw:
-                c = ap.cost(dict(raw.attrs), V)
+            prof = xr.load_dataset(profile_of(key))
             s = run["spec"]
-            rows.append({"group": group, "setting": run["setting"], **c, "tol": s["tol"],
+            rows.append({"group": group, "setting": run["setting"], **run_cost(prof, V),
+                         "shipped": run["shipped"], "tol": s["tol"],
                          "displacement_per_step": s["displacement_per_step"], "dt": min(
                              s["displacement_per_step"] / V, s["dt_max"]), "max_sweeps": s["max_sweeps"],
                          **ap.compare(prof, ref, V, mu_pw)})
@@ -391,8 +398,7 @@ def _accuracy_paper(args) -> int:
             if also_group != group:
                 continue
             prof = xr.load_dataset(path)
-            run_attrs = {k[4:]: v for k, v in prof.attrs.items() if k.startswith("run_")}
-            rows.append({"group": group, "setting": name, **ap.cost(run_attrs, V),
+            rows.append({"group": group, "setting": name, **run_cost(prof, V),
                          **ap.compare(prof, ref, V, mu_pw)})
             profiles[name] = prof
         plots.append((group, profiles, ref, V, mu_pw))
@@ -414,6 +420,14 @@ def _accuracy_paper(args) -> int:
         _log(f"{r['group']} {r['setting']}: "
              + ", ".join(([f"{r['cpu_s_per_d']:.3g} CPU s per d"] if "cpu_s_per_d" in r else [])
                          + ([f"meets the target: {r['meets_target']}"] if "meets_target" in r else [])))
+    return 0
+
+
+def _ship_study(args) -> int:
+    from wallfriction.io.study_archive import ship
+
+    profiles = dict(item.partition("=")[::2] for item in args.profile)
+    ship(args.folder, args.group, state=args.state, profiles=profiles, log=_log)
     return 0
 
 
@@ -570,8 +584,10 @@ def main(argv=None) -> int:
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
     p.add_argument("--config", required=True, help="JSON: the config's accuracy_paper, simulate, "
                    "solver and grain_friction")
-    p.add_argument("--raw-dir", required=True)
-    p.add_argument("--profile-dir", required=True)
+    p.add_argument("--profile-dir", default="results/accuracy_paper/profiles",
+                   help="the runs' profiles, GROUP/NAME.nc (those not shipped in accuracy_paper.archive)")
+    p.add_argument("--basedir", default=".", help="the workflow's folder (accuracy_paper.archive is "
+                   "relative to it)")
     p.add_argument("-o", "--output", required=True, help="CSV, one row per run")
     p.add_argument("--plot", required=True, help="PDF of the first case's profiles (the others beside it)")
     p.add_argument("--also", action="append", metavar="GROUP/NAME=PROFILE",
@@ -583,6 +599,15 @@ def main(argv=None) -> int:
                    "terms: for example two project runs from different packings (repeatable). "
                    "The table always compares each later seed's runs with the first seed's")
     p.set_defaults(func=_accuracy_paper)
+
+    p = sub.add_parser("ship-study", help="keep a paper-scale study's shear-in state and finished "
+                       "runs' profiles in the repository (accuracy_paper.archive)")
+    p.add_argument("--folder", required=True, help="the archive folder, e.g. archive/accuracy_paper")
+    p.add_argument("--group", required=True, help="<case>_seed<k>, e.g. V0.1_M0.2_mu0.3_seed1")
+    p.add_argument("--state", help="the group's shear-in end state (results/accuracy_paper/state/GROUP.nc)")
+    p.add_argument("--profile", action="append", metavar="NAME=PROFILE", default=[],
+                   help="a finished run's profiles, started from the group's state (repeatable)")
+    p.set_defaults(func=_ship_study)
 
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")
     p.add_argument("--spec", required=True, help="JSON: spec, settings, overlap, changed, steps")

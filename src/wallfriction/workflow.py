@@ -352,7 +352,7 @@ def accuracy_runs(config: dict) -> dict:
 
 
 # -- accuracy at paper scale, against the LAMMPS reference --------------------------------------
-def accuracy_paper_runs(config: dict) -> dict:
+def accuracy_paper_runs(config: dict, basedir=".") -> dict:
     """The paper-scale study's jobs (studies/accuracy_paper.py), by readable id:
 
     - '<case>_seed<s>/shear_in': the case sheared from the packing into its steady state, once,
@@ -365,11 +365,36 @@ def accuracy_paper_runs(config: dict) -> dict:
       between two starting states.
 
     Each entry: kind ('shear_in', 'reference', 'run'), case id, seed, spec (simulate's or the
-    reference's) and start (the packing or shear-in state file it starts from).
+    reference's), start (the packing or shear-in state file it starts from) and state (the
+    shear-in's end state); a reference's or setting's also its profile file.
+
+    With ``accuracy_paper.archive`` (io/study_archive.py), a state shipped there whose shear-in
+    spec is the configured one replaces the shear-in (start and state name the shipped file),
+    and so does a shipped profile for its run (profile names it; ``shipped`` is True). A shipped
+    piece that differs from the config is a ValueError that names the difference.
     """
+    from pathlib import Path
+
+    from wallfriction.io import study_archive
+
     acc = config.get("accuracy_paper")
     if not acc:
         return {}
+    folder = acc.get("archive")
+    if folder is not None:
+        folder = Path(folder) if Path(folder).is_absolute() else Path(basedir) / folder
+        if not folder.is_dir():
+            raise ValueError(f"config: accuracy_paper.archive: no folder {folder}")
+        shipped = study_archive.read_manifest(folder)
+    else:
+        shipped = {"states": {}, "profiles": {}}
+    hint = "; set accuracy_paper.archive to null to run it anew"
+
+    def checked(kind, key, entry, wanted):
+        if entry["spec"] != wanted:
+            raise ValueError(f"config: accuracy_paper.archive: the shipped {kind} of {key} in {folder} "
+                             f"differs: {study_archive.spec_differences(entry['spec'], wanted)}{hint}")
+        return str(folder / entry["file"])
     base = {**config["simulate"], **config["solver"], "mu": config["grain_friction"],
             "progress_seconds": 300, "checkpoint_seconds": 600}
     out = {}
@@ -381,25 +406,37 @@ def accuracy_paper_runs(config: dict) -> dict:
         triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
         for seed_index, seed in enumerate(acc.get("seeds", [1])):
             group = f"{cid}_seed{int(seed)}"
-            state = f"results/accuracy_paper/state/{group}.nc"
             shear = {**base, **acc.get("shear_in", {}), **triple, "case": f"{group}/shear_in"}
             shear["production_displacement"] = shear["sample_displacement"] = max(
                 shear.get("sample_displacement", 1.0), 1.0)
-            tag = {"group": group, "case": cid, "seed": seed}
-            out[f"{group}/shear_in"] = {"kind": "shear_in", **tag, "spec": shear,
+            held = shipped["states"].get(group)
+            state = (checked("state", group, held, CaseSpec.from_job(shear)[0].__dict__) if held
+                     else f"results/accuracy_paper/state/{group}.nc")
+            tag = {"group": group, "case": cid, "seed": seed, "state": state}
+            out[f"{group}/shear_in"] = {"kind": "shear_in", **tag, "spec": shear, "shipped": bool(held),
                                         "start": packing_path(acc["n_grains"], seed)}
-            out[f"{group}/lammps"] = {"kind": "reference", **tag, "start": state,
-                                      "spec": {**triple, "mu": config["grain_friction"],
-                                               **acc.get("reference", {}), **window,
-                                               "case": f"{group}/lammps"}}
+            runs = {"lammps": ("reference", {**triple, "mu": config["grain_friction"],
+                                             **acc.get("reference", {}), **window,
+                                             "case": f"{group}/lammps"})}
             for name, settings in acc["settings"].items():
                 if seed_index > 0 and name not in acc.get("every_seed", acc["settings"]):
                     continue
                 # dt = min(displacement_per_step / V, dt_max): a setting names both
-                spec = {**base, **settings, **window, **triple, "case": f"{group}/{name}",
-                        "steady_window": 0.0}
-                out[f"{group}/{name}"] = {"kind": "run", **tag, "spec": spec,
-                                          "start": state, "setting": name}
+                runs[name] = ("run", {**base, **settings, **window, **triple, "case": f"{group}/{name}",
+                                      "steady_window": 0.0})
+            for name, (kind, spec) in runs.items():
+                key = f"{group}/{name}"
+                entry = {"kind": kind, **tag, "spec": spec, "start": state,
+                         "profile": f"results/accuracy_paper/profiles/{key}.nc", "shipped": False}
+                if kind == "run":
+                    entry["setting"] = name
+                if (prof := shipped["profiles"].get(key)) is not None:
+                    if held is None or prof["start_md5"] != held["md5"]:
+                        raise ValueError(f"config: accuracy_paper.archive: the shipped profiles of {key} "
+                                         f"in {folder} did not start from a shipped state of {group}{hint}")
+                    wanted = CaseSpec.from_job(spec)[0].__dict__ if kind == "run" else spec
+                    entry.update(profile=checked("profiles", key, prof, wanted), shipped=True)
+                out[key] = entry
     return out
 
 

@@ -229,6 +229,16 @@ properties:
         properties:
           kn: {type: number, exclusiveMinimum: 0, description: "normal stiffness (m g / d)"}
           dt: {type: number, exclusiveMinimum: 0, description: "LAMMPS time step (sqrt(d / g))"}
+      archive:
+        type: [string, "null"]
+        description: "folder of shipped shear-in states and run profiles (io/study_archive.py, written by
+          `python -m wallfriction ship-study`): each is used instead of its run where its spec is the
+          configured one, else the workflow stops and names the difference. Relative to the workflow's folder"
+      reference_threads:
+        type: integer
+        minimum: 1
+        description: "OpenMP threads of each LAMMPS reference (its OPENMP styles); they spin at their
+          barriers, so the rule asks for as many cores"
       settings:
         type: object
         minProperties: 1

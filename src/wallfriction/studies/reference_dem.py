@@ -79,10 +79,12 @@ class Cell:
 
     def __init__(self, packing, *, V: float, M: float, mu_pw: float, mu: float = 0.5,
                  kn: float = KN, dt: float = DT, damping: float = DAMPING, restart: str | None = None,
-                 top_z0: float | None = None, time: float = 0.0):
+                 top_z0: float | None = None, time: float = 0.0, threads: int = 1):
         """From ``packing``; or, with ``restart``, from a LAMMPS restart file that this cell
         wrote (write_restart), ``packing`` then giving the radii and box, ``top_z0`` and
-        ``time`` the run's own origin of the top wall height and of time."""
+        ``time`` the run's own origin of the top wall height and of time. ``threads`` > 1 runs
+        the pair and integration styles of LAMMPS's OPENMP package (the same model; forces
+        summed in another order, so equal to round-off)."""
         lammps = import_lammps().lammps
 
         self.grains = np.asarray(packing["positions"], float)
@@ -94,7 +96,15 @@ class Cell:
         self.lx, self.ly = box_of(packing)
         self.n = n = len(self.radii)
         self.V, self.M, self.mu_pw, self.mu, self.kn, self.dt = V, M, mu_pw, mu, kn, dt
-        self.lmp = lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        args = ["-log", "none", "-screen", "none", "-nocite"]
+        if threads > 1:
+            args += ["-sf", "omp", "-pk", "omp", str(int(threads))]
+        self.threads = int(threads)
+        self.lmp = lmp = lammps(cmdargs=args)
+        if threads > 1 and not lmp.has_package("OPENMP"):
+            lmp.close()
+            raise RuntimeError(f"reference: {threads} threads need LAMMPS's OPENMP package, which "
+                               "this LAMMPS lacks; run with one thread")
         gamma_n = 2.0 * math.sqrt(kn * 0.5) * damping
         # what a restart file does not hold (newton's pair setting, communication, neighbour
         # lists) is set again; the atoms, groups, pair style and contact histories come from
@@ -214,7 +224,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                   warmup_displacement: float, production_displacement: float,
                   sample_displacement: float, kn: float = KN, dt: float = DT, case: str = "",
                   log=print, provenance: dict | None = None, checkpoint=None,
-                  checkpoint_seconds: float = 600.0) -> xr.Dataset:
+                  checkpoint_seconds: float = 600.0, threads: int = 1) -> xr.Dataset:
     """Warm up, then sample the production window; writes the raw records to ``out``.
 
     Every ``sample_displacement`` of the warm-up a light sample (top wall height, sidewall
@@ -234,6 +244,10 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     perturbation of the bed's static friction, and the run carries on as another realisation of
     the same flow. The raw file's ``run_parts`` counts the processes that took part (1: never
     resumed).
+
+    ``threads``: OpenMP threads of LAMMPS's OPENMP styles (:class:`Cell`); not part of the
+    checkpoint's key, since a resume is another realisation anyway. They spin at their barriers,
+    so give them cores of their own.
     """
     from pathlib import Path
 
@@ -259,13 +273,13 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     if held is not None:
         cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt,
                     restart=str(ckpt.parent / str(held["restart"])), top_z0=float(held["top_z0"]),
-                    time=float(held["time"]))
+                    time=float(held["time"]), threads=threads)
         done, cpu_before, parts_before = int(held["done"]), float(held["cpu_seconds"]), int(held["parts"])
         warm_t, warm_top = list(held["warm_t"]), list(held["warm_top"])
         samples = _samples_from_arrays(held)
         log(f"reference: resumed from {ckpt} after {done} of {n_warm + n_prod} samples")
     else:
-        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt)
+        cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, threads=threads)
         done, cpu_before, parts_before, warm_t, warm_top, samples = 0, 0.0, 0, [], [], []
 
     def cpu_so_far():  # this run's CPU seconds, every earlier part included
@@ -327,7 +341,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         sample_displacement=sample_displacement, cpu_seconds=cpu,
         cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
         warmup_steps=0, run_parts=parts_before + 1, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
-        box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=1)
+        box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=cell.threads)
     from wallfriction.io.cf import conform
 
     conform(ds, title=f"Raw records of the shear-cell case {case} in LAMMPS (reference)",

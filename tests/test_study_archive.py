@@ -1,0 +1,116 @@
+"""Shipped states and profiles of the paper-scale study (io/study_archive.py): used in place of
+their runs only where they are what the config asks for."""
+
+import json
+import subprocess
+
+import pytest
+import xarray as xr
+
+from wallfriction import workflow as wf
+from wallfriction.io import study_archive
+from wallfriction.settings import CaseSpec
+
+GROUP = "V1_M0.2_mu0.3_seed1"
+
+
+def _config(archive=None):
+    config = wf.load_config(["config.yaml"])
+    config["accuracy_paper"]["archive"] = None if archive is None else str(archive)
+    wf.validate_config(config)
+    return config
+
+
+def _state(path, spec: dict, group=GROUP):
+    """A shear-in end state's attributes as simulate's --final-state writes them."""
+    xr.Dataset({"radii": ("grain", [0.5, 0.5])},
+               attrs={"state_of": f"{group}/shear_in", "case_spec": json.dumps(spec), "time": 300.0,
+                      "version_wallfriction_commit": "abc"}).to_netcdf(path)
+    return path
+
+
+def _profile(path, start, spec: dict, reference=False):
+    key = "run_reference_spec" if reference else "run_case_spec"
+    xr.Dataset({"vx": ("z", [0.5, 0.1])}, coords={"z": [1.0, 3.0]},
+               attrs={key: json.dumps(spec), "run_packing": str(start)}).to_netcdf(path)
+    return path
+
+
+def _shipped(tmp_path):
+    """An archive with GROUP's state, sheared in with config.yaml's settings, and the profiles
+    of its reference and default setting, both started from that state."""
+    runs = wf.accuracy_paper_runs(_config())
+    state = _state(tmp_path / "state.nc", CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__)
+    default = "tol1e-3_dps5e-3_dt1e-2"
+    ref = _profile(tmp_path / "ref.nc", state, runs[f"{GROUP}/lammps"]["spec"], reference=True)
+    spec = CaseSpec.from_job(runs[f"{GROUP}/{default}"]["spec"])[0].__dict__
+    run = _profile(tmp_path / "run.nc", state, spec)
+    folder = tmp_path / "archive"
+    study_archive.ship(folder, GROUP, state=state, profiles={"lammps": ref, default: run},
+                       log=lambda *_: None)
+    return folder, default
+
+
+def test_a_shipped_state_and_profiles_replace_their_runs(tmp_path):
+    folder, default = _shipped(tmp_path)
+    runs = wf.accuracy_paper_runs(_config(folder))
+    assert runs[f"{GROUP}/shear_in"]["shipped"]
+    for key, r in runs.items():
+        shipped_group = r["group"] == GROUP
+        if r["kind"] != "shear_in":
+            assert r["start"] == (str(folder / "state" / f"{GROUP}.nc") if shipped_group
+                                  else f"results/accuracy_paper/state/{r['group']}.nc"), key
+        shipped_run = shipped_group and key.split("/")[1] in ("lammps", default)
+        assert r["shipped"] == (shipped_group if r["kind"] == "shear_in" else shipped_run), key
+        if shipped_run:
+            assert r["profile"] == str(folder / "profiles" / GROUP / f"{key.split('/')[1]}.nc")
+
+
+def test_a_shipped_state_of_other_settings_is_refused_with_the_difference(tmp_path):
+    folder, _ = _shipped(tmp_path)
+    config = _config(folder)
+    config["solver"]["tol"] = 3.0e-4  # the shear-in would now run another solve
+    with pytest.raises(ValueError, match=r"state of V1_M0.2_mu0.3_seed1 .* tol = 0.001 \(config: 0.0003\)"):
+        wf.accuracy_paper_runs(config)
+
+
+def test_a_profile_is_shipped_only_with_the_state_it_started_from(tmp_path):
+    folder, default = _shipped(tmp_path)
+    runs = wf.accuracy_paper_runs(_config())
+    other = _state(tmp_path / "other.nc", {"case": "another state"})
+    spec = CaseSpec.from_job(runs[f"{GROUP}/{default}"]["spec"])[0].__dict__
+    with pytest.raises(ValueError, match="did not start from"):
+        study_archive.ship(folder, GROUP, profiles={default: _profile(tmp_path / "p.nc", other, spec)},
+                           log=lambda *_: None)
+    with pytest.raises(ValueError, match="ship V1_M0.2_mu0.3_seed2's state first"):
+        study_archive.ship(folder, "V1_M0.2_mu0.3_seed2", profiles={default: tmp_path / "run.nc"},
+                           log=lambda *_: None)
+
+
+def test_an_archive_folder_that_is_not_there_is_an_error(tmp_path):
+    with pytest.raises(ValueError, match="no folder"):
+        wf.accuracy_paper_runs(_config(tmp_path / "missing"))
+
+
+def test_the_workflow_skips_what_is_shipped(tmp_path):
+    """Dry run: the shipped group's shear-in, reference and default setting are not scheduled;
+    every other run is."""
+    folder, _ = _shipped(tmp_path)
+    extra = tmp_path / "extra.yaml"
+    extra.write_text(json.dumps({"accuracy_paper": {"archive": str(folder)}}))
+    runs = wf.accuracy_paper_runs(_config(folder))
+    counts = {}
+    for r in runs.values():
+        if r["kind"] == "shear_in":
+            if not r["shipped"]:
+                counts["accuracy_paper_shear_in"] = counts.get("accuracy_paper_shear_in", 0) + 1
+        elif not r["shipped"]:
+            rule = "accuracy_paper_reference" if r["kind"] == "reference" else "accuracy_paper_simulate"
+            counts[rule] = counts.get(rule, 0) + 1
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--configfile", "config.yaml", str(extra)],
+                           capture_output=True, text=True)
+    assert snake.returncode == 0, snake.stderr
+    table = dict(line.split() for line in snake.stdout.splitlines()
+                 if line.startswith("accuracy_paper_") and len(line.split()) == 2)
+    assert {k: int(v) for k, v in table.items() if k in counts} == counts
+    assert counts["accuracy_paper_shear_in"] == len({r["group"] for r in runs.values()}) - 1
