@@ -112,6 +112,7 @@ rule accuracy_paper_shear_in:
     input:
         packing=lambda w: PAPER_RUNS[f"{w.group}/shear_in"]["start"],
         compiled=ancient(rules.compile_kernels.output),
+        carried=lambda w: [c] if (c := PAPER_RUNS[f"{w.group}/shear_in"]["carry_from"]) else [],
     output:
         state="results/accuracy_paper/state/{group}.nc",
         raw=temp("results/accuracy_paper/state/{group}.raw.nc"),
@@ -125,11 +126,13 @@ rule accuracy_paper_shear_in:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
+        # a shear-in begun on another machine goes on from its carried checkpoint (archive)
+        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/shear_in"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} simulate"
         " --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
         " --final-state {output.state} --checkpoint results/checkpoints/paper_{wildcards.group}.npz"
-        " 2> {log}"
+        " {params.carry} 2> {log}"
 
 
 rule accuracy_paper_reference:

@@ -209,6 +209,43 @@ def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
             assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
 
 
+def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing, tmp_path):
+    """A checkpoint carried to another machine (simulate.carried_checkpoint: no per-step records)
+    resumes exactly: the same samples, warm-up test and end state as a run without the break,
+    bit for bit; its per-step records are the uninterrupted run's from the carried step on,
+    which the file says (step_records_from), and its drift is the same."""
+    from wallfriction.io.packing import read_packing
+    from wallfriction.simulate import carried_checkpoint, run_case
+
+    spec = _spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12)  # 200 warm-up steps, never steady
+    quiet = lambda *_: None  # noqa: E731
+    ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet, final_state=tmp_path / "ref_end.nc")
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "part.nc", checkpoint=ckpt, log=quiet,
+                    stop_after_steps=130) is None
+    info = carried_checkpoint(ckpt, tmp_path / "carried.npz")
+    assert info["steps_done"] == 130 and info["bytes"] < ckpt.stat().st_size
+    ckpt.unlink()
+    # another machine: no checkpoint of its own yet, the carried one beside it
+    out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=tmp_path / "new" / "case.npz",
+                   log=quiet, carry_from=tmp_path / "carried.npz", final_state=tmp_path / "out_end.nc")
+    with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
+        assert b.attrs["step_records_from"] == 130 and a.attrs["step_records_from"] == 0
+        for name in a.variables:
+            x, y = a[name].values, b[name].values
+            if "step" in a[name].dims:
+                x = x[130:]
+            assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+        for key in ("warmup_steps", "drift_top_height", "drift_sidewall_velocity_profile", "run_parts"):
+            assert a.attrs[key] == b.attrs[key] or key == "run_parts", key
+        assert b.attrs["run_parts"] == 2
+        for key in ("warmup_window_velocity_change", "warmup_window_top_change"):
+            assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
+    end_a, end_b = read_packing(tmp_path / "ref_end.nc"), read_packing(tmp_path / "out_end.nc")
+    for key in ("positions", "velocities"):
+        np.testing.assert_array_equal(end_a[key], end_b[key])
+
+
 def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packing, tmp_path):
     """The final state is a packing: grains, velocities and walls where the run left them."""
     from wallfriction.io.packing import read_packing

@@ -114,3 +114,34 @@ def test_the_workflow_skips_what_is_shipped(tmp_path):
                  if line.startswith("accuracy_paper_") and len(line.split()) == 2)
     assert {k: int(v) for k, v in table.items() if k in counts} == counts
     assert counts["accuracy_paper_shear_in"] == len({r["group"] for r in runs.values()}) - 1
+
+
+def test_a_carried_shear_in_goes_on_in_the_next_workflow_until_its_state_is_shipped(tmp_path):
+    """A shear-in still warming up ships as a carried checkpoint: the workflow's shear-in then
+    starts from it (--carry-from), only if it ran the configured settings; once the state is
+    shipped, the carried file goes."""
+    import numpy as np
+
+    runs = wf.accuracy_paper_runs(_config())
+    shear = CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0]
+    ckpt = tmp_path / "ckpt.npz"
+    np.savez(ckpt, digest=np.array(shear.digest()), state_scalars=np.array([0.2, 1.0, 1234.0, 1.0]),
+             step_sweeps=np.ones(5000), records_first_step=np.array(0))
+    folder = tmp_path / "archive"
+    manifest = study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, log=lambda *_: None)
+    assert manifest["carried"][GROUP]["steps_done"] == 1234
+    with np.load(folder / manifest["carried"][GROUP]["file"]) as d:
+        assert len(d["step_sweeps"]) == 0 and int(d["records_first_step"]) == 1234
+    entry = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/shear_in"]
+    assert entry["carry_from"] == str(folder / "carried" / f"{GROUP}.npz") and not entry["shipped"]
+    assert wf.carry_option(entry["carry_from"]) == f"--carry-from {entry['carry_from']}"
+    config = _config(folder)
+    config["solver"]["tol"] = 3.0e-4
+    with pytest.raises(ValueError, match="carried shear-in of V1_M0.2_mu0.3_seed1 .* other settings"):
+        wf.accuracy_paper_runs(config)
+    # the shear-in finished: its state ships, and the carried checkpoint is gone
+    state = _state(tmp_path / "state.nc", shear.__dict__)
+    manifest = study_archive.ship(folder, GROUP, state=state, log=lambda *_: None)
+    assert GROUP not in manifest["carried"] and not (folder / "carried" / f"{GROUP}.npz").exists()
+    with pytest.raises(ValueError, match="shear-in is done"):
+        study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, log=lambda *_: None)

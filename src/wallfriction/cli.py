@@ -131,7 +131,8 @@ def _simulate(args) -> int:
 
     case, options = CaseSpec.from_job(json.loads(args.spec))
     run_case(case, read_packing(args.packing), args.output, checkpoint=args.checkpoint, log=_log,
-             provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
+             provenance={"packing": str(args.packing)}, final_state=args.final_state,
+             carry_from=args.carry_from, **options)
     return 0
 
 
@@ -427,7 +428,8 @@ def _ship_study(args) -> int:
     from wallfriction.io.study_archive import ship
 
     profiles = dict(item.partition("=")[::2] for item in args.profile)
-    ship(args.folder, args.group, state=args.state, profiles=profiles, log=_log)
+    ship(args.folder, args.group, state=args.state, profiles=profiles,
+         shear_in_checkpoint=args.shear_in_checkpoint, log=_log)
     return 0
 
 
@@ -511,6 +513,8 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
     p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
     p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
+    p.add_argument("--carry-from", help="a carried checkpoint (ship-study --shear-in-checkpoint) "
+                   "to go on from when --checkpoint holds none yet")
     p.add_argument("--final-state", help="also write the end state as a packing file (to start "
                    "other runs from this sheared state)")
     p.set_defaults(func=_simulate)
@@ -607,6 +611,9 @@ def main(argv=None) -> int:
     p.add_argument("--state", help="the group's shear-in end state (results/accuracy_paper/state/GROUP.nc)")
     p.add_argument("--profile", action="append", metavar="NAME=PROFILE", default=[],
                    help="a finished run's profiles, started from the group's state (repeatable)")
+    p.add_argument("--shear-in-checkpoint", help="the checkpoint of the group's shear-in, still "
+                   "warming up (results/checkpoints/paper_GROUP.npz), carried without its per-step "
+                   "records so that another machine goes on from it")
     p.set_defaults(func=_ship_study)
 
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")

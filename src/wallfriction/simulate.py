@@ -42,6 +42,7 @@ from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.io.packing import write_packing
 from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
+from wallfriction.reduce.profiles import production_record
 from wallfriction.scenes import shear_cell
 from wallfriction.settings import CaseSpec, spec_digest
 from wallfriction.steadiness import WINDOW_LOG_COLUMNS, SteadinessTest, trend_rule
@@ -72,6 +73,9 @@ class Records:
         self.cpu_seconds_before = 0.0
         self.wall_seconds_before = 0.0
         self.parts_before = 0
+        # the step whose record comes first: 0, or the step at which a carried checkpoint
+        # (carried_checkpoint) dropped the per-step records before it
+        self.first_step = 0
 
     def add_step(self, sim: Simulation, rep) -> None:
         """The per-step record of the step just taken (``rep`` its StepReport)."""
@@ -114,6 +118,7 @@ class Records:
             out[f"side_{k}"] = np.concatenate(v) if v else empty
         out["warmup_steps"] = np.array(self.warmup_steps)
         out["steady_met"] = np.array(self.steady_met)
+        out["records_first_step"] = np.array(self.first_step)
         if self.steadiness is not None:
             out.update(self.steadiness.to_arrays())
         return out
@@ -132,6 +137,7 @@ class Records:
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
         r.warmup_steps = int(d["warmup_steps"])
         r.steady_met = bool(d["steady_met"])
+        r.first_step = int(d["records_first_step"]) if "records_first_step" in d else 0
         # the cost so far, which _write_checkpoint adds (absent from checkpoints written before
         # 2026-12-16)
         if "cpu_seconds_before" in d:
@@ -144,16 +150,22 @@ class Records:
 def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: float = 60.0,
              checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
              stop_after_steps: int | None = None, on_failed_balance: str = "stop",
-             final_state=None) -> Path | None:
+             final_state=None, carry_from=None) -> Path | None:
     """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``.
     ``final_state``: also write the end state as a packing file (another run, or the LAMMPS
-    reference, then starts from this sheared state)."""
+    reference, then starts from this sheared state). ``carry_from``: a carried checkpoint
+    (carried_checkpoint) to resume from where ``checkpoint`` holds none yet."""
     out = Path(out)
     sim = build_case(spec, packing)
     _, n_prod, every = spec.steps()
     warm_least, warm_most, window = spec.warmup_bounds()
     rec = _new_records(spec, sim)
     ckpt = Path(checkpoint) if checkpoint else None
+    if carry_from is not None and ckpt and not ckpt.exists():
+        ckpt.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(ckpt) as tmp:
+            shutil.copyfile(carry_from, tmp)
+        log(f"{spec.case}: starting from the carried checkpoint {carry_from}")
     if ckpt and ckpt.exists():
         resumed = _resume(ckpt, spec, sim, log)
         if resumed is None:
@@ -456,6 +468,28 @@ def potential_energy(sim: Simulation) -> float:
     return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
+def carried_checkpoint(checkpoint, out) -> dict:
+    """A checkpoint made small enough to keep in the repository, so that a run can go on from
+    it on another machine: the same state, samples, warm-up test and cost, less the per-step
+    records (at N = 10000, 0.16 kB per step: 32 MB over 200 d at V~ = 0.1, against 3 MB for
+    the state), compressed. The run resumes from it exactly, to the same samples and end
+    state as without the break; its raw file's per-step variables begin at the carried step
+    (attribute ``step_records_from``), so its balances and drift cover the steps after it.
+    Returns {digest, steps_done, bytes}."""
+    with np.load(checkpoint) as f:
+        d = {k: f[k] for k in f.files}
+    if "error" in d:
+        raise ValueError(f"{checkpoint} is the record of a failed step, not a checkpoint to go on from")
+    steps = int(d["state_scalars"][2])
+    for k in Records.PER_STEP:
+        d[f"step_{k}"] = np.zeros(0)
+    d["records_first_step"] = np.array(steps)
+    with atomic_path(Path(out)) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, **d)
+    return {"digest": str(d["digest"]), "steps_done": steps, "bytes": Path(out).stat().st_size}
+
+
 def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, cost: tuple,
                       error: str = ""):
     """``cost``: (CPU s, wall s, processes) of the run so far, for the process that resumes."""
@@ -477,7 +511,7 @@ def drift(ds: xr.Dataset) -> dict:
     |v_x| change, divided by V)."""
     n = ds.sizes["sample"]
     V = float(ds["V"])
-    steps = ds["top_z"].values[int(ds.attrs["warmup_steps"]):]
+    steps = ds["top_z"].values[production_record(ds.attrs):]
     half = len(steps) // 2
     top = float(steps[half:].mean() - steps[:half].mean()) if half else 0.0
     z = ds["side_point"].values[:, 2]
@@ -566,7 +600,10 @@ def records_dataset(sim: Simulation, rec: Records, *, V: float, M: float, mu_pw:
     ds["V"] = ((), V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
     ds["M"] = ((), M, {"units": "1", "long_name": "top wall mass / (N m)"})
     ds["mu_pw"] = ((), mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
+    # step_records_from: the per-step variables begin after that many steps (0 unless the run
+    # resumed from a carried checkpoint, which drops the records before it)
     ds.attrs.update(dt=dt, warmup_steps=warmup_steps, sample_every_steps=sample_every,
+                    step_records_from=rec.first_step,
                     box=f"{box[0]:g} x {box[1]:g}, periodic x", box_lx=box[0], box_ly=box[1],
                     n_grains=sim.n_grains)
     return ds

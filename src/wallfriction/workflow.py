@@ -244,6 +244,13 @@ def as_json(d: dict) -> str:
     return json.dumps(d, sort_keys=True)
 
 
+def carry_option(path) -> str:
+    """simulate's ``--carry-from PATH`` for a rule's shell, or nothing."""
+    import shlex
+
+    return "" if path is None else f"--carry-from {shlex.quote(str(path))}"
+
+
 def packing_spec_for(config: dict, n: int, seed: int) -> dict:
     """The preparation of a packing of ``n`` grains with ``seed`` (the studies use their own)."""
     return {**packing_spec(config), "n": int(n), "seed": int(seed)}
@@ -387,7 +394,7 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             raise ValueError(f"config: accuracy_paper.archive: no folder {folder}")
         shipped = study_archive.read_manifest(folder)
     else:
-        shipped = {"states": {}, "profiles": {}}
+        shipped = {"states": {}, "profiles": {}, "carried": {}}
     hint = "; set accuracy_paper.archive to null to run it anew"
 
     def checked(kind, key, entry, wanted):
@@ -414,7 +421,12 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
                      else f"results/accuracy_paper/state/{group}.nc")
             tag = {"group": group, "case": cid, "seed": seed, "state": state}
             out[f"{group}/shear_in"] = {"kind": "shear_in", **tag, "spec": shear, "shipped": bool(held),
-                                        "start": packing_path(acc["n_grains"], seed)}
+                                        "start": packing_path(acc["n_grains"], seed), "carry_from": None}
+            if not held and (carried := shipped["carried"].get(group)) is not None:
+                if carried["digest"] != CaseSpec.from_job(shear)[0].digest():
+                    raise ValueError(f"config: accuracy_paper.archive: the carried shear-in of {group} "
+                                     f"in {folder} ran other settings than the configured shear-in{hint}")
+                out[f"{group}/shear_in"]["carry_from"] = str(folder / carried["file"])
             runs = {"lammps": ("reference", {**triple, "mu": config["grain_friction"],
                                              **acc.get("reference", {}), **window,
                                              "case": f"{group}/lammps"})}

@@ -11,6 +11,11 @@ study's finished pieces are kept in the repository, each checked before it is us
   the shipped state (the state file's md5). The raw records are not kept: a profile carries its
   run's attributes (``run_*``), cost included.
 
+- ``carried/<group>.npz``: a shear-in still warming up, as a carried checkpoint
+  (simulate.carried_checkpoint: its state and warm-up test, without the per-step records), from
+  which the next machine's shear-in goes on where it stopped, when its settings digest is the
+  configured shear-in's. Shipping the group's state removes it.
+
 ``manifest.json`` lists them with those specs, so that the workflow checks them when it parses
 (JSON only: no netCDF import at parse time). Written by ``python -m wallfriction ship-study``.
 """
@@ -37,9 +42,9 @@ def read_manifest(folder) -> dict:
     """The folder's manifest; an empty one where the folder has none yet."""
     path = Path(folder) / MANIFEST
     if not path.is_file():
-        return {"states": {}, "profiles": {}}
+        return {"states": {}, "profiles": {}, "carried": {}}
     with open(path) as f:
-        return json.load(f)
+        return {"carried": {}, **json.load(f)}
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:
@@ -57,14 +62,28 @@ def _copy(src: Path, dest: Path) -> None:
         shutil.copyfile(src, tmp)
 
 
-def ship(folder, group: str, state=None, profiles: dict | None = None, log=print) -> dict:
+def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
+         log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
-    ``run_packing`` names has the same md5), so its state is shipped first or with it."""
+    ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
+    a shear-in not finished yet, its ``shear_in_checkpoint``, carried."""
     import xarray as xr
 
     folder = Path(folder)
     manifest = read_manifest(folder)
+    if shear_in_checkpoint is not None:
+        if state is not None or group in manifest["states"]:
+            raise ValueError(f"ship-study: {group}'s state is shipped: its shear-in is done")
+        from wallfriction.simulate import carried_checkpoint
+
+        dest = folder / "carried" / f"{group}.npz"
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        info = carried_checkpoint(shear_in_checkpoint, dest)
+        manifest["carried"][group] = {"file": str(dest.relative_to(folder)), "digest": info["digest"],
+                                      "steps_done": info["steps_done"]}
+        log(f"ship-study: {group}'s shear-in at step {info['steps_done']} -> {dest} "
+            f"({info['bytes'] / 1e6:.1f} MB)")
     if state is not None:
         with xr.open_dataset(state) as ds:
             attrs = dict(ds.attrs)
@@ -78,6 +97,9 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, log=print
             "spec": json.loads(attrs["case_spec"]), "time": float(attrs.get("time", "nan")),
             "commit": attrs.get("version_wallfriction_commit", "")}
         log(f"ship-study: {group}'s state -> {dest}")
+        carried = manifest["carried"].pop(group, None)
+        if carried is not None:  # the shear-in is done: nothing to go on from
+            (folder / carried["file"]).unlink(missing_ok=True)
     for name, path in (profiles or {}).items():
         held = manifest["states"].get(group)
         if held is None:

@@ -259,6 +259,13 @@ def trend_attrs(profile: xr.Dataset, n_blocks: int, alarm: float = TREND_ALARM,
 _FILE_ATTRS = {"Conventions", "title", "references", "comment", "source", "history", "created_utc"}
 
 
+def production_record(attrs) -> int:
+    """Index of the production's first per-step record in a raw file: the warm-up's steps,
+    less those whose records a carried checkpoint dropped (``step_records_from``; files
+    written before it have all their records)."""
+    return max(0, int(attrs.get("warmup_steps", 0)) - int(attrs.get("step_records_from", 0)))
+
+
 def run_attrs(ds: xr.Dataset) -> dict:
     """What a profile file keeps of its run, so that it stands alone once the raw records are
     gone (issue 15's archive): the raw file's attributes as ``run_<name>`` (case spec, code
@@ -266,7 +273,7 @@ def run_attrs(ds: xr.Dataset) -> dict:
     statistics over the production steps (sweeps per step, share of steps converged, largest
     residual and overlap)."""
     out = {f"run_{k}": v for k, v in ds.attrs.items() if k not in _FILE_ATTRS}
-    first = int(ds.attrs.get("warmup_steps", 0))
+    first = production_record(ds.attrs)
     if "sweeps" in ds:
         sweeps = ds["sweeps"].values[first:]
         if len(sweeps):
