@@ -161,6 +161,9 @@ accuracy_paper:
   # 1.2x the CPU (N = 10000, 2026-12-19, benchmarks/lammps_cell.py --threads 1,2): the V~ = 0.1
   # reference's 3.9 h become about 2.4 h, short enough for one part (a resume perturbs it)
   reference_threads: 2
+  # what earlier machines finished or began (shear-in states, run profiles, carried shear-ins;
+  # `python -m wallfriction ship-study`), used where it matches these settings (docs/studies.md)
+  archive: archive/accuracy_paper
   settings:
     old: {tol: 1.666e-4, displacement_per_step: 2.0e-3, dt_max: 2.0e-3, max_sweeps: 1000}
     tol1e-3_dps5e-3: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 5.0e-3}
