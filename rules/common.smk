@@ -34,6 +34,8 @@ PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed
 ACCURACY_RUNS = wf.accuracy_runs(config)
 STABILITY_POINTS = wf.stability_points(config)
 PAPER_RUNS = wf.accuracy_paper_runs(config, workflow.basedir)
+for _note in (n for r in PAPER_RUNS.values() for n in r.get("archive_notes", [])):
+    print(_note, file=sys.stderr)
 PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
 PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set

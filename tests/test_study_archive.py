@@ -1,5 +1,6 @@
 """Shipped states and profiles of the paper-scale study (io/study_archive.py): used in place of
-their runs only where they are what the config asks for."""
+their runs only where they are what the config asks for; otherwise run anew, and the workflow
+says why."""
 
 import json
 import subprocess
@@ -36,6 +37,13 @@ def _profile(path, start, spec: dict, reference=False):
     return path
 
 
+def _extra(tmp_path, accuracy_paper: dict):
+    """A config file that sets keys of accuracy_paper on top of config.yaml (--configfile)."""
+    extra = tmp_path / "extra.yaml"
+    extra.write_text(json.dumps({"accuracy_paper": accuracy_paper}))
+    return extra
+
+
 def _shipped(tmp_path):
     """An archive with GROUP's state, sheared in with config.yaml's settings, and the profiles
     of its reference and default setting, both started from that state."""
@@ -66,12 +74,29 @@ def test_a_shipped_state_and_profiles_replace_their_runs(tmp_path):
             assert r["profile"] == str(folder / "profiles" / GROUP / f"{key.split('/')[1]}.nc")
 
 
-def test_a_shipped_state_of_other_settings_is_refused_with_the_difference(tmp_path):
+def test_a_shipped_state_of_other_settings_is_not_used_and_the_workflow_says_why(tmp_path):
     folder, _ = _shipped(tmp_path)
     config = _config(folder)
     config["solver"]["tol"] = 3.0e-4  # the shear-in would now run another solve
-    with pytest.raises(ValueError, match=r"state of V1_M0.2_mu0.3_seed1 .* tol = 0.001 \(config: 0.0003\)"):
-        wf.accuracy_paper_runs(config)
+    runs = wf.accuracy_paper_runs(config)
+    entry = runs[f"{GROUP}/shear_in"]
+    assert not entry["shipped"] and entry["state"] == f"results/accuracy_paper/state/{GROUP}.nc"
+    assert not any(r["shipped"] for r in runs.values())  # its profiles started from that state
+    notes = "\n".join(entry["archive_notes"])
+    assert "tol = 0.001 (config: 0.0003)" in notes and "sheared in anew" in notes
+    assert "lammps did not start from a state used here" in notes
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--configfile", "config.yaml",
+                            str(_extra(tmp_path, {"archive": str(folder), "shear_in": {"tol": 3.0e-4}}))],
+                           capture_output=True, text=True)
+    assert snake.returncode == 0 and "tol = 0.001 (config: 0.0003)" in snake.stderr
+
+
+def test_a_shipped_state_that_was_changed_is_not_used(tmp_path):
+    folder, _ = _shipped(tmp_path)
+    with open(folder / "state" / f"{GROUP}.nc", "ab") as f:
+        f.write(b"\0")
+    entry = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/shear_in"]
+    assert not entry["shipped"] and "md5" in entry["archive_notes"][0]
 
 
 def test_a_profile_is_shipped_only_with_the_state_it_started_from(tmp_path):
@@ -96,8 +121,7 @@ def test_the_workflow_skips_what_is_shipped(tmp_path):
     """Dry run: the shipped group's shear-in, reference and default setting are not scheduled;
     every other run is."""
     folder, _ = _shipped(tmp_path)
-    extra = tmp_path / "extra.yaml"
-    extra.write_text(json.dumps({"accuracy_paper": {"archive": str(folder)}}))
+    extra = _extra(tmp_path, {"archive": str(folder)})
     runs = wf.accuracy_paper_runs(_config(folder))
     counts = {}
     for r in runs.values():
@@ -137,8 +161,9 @@ def test_a_carried_shear_in_goes_on_in_the_next_workflow_until_its_state_is_ship
     assert wf.carry_option(entry["carry_from"]) == f"--carry-from {entry['carry_from']}"
     config = _config(folder)
     config["solver"]["tol"] = 3.0e-4
-    with pytest.raises(ValueError, match="carried shear-in of V1_M0.2_mu0.3_seed1 .* other settings"):
-        wf.accuracy_paper_runs(config)
+    entry = wf.accuracy_paper_runs(config)[f"{GROUP}/shear_in"]
+    assert entry["carry_from"] is None
+    assert "carried shear-in of V1_M0.2_mu0.3_seed1 ran other settings" in entry["archive_notes"][0]
     # the shear-in finished: its state ships, and the carried checkpoint is gone
     state = _state(tmp_path / "state.nc", shear.__dict__)
     manifest = study_archive.ship(folder, GROUP, state=state, log=lambda *_: None)

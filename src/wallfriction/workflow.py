@@ -376,9 +376,10 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
     shear-in's end state); a reference's or setting's also its profile file.
 
     With ``accuracy_paper.archive`` (io/study_archive.py), a state shipped there whose shear-in
-    spec is the configured one replaces the shear-in (start and state name the shipped file),
-    and so does a shipped profile for its run (profile names it; ``shipped`` is True). A shipped
-    piece that differs from the config is a ValueError that names the difference.
+    spec is the configured one replaces the shear-in (start and state name the shipped file), a
+    carried shear-in gives it a checkpoint to go on from (carry_from), and a shipped profile
+    replaces its run (profile names it; ``shipped`` is True). A shipped piece that does not
+    match is not used, and the group's shear-in entry says why (``archive_notes``).
     """
     from pathlib import Path
 
@@ -392,16 +393,7 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
         folder = Path(folder) if Path(folder).is_absolute() else Path(basedir) / folder
         if not folder.is_dir():
             raise ValueError(f"config: accuracy_paper.archive: no folder {folder}")
-        shipped = study_archive.read_manifest(folder)
-    else:
-        shipped = {"states": {}, "profiles": {}, "carried": {}}
-    hint = "; set accuracy_paper.archive to null to run it anew"
-
-    def checked(kind, key, entry, wanted):
-        if entry["spec"] != wanted:
-            raise ValueError(f"config: accuracy_paper.archive: the shipped {kind} of {key} in {folder} "
-                             f"differs: {study_archive.spec_differences(entry['spec'], wanted)}{hint}")
-        return str(folder / entry["file"])
+        manifest = study_archive.read_manifest(folder)
     base = {**config["simulate"], **config["solver"], "mu": config["grain_friction"],
             "progress_seconds": 300, "checkpoint_seconds": 600}
     out = {}
@@ -416,17 +408,6 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             shear = {**base, **acc.get("shear_in", {}), **triple, "case": f"{group}/shear_in"}
             shear["production_displacement"] = shear["sample_displacement"] = max(
                 shear.get("sample_displacement", 1.0), 1.0)
-            held = shipped["states"].get(group)
-            state = (checked("state", group, held, CaseSpec.from_job(shear)[0].__dict__) if held
-                     else f"results/accuracy_paper/state/{group}.nc")
-            tag = {"group": group, "case": cid, "seed": seed, "state": state}
-            out[f"{group}/shear_in"] = {"kind": "shear_in", **tag, "spec": shear, "shipped": bool(held),
-                                        "start": packing_path(acc["n_grains"], seed), "carry_from": None}
-            if not held and (carried := shipped["carried"].get(group)) is not None:
-                if carried["digest"] != CaseSpec.from_job(shear)[0].digest():
-                    raise ValueError(f"config: accuracy_paper.archive: the carried shear-in of {group} "
-                                     f"in {folder} ran other settings than the configured shear-in{hint}")
-                out[f"{group}/shear_in"]["carry_from"] = str(folder / carried["file"])
             runs = {"lammps": ("reference", {**triple, "mu": config["grain_friction"],
                                              **acc.get("reference", {}), **window,
                                              "case": f"{group}/lammps"})}
@@ -436,19 +417,25 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
                 # dt = min(displacement_per_step / V, dt_max): a setting names both
                 runs[name] = ("run", {**base, **settings, **window, **triple, "case": f"{group}/{name}",
                                       "steady_window": 0.0})
+            shear_case = CaseSpec.from_job(shear)[0]
+            use = {"state": None, "carry_from": None, "profiles": {}, "notes": []}
+            if folder is not None:  # the spec each run's profile records
+                recorded = {name: (CaseSpec.from_job(spec)[0].__dict__ if kind == "run" else spec)
+                            for name, (kind, spec) in runs.items()}
+                use = study_archive.usable(folder, manifest, group, shear_case.__dict__,
+                                           shear_case.digest(), recorded)
+            state = use["state"] or f"results/accuracy_paper/state/{group}.nc"
+            tag = {"group": group, "case": cid, "seed": seed, "state": state}
+            out[f"{group}/shear_in"] = {
+                "kind": "shear_in", **tag, "spec": shear, "shipped": use["state"] is not None,
+                "start": packing_path(acc["n_grains"], seed), "carry_from": use["carry_from"],
+                "archive_notes": [f"accuracy_paper.archive: {n}" for n in use["notes"]]}
             for name, (kind, spec) in runs.items():
                 key = f"{group}/{name}"
-                entry = {"kind": kind, **tag, "spec": spec, "start": state,
-                         "profile": f"results/accuracy_paper/profiles/{key}.nc", "shipped": False}
-                if kind == "run":
-                    entry["setting"] = name
-                if (prof := shipped["profiles"].get(key)) is not None:
-                    if held is None or prof["start_md5"] != held["md5"]:
-                        raise ValueError(f"config: accuracy_paper.archive: the shipped profiles of {key} "
-                                         f"in {folder} did not start from a shipped state of {group}{hint}")
-                    wanted = CaseSpec.from_job(spec)[0].__dict__ if kind == "run" else spec
-                    entry.update(profile=checked("profiles", key, prof, wanted), shipped=True)
-                out[key] = entry
+                shipped = use["profiles"].get(name)
+                out[key] = {"kind": kind, **tag, "spec": spec, "start": state, "shipped": bool(shipped),
+                            "profile": shipped or f"results/accuracy_paper/profiles/{key}.nc",
+                            **({"setting": name} if kind == "run" else {})}
     return out
 
 

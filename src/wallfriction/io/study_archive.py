@@ -63,15 +63,22 @@ def _copy(src: Path, dest: Path) -> None:
 
 
 def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
-         log=print) -> dict:
+         commit: str | None = None, log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
     ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
-    a shear-in not finished yet, its ``shear_in_checkpoint``, carried."""
+    a shear-in not finished yet, its ``shear_in_checkpoint``, carried. ``commit``: the code's
+    commit, for files whose provenance does not know it (a run from an exported tree, without
+    .git, records 'unknown'); the manifest marks it as stated."""
     import xarray as xr
 
     folder = Path(folder)
     manifest = read_manifest(folder)
+
+    def provenance(recorded):
+        if recorded and recorded != "unknown" or commit is None:
+            return {"commit": recorded or ""}
+        return {"commit": commit, "commit_stated_by_shipper": True}
     if shear_in_checkpoint is not None:
         if state is not None or group in manifest["states"]:
             raise ValueError(f"ship-study: {group}'s state is shipped: its shear-in is done")
@@ -81,7 +88,7 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         dest.parent.mkdir(parents=True, exist_ok=True)
         info = carried_checkpoint(shear_in_checkpoint, dest)
         manifest["carried"][group] = {"file": str(dest.relative_to(folder)), "digest": info["digest"],
-                                      "steps_done": info["steps_done"]}
+                                      "steps_done": info["steps_done"], **provenance(None)}
         log(f"ship-study: {group}'s shear-in at step {info['steps_done']} -> {dest} "
             f"({info['bytes'] / 1e6:.1f} MB)")
     if state is not None:
@@ -95,7 +102,7 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         manifest["states"][group] = {
             "file": str(dest.relative_to(folder)), "md5": file_md5(dest),
             "spec": json.loads(attrs["case_spec"]), "time": float(attrs.get("time", "nan")),
-            "commit": attrs.get("version_wallfriction_commit", "")}
+            **provenance(attrs.get("version_wallfriction_commit"))}
         log(f"ship-study: {group}'s state -> {dest}")
         carried = manifest["carried"].pop(group, None)
         if carried is not None:  # the shear-in is done: nothing to go on from
@@ -118,14 +125,57 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         _copy(Path(path), dest)
         manifest["profiles"][f"{group}/{name}"] = {
             "file": str(dest.relative_to(folder)), "spec": json.loads(spec), "start_md5": held["md5"],
-            "commit": attrs.get("run_version_wallfriction_commit", "")}
+            **provenance(attrs.get("run_version_wallfriction_commit"))}
         log(f"ship-study: {group}/{name}'s profiles -> {dest}")
     folder.mkdir(parents=True, exist_ok=True)
     _write_manifest(folder, manifest)
     return manifest
 
 
+def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: str,
+           runs: dict) -> dict:
+    """What of ``group``'s shipped pieces a config can use: {'state': path or None,
+    'carry_from': path or None, 'profiles': {run name: path}, 'notes': [why a shipped piece
+    is not used]}. ``shear_in``: the configured shear-in's case spec (a dict, its digest
+    ``shear_in_digest``); ``runs``: {name: the configured spec of the run, as its profile
+    records it}. A state is used when its spec is the configured shear-in's and its file the
+    one listed (md5); a carried shear-in, where no state is, when its digest is the shear-in's;
+    a profile when its spec is the configured run's and it started from the state used."""
+    folder = Path(folder)
+    out = {"state": None, "carry_from": None, "profiles": {}, "notes": []}
+    note = out["notes"].append
+    held = manifest["states"].get(group)
+    if held is not None:
+        path = folder / held["file"]
+        if held["spec"] != shear_in:
+            note(f"the shipped state of {group} was sheared in with other settings "
+                 f"({spec_differences(held['spec'], shear_in)}): it is sheared in anew")
+        elif not path.is_file() or file_md5(path) != held["md5"]:  # about 1 MB: milliseconds
+            note(f"{path} is missing or not the file the manifest lists (md5): it is sheared in anew")
+        else:
+            out["state"] = str(path)
+    carried = manifest["carried"].get(group)
+    if out["state"] is None and carried is not None:
+        if carried["digest"] != shear_in_digest:
+            note(f"the carried shear-in of {group} ran other settings than this config's shear-in: "
+                 "it starts from its packing")
+        else:
+            out["carry_from"] = str(folder / carried["file"])
+    for name, spec in runs.items():
+        prof = manifest["profiles"].get(f"{group}/{name}")
+        if prof is None:
+            continue
+        if out["state"] is None or prof["start_md5"] != held["md5"]:
+            note(f"the shipped profiles of {group}/{name} did not start from a state used here: it runs anew")
+        elif prof["spec"] != spec:
+            note(f"the shipped profiles of {group}/{name} are of other settings "
+                 f"({spec_differences(prof['spec'], spec)}): it runs anew")
+        else:
+            out["profiles"][name] = str(folder / prof["file"])
+    return out
+
+
 def spec_differences(shipped: dict, wanted: dict) -> str:
-    """'k = shipped value (config: wanted value), ...' for the keys where two specs differ."""
+    """'k = shipped value (config: configured value), ...' for the keys where two specs differ."""
     keys = sorted(k for k in set(shipped) | set(wanted) if shipped.get(k) != wanted.get(k))
     return ", ".join(f"{k} = {shipped.get(k)} (config: {wanted.get(k)})" for k in keys)

@@ -233,7 +233,8 @@ properties:
         type: [string, "null"]
         description: "folder of shipped shear-in states and run profiles (io/study_archive.py, written by
           `python -m wallfriction ship-study`): each is used instead of its run where its spec is the
-          configured one, else the workflow stops and names the difference. Relative to the workflow's folder"
+          configured one; one that differs is not used, and the workflow says why. Relative to the
+          workflow's folder"
       reference_threads:
         type: integer
         minimum: 1
