@@ -223,9 +223,14 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
     ckpt = tmp_path / "case.npz"
     assert run_case(spec, packing, tmp_path / "part.nc", checkpoint=ckpt, log=quiet,
                     stop_after_steps=130) is None
-    info = carried_checkpoint(ckpt, tmp_path / "carried.npz")
+    info = carried_checkpoint(ckpt, tmp_path / "carried.npz", packing)
     assert info["steps_done"] == 130 and info["bytes"] < ckpt.stat().st_size
     ckpt.unlink()
+    # from another packing (a preparation run again elsewhere): refused before any step
+    other = {**packing, "top_positions": np.asarray(packing["top_positions"]) + [0.0, 0.0, 1e-3]}
+    with pytest.raises(ValueError, match="another packing"):
+        run_case(spec, other, tmp_path / "x.nc", checkpoint=tmp_path / "x" / "case.npz", log=quiet,
+                 carry_from=tmp_path / "carried.npz")
     # another machine: no checkpoint of its own yet, the carried one beside it
     out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=tmp_path / "new" / "case.npz",
                    log=quiet, carry_from=tmp_path / "carried.npz", final_state=tmp_path / "out_end.nc")

@@ -151,13 +151,22 @@ def test_a_carried_shear_in_goes_on_in_the_next_workflow_until_its_state_is_ship
     ckpt = tmp_path / "ckpt.npz"
     np.savez(ckpt, digest=np.array(shear.digest()), state_scalars=np.array([0.2, 1.0, 1234.0, 1.0]),
              step_sweeps=np.ones(5000), records_first_step=np.array(0))
+    packing = tmp_path / "packing.nc"
+    xr.Dataset({k: (("n", "xyz") if "positions" in k else ("n",), np.ones((2, 3) if "positions" in k else 2))
+                for k in ("radii", "positions", "bottom_radii", "bottom_positions", "top_radii",
+                          "top_positions")}).to_netcdf(packing)
     folder = tmp_path / "archive"
-    manifest = study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, log=lambda *_: None)
+    with pytest.raises(ValueError, match="needs the packing"):
+        study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, log=lambda *_: None)
+    manifest = study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, packing=packing,
+                                  log=lambda *_: None)
     assert manifest["carried"][GROUP]["steps_done"] == 1234
     with np.load(folder / manifest["carried"][GROUP]["file"]) as d:
         assert len(d["step_sweeps"]) == 0 and int(d["records_first_step"]) == 1234
     entry = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/shear_in"]
     assert entry["carry_from"] == str(folder / "carried" / f"{GROUP}.npz") and not entry["shipped"]
+    # it goes on from the packing it started from, which travelled with it
+    assert entry["start"] == str(folder / "carried" / f"{GROUP}.packing.nc")
     assert wf.carry_option(entry["carry_from"]) == f"--carry-from {entry['carry_from']}"
     config = _config(folder)
     config["solver"]["tol"] = 3.0e-4
@@ -167,6 +176,6 @@ def test_a_carried_shear_in_goes_on_in_the_next_workflow_until_its_state_is_ship
     # the shear-in finished: its state ships, and the carried checkpoint is gone
     state = _state(tmp_path / "state.nc", shear.__dict__)
     manifest = study_archive.ship(folder, GROUP, state=state, log=lambda *_: None)
-    assert GROUP not in manifest["carried"] and not (folder / "carried" / f"{GROUP}.npz").exists()
+    assert GROUP not in manifest["carried"] and not list((folder / "carried").iterdir())
     with pytest.raises(ValueError, match="shear-in is done"):
-        study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, log=lambda *_: None)
+        study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, packing=packing, log=lambda *_: None)

@@ -429,7 +429,8 @@ def _ship_study(args) -> int:
 
     profiles = dict(item.partition("=")[::2] for item in args.profile)
     ship(args.folder, args.group, state=args.state, profiles=profiles,
-         shear_in_checkpoint=args.shear_in_checkpoint, commit=args.commit, log=_log)
+         shear_in_checkpoint=args.shear_in_checkpoint, packing=args.packing, commit=args.commit,
+         log=_log)
     return 0
 
 
@@ -614,6 +615,8 @@ def main(argv=None) -> int:
     p.add_argument("--shear-in-checkpoint", help="the checkpoint of the group's shear-in, still "
                    "warming up (results/checkpoints/paper_GROUP.npz), carried without its per-step "
                    "records so that another machine goes on from it")
+    p.add_argument("--packing", help="with --shear-in-checkpoint: the packing the shear-in started "
+                   "from (results/prepared/N*_seed*.nc), which travels with it")
     p.add_argument("--commit", help="the code's commit, recorded for files whose provenance says "
                    "'unknown' (a run from an exported tree without .git)")
     p.set_defaults(func=_ship_study)

@@ -23,6 +23,7 @@ state, the records so far and the error) instead of an output.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import shutil
@@ -162,6 +163,11 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     rec = _new_records(spec, sim)
     ckpt = Path(checkpoint) if checkpoint else None
     if carry_from is not None and ckpt and not ckpt.exists():
+        with np.load(carry_from) as d:
+            carried = str(d["packing_hash"])
+        if carried != packing_hash(packing):
+            raise ValueError(f"{spec.case}: the carried checkpoint {carry_from} went on from another "
+                             "packing than the one given (its walls' spheres would not match its state)")
         ckpt.parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(ckpt) as tmp:
             shutil.copyfile(carry_from, tmp)
@@ -468,14 +474,25 @@ def potential_energy(sim: Simulation) -> float:
     return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
-def carried_checkpoint(checkpoint, out) -> dict:
+def packing_hash(packing) -> str:
+    """What identifies a packing for a checkpoint: its grains' and walls' arrays. A checkpoint
+    holds the grains' state but not the walls' spheres, which the run takes from its packing,
+    and a preparation run again elsewhere (another thread count) need not give the same one."""
+    h = hashlib.sha256()
+    for k in ("radii", "positions", "bottom_radii", "bottom_positions", "top_radii", "top_positions"):
+        h.update(np.ascontiguousarray(packing[k], float).tobytes())
+    return h.hexdigest()[:16]
+
+
+def carried_checkpoint(checkpoint, out, packing) -> dict:
     """A checkpoint made small enough to keep in the repository, so that a run can go on from
     it on another machine: the same state, samples, warm-up test and cost, less the per-step
     records (at N = 10000, 0.16 kB per step: 32 MB over 200 d at V~ = 0.1, against 3 MB for
     the state), compressed. The run resumes from it exactly, to the same samples and end
     state as without the break; its raw file's per-step variables begin at the carried step
     (attribute ``step_records_from``), so its balances and drift cover the steps after it.
-    Returns {digest, steps_done, bytes}."""
+    ``packing``: the one the run started from, which must travel with it (run_case refuses
+    another: packing_hash). Returns {digest, steps_done, bytes}."""
     with np.load(checkpoint) as f:
         d = {k: f[k] for k in f.files}
     if "error" in d:
@@ -484,6 +501,7 @@ def carried_checkpoint(checkpoint, out) -> dict:
     for k in Records.PER_STEP:
         d[f"step_{k}"] = np.zeros(0)
     d["records_first_step"] = np.array(steps)
+    d["packing_hash"] = np.array(packing_hash(packing))
     with atomic_path(Path(out)) as tmp:
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **d)

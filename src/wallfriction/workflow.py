@@ -418,7 +418,7 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
                 runs[name] = ("run", {**base, **settings, **window, **triple, "case": f"{group}/{name}",
                                       "steady_window": 0.0})
             shear_case = CaseSpec.from_job(shear)[0]
-            use = {"state": None, "carry_from": None, "profiles": {}, "notes": []}
+            use = study_archive.nothing_used()
             if folder is not None:  # the spec each run's profile records
                 recorded = {name: (CaseSpec.from_job(spec)[0].__dict__ if kind == "run" else spec)
                             for name, (kind, spec) in runs.items()}
@@ -428,7 +428,8 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             tag = {"group": group, "case": cid, "seed": seed, "state": state}
             out[f"{group}/shear_in"] = {
                 "kind": "shear_in", **tag, "spec": shear, "shipped": use["state"] is not None,
-                "start": packing_path(acc["n_grains"], seed), "carry_from": use["carry_from"],
+                "start": use["carry_packing"] or packing_path(acc["n_grains"], seed),
+                "carry_from": use["carry_from"],
                 "archive_notes": [f"accuracy_paper.archive: {n}" for n in use["notes"]]}
             for name, (kind, spec) in runs.items():
                 key = f"{group}/{name}"

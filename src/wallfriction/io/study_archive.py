@@ -63,11 +63,12 @@ def _copy(src: Path, dest: Path) -> None:
 
 
 def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
-         commit: str | None = None, log=print) -> dict:
+         packing=None, commit: str | None = None, log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
     ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
-    a shear-in not finished yet, its ``shear_in_checkpoint``, carried. ``commit``: the code's
+    a shear-in not finished yet, its ``shear_in_checkpoint``, carried with the ``packing`` it
+    started from (a preparation run again elsewhere need not give the same). ``commit``: the code's
     commit, for files whose provenance does not know it (a run from an exported tree, without
     .git, records 'unknown'); the manifest marks it as stated."""
     import xarray as xr
@@ -82,13 +83,18 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
     if shear_in_checkpoint is not None:
         if state is not None or group in manifest["states"]:
             raise ValueError(f"ship-study: {group}'s state is shipped: its shear-in is done")
+        from wallfriction.io.packing import read_packing
         from wallfriction.simulate import carried_checkpoint
 
+        if packing is None:
+            raise ValueError(f"ship-study: {group}'s carried shear-in needs the packing it started from")
         dest = folder / "carried" / f"{group}.npz"
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        info = carried_checkpoint(shear_in_checkpoint, dest)
-        manifest["carried"][group] = {"file": str(dest.relative_to(folder)), "digest": info["digest"],
-                                      "steps_done": info["steps_done"], **provenance(None)}
+        start = folder / "carried" / f"{group}.packing.nc"
+        _copy(Path(packing), start)
+        info = carried_checkpoint(shear_in_checkpoint, dest, read_packing(start))
+        manifest["carried"][group] = {
+            "file": str(dest.relative_to(folder)), "digest": info["digest"], "steps_done": info["steps_done"],
+            "packing": str(start.relative_to(folder)), "packing_md5": file_md5(start), **provenance(None)}
         log(f"ship-study: {group}'s shear-in at step {info['steps_done']} -> {dest} "
             f"({info['bytes'] / 1e6:.1f} MB)")
     if state is not None:
@@ -106,7 +112,8 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         log(f"ship-study: {group}'s state -> {dest}")
         carried = manifest["carried"].pop(group, None)
         if carried is not None:  # the shear-in is done: nothing to go on from
-            (folder / carried["file"]).unlink(missing_ok=True)
+            for key in ("file", "packing"):
+                (folder / carried[key]).unlink(missing_ok=True)
     for name, path in (profiles or {}).items():
         held = manifest["states"].get(group)
         if held is None:
@@ -132,6 +139,11 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
     return manifest
 
 
+def nothing_used() -> dict:
+    """usable's answer where no archive is configured."""
+    return {"state": None, "carry_from": None, "carry_packing": None, "profiles": {}, "notes": []}
+
+
 def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: str,
            runs: dict) -> dict:
     """What of ``group``'s shipped pieces a config can use: {'state': path or None,
@@ -140,9 +152,10 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: 
     ``shear_in_digest``); ``runs``: {name: the configured spec of the run, as its profile
     records it}. A state is used when its spec is the configured shear-in's and its file the
     one listed (md5); a carried shear-in, where no state is, when its digest is the shear-in's;
-    a profile when its spec is the configured run's and it started from the state used."""
+    a profile when its spec is the configured run's and it started from the state used. A
+    carried shear-in goes on from its own packing ('carry_packing')."""
     folder = Path(folder)
-    out = {"state": None, "carry_from": None, "profiles": {}, "notes": []}
+    out = nothing_used()
     note = out["notes"].append
     held = manifest["states"].get(group)
     if held is not None:
@@ -156,11 +169,15 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: 
             out["state"] = str(path)
     carried = manifest["carried"].get(group)
     if out["state"] is None and carried is not None:
+        start = folder / carried["packing"]
         if carried["digest"] != shear_in_digest:
             note(f"the carried shear-in of {group} ran other settings than this config's shear-in: "
                  "it starts from its packing")
+        elif not start.is_file() or file_md5(start) != carried["packing_md5"]:
+            note(f"{start} is missing or not the file the manifest lists (md5): the shear-in of "
+                 f"{group} starts from its packing")
         else:
-            out["carry_from"] = str(folder / carried["file"])
+            out["carry_from"], out["carry_packing"] = str(folder / carried["file"]), str(start)
     for name, spec in runs.items():
         prof = manifest["profiles"].get(f"{group}/{name}")
         if prof is None:
