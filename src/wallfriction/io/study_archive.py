@@ -80,6 +80,7 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         if recorded and recorded != "unknown" or commit is None:
             return {"commit": recorded or ""}
         return {"commit": commit, "commit_stated_by_shipper": True}
+
     if shear_in_checkpoint is not None:
         if state is not None or group in manifest["states"]:
             raise ValueError(f"ship-study: {group}'s state is shipped: its shear-in is done")
