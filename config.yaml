@@ -140,16 +140,23 @@ accuracy_paper:
   # two packings: the second seed's run-to-run spread, in both codes, is the study's noise floor
   seeds: [1, 2]
   every_seed: [tol1e-3_dps5e-3_dt1e-2]  # the defaults; the other settings run from seed 1 only
+  # each case runs the settings it lists (all where it lists none); no two may give the same run:
+  # at V~ = 1 tol1e-3_dps5e-3 is the defaults (dt 5e-3), at V~ = 0.1 tol1e-3_dps1e-2 is (dt 1e-2).
+  # The old settings (400 CPU s per d: 13 h for 120 d) run only where they set the speed-up
   cases:
-    - {V: 1, M: 0.2, mu_pw: 0.3}
-    - {V: 1, M: 0.2, mu_pw: 0.05}
+    - {V: 1, M: 0.2, mu_pw: 0.3, settings: [old, tol1e-3_dps1e-2, tol3e-4_dps5e-3, tol1e-3_dps5e-3_dt1e-2,
+                                           tol1e-3_dps5e-3_dt1e-2_active2]}
+    - {V: 1, M: 0.2, mu_pw: 0.05, settings: [tol1e-3_dps1e-2, tol1e-3_dps5e-3_dt1e-2,
+                                            tol1e-3_dps5e-3_dt1e-2_active2]}
     # 50 d of production at V~ = 0.1: its LAMMPS reference costs 198 CPU s per d (its step is set
     # by the contact time), so 20 d + 100 d would be 6.6 h on one core; 20 d + 50 d is 3.9 h.
     # Per d of shear the noise is about rate-independent here: the combined block error of the
     # wall v_x was 0.007 V over 20 d at V~ = 0.1 and 0.004 V over 100 d at V~ = 1 (0.008 scaled to
     # 20 d). Over 50 d that gives 0.005 V for v_x and 0.015 for mu_w / mu_pw, so twice sigma is
     # at most about the 0.03 targets: the window still resolves them (docs/studies.md)
-    - {V: 0.1, M: 0.2, mu_pw: 0.3, production_displacement: 50.0}
+    # the lever here is the step: dt 5e-3 (the old cap), 1e-2 (the defaults) and 2e-2
+    - {V: 0.1, M: 0.2, mu_pw: 0.3, production_displacement: 50.0,
+       settings: [tol1e-3_dps5e-3, tol1e-3_dt2e-2, tol1e-3_dps5e-3_dt1e-2, tol1e-3_dps5e-3_dt1e-2_active2]}
   # each state is sheared in by the simulate section's steadiness test (50 d windows, the trend
   # test), as the paper runs were whose checkpoints gave the seed-1 states (docs/studies.md)
   shear_in: {}

@@ -108,3 +108,26 @@ def test_the_settings_run_from_every_seed_must_be_named_settings():
     config["accuracy_paper"]["every_seed"] = ["tol1e-3_dps5e-3_dt1e-2", "tol1e-3_dsp5e-3"]
     with pytest.raises(ValueError, match="every_seed: tol1e-3_dsp5e-3 is not one of"):
         workflow.validate_config(config)
+
+
+def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
+    """At V~ = 1 dt = min(displacement_per_step / V, dt_max) is 5e-3 for both tol1e-3_dps5e-3
+    (dt_max 5e-3) and the defaults (dt_max 1e-2): the same run, which a case may not list twice;
+    at V~ = 0.1 the two differ (dt 5e-3 against 1e-2)."""
+    config = _config()
+    acc = config["accuracy_paper"]
+    acc["cases"] = [{"V": 1, "M": 0.2, "mu_pw": 0.3,
+                     "settings": ["tol1e-3_dps5e-3", "tol1e-3_dps5e-3_dt1e-2"]}]
+    with pytest.raises(ValueError, match="cases.0: settings tol1e-3_dps5e-3 and tol1e-3_dps5e-3_dt1e-2 give "
+                                         "the same run at V~ = 1"):
+        workflow.validate_config(copy.deepcopy(config))
+    acc["cases"][0]["V"] = 0.1
+    valid = copy.deepcopy(config)
+    workflow.validate_config(valid)
+    valid["accuracy_paper"]["archive"] = None
+    runs = workflow.accuracy_paper_runs(valid)
+    assert sorted(r["setting"] for r in runs.values() if r["kind"] == "run" and r["seed"] == 1) == [
+        "tol1e-3_dps5e-3", "tol1e-3_dps5e-3_dt1e-2"]
+    acc["cases"][0]["settings"] = ["tol1e-3_dps5e-3", "tol1e-3_dsp5e-3"]
+    with pytest.raises(ValueError, match="cases.0.settings: tol1e-3_dsp5e-3 is not one of"):
+        workflow.validate_config(config)

@@ -590,11 +590,17 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     assert len(groups) == len(acc["cases"]) * len(seeds)
     # every setting from the first seed's state, only every_seed's from the others'
     every = acc.get("every_seed", list(acc["settings"]))
-    n_settings = len(acc["cases"]) * (len(acc["settings"]) + (len(seeds) - 1) * len(every))
+    # each case its own settings (all where it lists none), from the later seeds only every_seed's
+    listed = {wf.case_id(c["V"], c["M"], c["mu_pw"]): c.get("settings", list(acc["settings"]))
+              for c in acc["cases"]}
+    n_settings = sum(len(names) + (len(seeds) - 1) * len(set(names) & set(every))
+                     for names in listed.values())
     assert len(runs) == 2 * len(groups) + n_settings
     for key, r in runs.items():
-        if r["kind"] == "run" and r["seed"] != seeds[0]:
-            assert r["setting"] in every, key
+        if r["kind"] == "run":
+            assert r["setting"] in listed[r["case"]], key
+            if r["seed"] != seeds[0]:
+                assert r["setting"] in every, key
     for key, r in runs.items():
         state = f"results/accuracy_paper/state/{r['group']}.nc"
         if r["kind"] == "shear_in":

@@ -123,6 +123,38 @@ def _has_defaults(node: dict) -> bool:
 MAX_DISPLACEMENT_PER_STEP = 0.1
 
 
+def paper_case_settings(acc: dict, case: dict) -> list[str]:
+    """The names of accuracy_paper.settings that a study case runs: its own ``settings`` list,
+    else every one, in the order of accuracy_paper.settings."""
+    listed = case.get("settings", list(acc["settings"]))
+    return [name for name in acc["settings"] if name in listed]
+
+
+def check_paper_settings(config: dict) -> None:
+    """Each study case names known settings, and no two of them give the same run: dt =
+    min(displacement_per_step / V, dt_max), so settings that differ only in how they reach one
+    dt (tol1e-3_dps5e-3 and the defaults at V~ = 1) would spend hours on one run twice."""
+    acc = config.get("accuracy_paper")
+    if not acc:
+        return
+    base = {**config["simulate"], **config["solver"]}
+    for k, c in enumerate(acc["cases"]):
+        unknown = sorted(set(c.get("settings", [])) - set(acc["settings"]))
+        if unknown:
+            raise ValueError(f"config: accuracy_paper.cases.{k}.settings: {', '.join(unknown)} is not "
+                             "one of accuracy_paper.settings")
+        seen = {}
+        for name in paper_case_settings(acc, c):
+            run = {**base, **acc["settings"][name]}
+            dt = min(run.pop("displacement_per_step") / float(c["V"]), run.pop("dt_max"))
+            key = json.dumps({**run, "dt": dt}, sort_keys=True, default=str)
+            if key in seen:
+                raise ValueError(
+                    f"config: accuracy_paper.cases.{k}: settings {seen[key]} and {name} give the same "
+                    f"run at V~ = {fmt(c['V'])} (dt = {dt:g}); list one of them in the case's settings")
+            seen[key] = name
+
+
 def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
@@ -131,6 +163,7 @@ def check_settings(config: dict) -> None:
     if unknown:
         raise ValueError(f"config: accuracy_paper.every_seed: {', '.join(unknown)} is not one of "
                          "accuracy_paper.settings")
+    check_paper_settings(config)
     n_blocks = int(config["reduce"]["n_blocks"])
     for k, (cid, c) in enumerate(cases(config).items()):
         sim = case_spec(config, cid)  # the simulate section with the case's own settings
@@ -366,8 +399,9 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
       with config.yaml's settings and the steadiness test (its end state is every other run's
       start: a plug case is sheared into the plug once);
     - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
-    - '<case>_seed<s>/<setting>': the project with each named setting from that state, over the
-      study's window or the case's own; from the second seed on, only the settings of
+    - '<case>_seed<s>/<setting>': the project with each named setting of the case (its
+      ``settings`` list, else all) from that state, over the study's window or the case's own;
+      from the second seed on, only the settings of
       ``every_seed`` (where given), which with the reference measure the run-to-run spread
       between two starting states.
 
@@ -411,9 +445,10 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             runs = {"lammps": ("reference", {**triple, "mu": config["grain_friction"],
                                              **acc.get("reference", {}), **window,
                                              "case": f"{group}/lammps"})}
-            for name, settings in acc["settings"].items():
+            for name in paper_case_settings(acc, c):
                 if seed_index > 0 and name not in acc.get("every_seed", acc["settings"]):
                     continue
+                settings = acc["settings"][name]
                 # dt = min(displacement_per_step / V, dt_max): a setting names both
                 runs[name] = ("run", {**base, **settings, **window, **triple, "case": f"{group}/{name}",
                                       "steady_window": 0.0})

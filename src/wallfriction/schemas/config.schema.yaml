@@ -214,7 +214,10 @@ properties:
                        mu_pw: {type: number, minimum: 0},
                        warmup_displacement: {type: number, minimum: 0},
                        production_displacement: {type: number, exclusiveMinimum: 0},
-                       sample_displacement: {type: number, exclusiveMinimum: 0}}
+                       sample_displacement: {type: number, exclusiveMinimum: 0},
+                       settings: {type: array, minItems: 1, uniqueItems: true, items: {type: string},
+                                  description: "the names of accuracy_paper.settings this case runs
+                                    (absent: all); no two may give the same run (the same dt)"}}
       shear_in:
         type: object
         additionalProperties: false
