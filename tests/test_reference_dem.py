@@ -140,6 +140,11 @@ def test_openmp_threads_give_the_same_forces(packing):
     a = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3)
     b = reference_dem.Cell(packing, V=0.5, M=0.2, mu_pw=0.3, threads=2)
     assert (a.threads, b.threads) == (1, 2)
+    # the two-thread cell runs the OPENMP pair style (compute pair names an active style exactly),
+    # so the comparison below is between two implementations, not one run twice
+    b.lmp.command("compute active_pair all pair gran/hooke/history/omp")
+    with pytest.raises(Exception, match="Unused pair style gran/hooke/history/omp"):
+        a.lmp.command("compute active_pair all pair gran/hooke/history/omp")
     out = []
     for cell in (a, b):
         cell.run(20 * cell.dt)
