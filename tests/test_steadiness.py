@@ -249,6 +249,13 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
     end_a, end_b = read_packing(tmp_path / "ref_end.nc"), read_packing(tmp_path / "out_end.nc")
     for key in ("positions", "velocities"):
         np.testing.assert_array_equal(end_a[key], end_b[key])
+    # each end state says how it was reached: its run's warm-up test and windows, and cost
+    for raw, end in ((ref, "ref_end.nc"), (out, "out_end.nc")):
+        with xr.open_dataset(raw, engine="netcdf4") as a, xr.open_dataset(tmp_path / end) as b:
+            for key in ("warmup_steady", "warmup_done_displacement", "warmup_window_velocity_change",
+                        "warmup_window_top_change", "cpu_seconds_total", "run_parts"):
+                assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), (end, key)
+            assert b.attrs["steps_done"] == a.attrs["warmup_steps"] + spec.steps()[1], end
 
 
 def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packing, tmp_path):

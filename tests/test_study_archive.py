@@ -5,6 +5,7 @@ says why."""
 import json
 import subprocess
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -179,3 +180,33 @@ def test_a_carried_shear_in_goes_on_in_the_next_workflow_until_its_state_is_ship
     assert GROUP not in manifest["carried"] and not list((folder / "carried").iterdir())
     with pytest.raises(ValueError, match="shear-in is done"):
         study_archive.ship(folder, GROUP, shear_in_checkpoint=ckpt, packing=packing, log=lambda *_: None)
+
+
+def test_a_shipped_state_keeps_how_its_shear_in_reached_it(tmp_path):
+    """The manifest keeps the shear-in's warm-up verdict, windows and cost: from the state's
+    attributes (simulate --final-state writes them), or from the shear-in's raw file for a state
+    written before it did; a raw file of another run is refused."""
+    runs = wf.accuracy_paper_runs(_config())
+    spec = CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__
+    warm = {"warmup_steady": 1, "warmup_done_displacement": 300.0,
+            "warmup_window_velocity_change": np.array([np.nan, 0.06, 0.03]), "run_parts": 2}
+    old_state = _state(tmp_path / "old.nc", spec)
+    raw = tmp_path / "raw.nc"
+    xr.Dataset(attrs={"case": f"{GROUP}/shear_in", "case_spec": json.dumps(spec), **warm}).to_netcdf(raw)
+    quiet = lambda *_: None  # noqa: E731
+    entry = study_archive.ship(tmp_path / "a", GROUP, state=old_state, log=quiet)["states"][GROUP]
+    assert entry["shear_in"] == {}  # nothing to keep: the state predates the attributes
+    entry = study_archive.ship(tmp_path / "b", GROUP, state=old_state, shear_in_raw=raw,
+                               log=quiet)["states"][GROUP]
+    assert entry["shear_in"] == {"warmup_steady": 1, "warmup_done_displacement": 300.0,
+                                 "warmup_window_velocity_change": [None, 0.06, 0.03], "run_parts": 2}
+    json.dumps(entry, allow_nan=False)  # plain JSON: no NaN
+    new_state = tmp_path / "new.nc"
+    with xr.open_dataset(old_state) as ds:
+        xr.Dataset({"radii": ("grain", [0.5, 0.5])}, attrs={**ds.attrs, **warm}).to_netcdf(new_state)
+    entry = study_archive.ship(tmp_path / "c", GROUP, state=new_state, log=quiet)["states"][GROUP]
+    assert entry["shear_in"]["warmup_done_displacement"] == 300.0 and entry["shear_in"]["run_parts"] == 2
+    other = tmp_path / "other_raw.nc"
+    xr.Dataset(attrs={"case": f"{GROUP}/lammps", "case_spec": json.dumps(spec)}).to_netcdf(other)
+    with pytest.raises(ValueError, match="not the raw file of the run"):
+        study_archive.ship(tmp_path / "d", GROUP, state=old_state, shear_in_raw=other, log=quiet)

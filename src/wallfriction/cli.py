@@ -427,10 +427,12 @@ def _accuracy_paper(args) -> int:
 def _ship_study(args) -> int:
     from wallfriction.io.study_archive import ship
 
+    if args.shear_in_raw and not args.state:
+        raise SystemExit("ship-study: --shear-in-raw goes with --state")
     profiles = dict(item.partition("=")[::2] for item in args.profile)
     ship(args.folder, args.group, state=args.state, profiles=profiles,
          shear_in_checkpoint=args.shear_in_checkpoint, packing=args.packing, commit=args.commit,
-         log=_log)
+         shear_in_raw=args.shear_in_raw, log=_log)
     return 0
 
 
@@ -619,6 +621,9 @@ def main(argv=None) -> int:
                    "from (results/prepared/N*_seed*.nc), which travels with it")
     p.add_argument("--commit", help="the code's commit, recorded for files whose provenance says "
                    "'unknown' (a run from an exported tree without .git)")
+    p.add_argument("--shear-in-raw", help="with --state: the shear-in's raw file, whose warm-up and "
+                   "cost the manifest keeps (only for states written before 2026-12-20, which do "
+                   "not hold them)")
     p.set_defaults(func=_ship_study)
 
     p = sub.add_parser("stability-point", help="one short run of the stability map (JSON)")

@@ -262,9 +262,13 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
         raise SimulationError(f"{spec.case}: balance check failed: {'; '.join(failed)}; records in "
                               f"{kept} (simulate.on_failed_balance: keep_going writes the output anyway)")
     if final_state is not None:
-        write_packing(shear_cell.packing_from_state(sim, packing), final_state,
-                      provenance_attrs(state_of=spec.case, case_spec=json.dumps(spec.__dict__),
-                                       time=sim.time, **(provenance or {})))
+        # the state says how it was reached: the warm-up's test and windows, and the run's cost
+        attrs = provenance_attrs(state_of=spec.case, case_spec=json.dumps(spec.__dict__), time=sim.time,
+                                 displacement=sim.steps_done * spec.dt * spec.V,
+                                 steps_done=sim.steps_done, **(provenance or {}))
+        attrs.update({k: v for k, v in ds.attrs.items() if k.startswith("warmup_")
+                      or k in ("cpu_seconds_total", "wall_seconds_total", "run_parts")})
+        write_packing(shear_cell.packing_from_state(sim, packing), final_state, attrs)
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
     if ckpt and ckpt.exists():

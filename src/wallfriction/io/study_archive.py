@@ -62,15 +62,40 @@ def _copy(src: Path, dest: Path) -> None:
         shutil.copyfile(src, tmp)
 
 
+# what the manifest keeps of how a shear-in reached its state: the warm-up test's verdict, where
+# it was met, every window's changes, and the run's cost over all its parts
+SHEAR_IN_SUMMARY = ("warmup_steady", "warmup_done_displacement", "warmup_window_end_displacement",
+                    "warmup_window_velocity_change", "warmup_window_top_change",
+                    "warmup_window_trend_flagged", "cpu_seconds_total", "wall_seconds_total", "run_parts")
+
+
+def shear_in_summary(attrs: dict) -> dict:
+    """The SHEAR_IN_SUMMARY attributes of a shear-in's end state or raw file, as JSON values
+    (arrays as lists, NaN as null)."""
+    import math
+
+    import numpy as np
+
+    def plain(v):
+        v = np.asarray(v).tolist()
+        if isinstance(v, list):
+            return [plain(x) for x in v]
+        return None if isinstance(v, float) and math.isnan(v) else v
+
+    return {k: plain(attrs[k]) for k in SHEAR_IN_SUMMARY if k in attrs}
+
+
 def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
-         packing=None, commit: str | None = None, log=print) -> dict:
+         packing=None, commit: str | None = None, shear_in_raw=None, log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
     ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
     a shear-in not finished yet, its ``shear_in_checkpoint``, carried with the ``packing`` it
     started from (a preparation run again elsewhere need not give the same). ``commit``: the code's
     commit, for files whose provenance does not know it (a run from an exported tree, without
-    .git, records 'unknown'); the manifest marks it as stated."""
+    .git, records 'unknown'); the manifest marks it as stated. A state's entry keeps its
+    shear-in's warm-up and cost (shear_in_summary), from the state's attributes, or from the
+    shear-in's raw file ``shear_in_raw`` for a state written before they were in it."""
     import xarray as xr
 
     folder = Path(folder)
@@ -104,13 +129,25 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         if "case_spec" not in attrs or not str(attrs.get("state_of", "")).startswith(f"{group}/"):
             raise ValueError(f"ship-study: {state} is not a shear-in end state of {group} "
                              f"(its state_of: {attrs.get('state_of')!r})")
+        summary = shear_in_summary(attrs)
+        if shear_in_raw is not None:
+            with xr.open_dataset(shear_in_raw) as ds:
+                raw = dict(ds.attrs)
+            if raw.get("case") != attrs["state_of"] or raw.get("case_spec") != attrs["case_spec"]:
+                raise ValueError(f"ship-study: {shear_in_raw} is not the raw file of the run that "
+                                 f"wrote {state} (its case: {raw.get('case')!r})")
+            summary = {**shear_in_summary(raw), **summary}
         dest = folder / "state" / f"{group}.nc"
         _copy(Path(state), dest)
         manifest["states"][group] = {
             "file": str(dest.relative_to(folder)), "md5": file_md5(dest),
             "spec": json.loads(attrs["case_spec"]), "time": float(attrs.get("time", "nan")),
-            **provenance(attrs.get("version_wallfriction_commit"))}
-        log(f"ship-study: {group}'s state -> {dest}")
+            "shear_in": summary, **provenance(attrs.get("version_wallfriction_commit"))}
+        steady = {1: "met", 0: "NOT met (the cap ended it)", -1: "none"}.get(summary.get("warmup_steady"))
+        log(f"ship-study: {group}'s state -> {dest}"
+            + (f" (steadiness test {steady} at {summary['warmup_done_displacement']:g} d)"
+               if steady and "warmup_done_displacement" in summary else
+               " (its warm-up is not recorded: give the shear-in's raw file)"))
         carried = manifest["carried"].pop(group, None)
         if carried is not None:  # the shear-in is done: nothing to go on from
             for key in ("file", "packing"):
