@@ -197,7 +197,7 @@ def test_a_failed_balance_check_fails_the_job(packing, tmp_path, monkeypatch, po
     monkeypatch.setattr(balance, "check_balances", nan_power)
     out = tmp_path / "out.nc"
     if policy == "stop":
-        with pytest.raises(SimulationError, match=r"balance check failed: power = nan"):
+        with pytest.raises(SimulationError, match=r"balance check failed: power = nan \(at least -0.01\)"):
             run_case(_spec(), packing, out, log=lambda *_: None)
         assert not out.exists() and (tmp_path / "out.failed_balance.nc").exists()
     else:

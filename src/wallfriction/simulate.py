@@ -246,15 +246,15 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     for k, v in drift(ds).items():
         ds.attrs[f"drift_{k}"] = v
     log(f"{spec.case}: drift " + ", ".join(f"{k} = {v:.3g}" for k, v in drift(ds).items()))
-    from wallfriction.analysis.balance import check_balances
+    from wallfriction.analysis.balance import check_balances, limit_text
 
     failed = []
     for name, value, tol, ok in check_balances(ds, spec.V, sim.wall_mass[1], -sim.gravity[2]):
         ds.attrs[f"balance_{name}"] = value
-        log(f"{spec.case}: balance {name} = {value:.3g} (tolerance {tol:g})"
+        log(f"{spec.case}: balance {name} = {value:.3g} ({limit_text(name, tol)})"
             + ("" if ok else "  <-- OFF"))
         if not ok:
-            failed.append(f"{name} = {value:.3g} (tolerance {tol:g})")
+            failed.append(f"{name} = {value:.3g} ({limit_text(name, tol)})")
     if failed and on_failed_balance != "keep_going":
         kept = out.with_name(out.stem + ".failed_balance.nc")
         with atomic_path(kept) as tmp:

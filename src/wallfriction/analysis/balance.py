@@ -18,6 +18,12 @@ from __future__ import annotations
 import numpy as np
 
 TOLERANCES = {"momentum_x": 1e-9, "top_wall_z": 1e-9, "power": -0.01}
+LOWER_BOUNDS = ("power",)  # the share of the power put in that is dissipated: at least -0.01
+
+
+def limit_text(name: str, tol: float) -> str:
+    """How a balance's tolerance bounds it, for logs and errors."""
+    return f"{'at least' if name in LOWER_BOUNDS else 'at most'} {tol:g}"
 
 
 def check_balances(ds, V: float, top_mass: float, g: float = 1.0, start: int = 0):
@@ -42,6 +48,6 @@ def check_balances(ds, V: float, top_mass: float, g: float = 1.0, start: int = 0
     out = []
     for name, value in (("momentum_x", abs(mom)), ("top_wall_z", abs(top)), ("power", power)):
         tol = TOLERANCES[name]
-        ok = value >= tol if name == "power" else value <= tol
+        ok = value >= tol if name in LOWER_BOUNDS else value <= tol
         out.append((name, float(value), tol, bool(ok)))
     return out
