@@ -208,10 +208,8 @@ rule accuracy_paper:
     conda:
         "../envs/wallfriction.yaml"
     params:
-        config=wf.as_json(
-            {k: config[k] for k in ("accuracy_paper", "simulate", "solver", "grain_friction") if k in config}
-        ),
-        basedir=workflow.basedir,
+        # the runs as scheduled here: their shipped profiles are this rule's inputs
+        runs=wf.as_json(PAPER_RUNS),
     shell:
-        "python -m wallfriction accuracy-paper --config {params.config:q}"
-        " --basedir {params.basedir:q} -o {output.csv} --plot {output.plot} 2> {log}"
+        "python -m wallfriction accuracy-paper --runs {params.runs:q}"
+        " -o {output.csv} --plot {output.plot} 2> {log}"

@@ -92,6 +92,15 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
                  "--also", f"{group}/paper_production={tmp_path / 'paper.nc'}"]) == 0
     rows = {r["setting"]: r for r in csv.DictReader(out.open())}
     assert list(rows) == ["lammps", "default", "paper_production"]
+    # the workflow's rule passes the runs it scheduled instead of the config: the same table
+    from wallfriction import workflow as wf
+
+    wf.validate_config(config)
+    again = tmp_path / "again.csv"
+    assert main(["accuracy-paper", "--runs", wf.as_json(wf.accuracy_paper_runs(config)),
+                 "--profile-dir", str(tmp_path / "prof"), "-o", str(again), "--plot", str(tmp_path / "q.pdf"),
+                 "--also", f"{group}/paper_production={tmp_path / 'paper.nc'}"]) == 0
+    assert again.read_text() == out.read_text()
     assert float(rows["lammps"]["cpu_s_per_d"]) == pytest.approx(2.0)
     assert float(rows["default"]["cpu_s_per_d"]) == pytest.approx(4.0)
     assert float(rows["paper_production"]["cpu_s_per_d"]) == pytest.approx(8.0)

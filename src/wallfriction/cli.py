@@ -362,7 +362,11 @@ def _accuracy_paper(args) -> int:
     from wallfriction.io.atomic import atomic_path
     from wallfriction.studies import accuracy_paper as ap
 
-    runs = wf.accuracy_paper_runs(json.loads(args.config), args.basedir)
+    if (args.config is None) == (args.runs is None):
+        raise SystemExit("accuracy-paper: give --config or --runs (one of them)")
+    # the workflow passes the runs it scheduled, so that both read the same shipped profiles
+    runs = (json.loads(args.runs) if args.runs is not None
+            else wf.accuracy_paper_runs(json.loads(args.config), args.basedir))
 
     def profile_of(key):
         run = runs[key]
@@ -589,8 +593,10 @@ def main(argv=None) -> int:
     p.set_defaults(func=_reference_dem)
 
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
-    p.add_argument("--config", required=True, help="JSON: the config's accuracy_paper, simulate, "
-                   "solver and grain_friction")
+    p.add_argument("--config", help="JSON: the config's accuracy_paper, simulate, solver and "
+                   "grain_friction (the study's runs are derived from it)")
+    p.add_argument("--runs", help="JSON: the study's runs as workflow.accuracy_paper_runs gives them "
+                   "(the workflow's rule passes them; instead of --config)")
     p.add_argument("--profile-dir", default="results/accuracy_paper/profiles",
                    help="the runs' profiles, GROUP/NAME.nc (those not shipped in accuracy_paper.archive)")
     p.add_argument("--basedir", default=".", help="the workflow's folder (accuracy_paper.archive is "
