@@ -561,8 +561,10 @@ def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
 
     config = wf.load_config(["config.yaml"])
     acc = config["accuracy_paper"]
-    acc["cases"] = [{"V": 1, "M": 0.2, "mu_pw": 0.3},
-                    {"V": 0.1, "M": 0.2, "mu_pw": 0.3, "production_displacement": 50.0}]
+    # config.yaml's V~ = 1 and V~ = 0.1 cases, each with its own settings list
+    v1, v01 = (next(c for c in acc["cases"] if c["V"] == V and c["mu_pw"] == 0.3) for V in (1, 0.1))
+    assert not {"production_displacement", "warmup_displacement"} & set(v1)
+    acc["cases"] = [dict(v1), {**v01, "production_displacement": 50.0}]
     wf.validate_config(config)
     runs = wf.accuracy_paper_runs(config)
     for key, r in runs.items():
@@ -602,7 +604,11 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
             if r["seed"] != seeds[0]:
                 assert r["setting"] in every, key
     for key, r in runs.items():
-        state = f"results/accuracy_paper/state/{r['group']}.nc"
+        # the group's shear-in end state: shipped in the archive, or the shear-in's output here
+        state = runs[f"{r['group']}/shear_in"]["state"]
+        shipped = runs[f"{r['group']}/shear_in"]["shipped"]
+        assert state == (f"{acc['archive']}/state/{r['group']}.nc" if shipped
+                         else f"results/accuracy_paper/state/{r['group']}.nc"), key
         if r["kind"] == "shear_in":
             assert r["spec"]["steady_window"] > 0, key
             if r["carry_from"]:  # a carried shear-in goes on from the packing it started from
@@ -618,4 +624,6 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
             assert s["warmup_displacement"] == acc["warmup_displacement"] and s["steady_window"] == 0
     snake = subprocess.run(["snakemake", "-n", "accuracy_paper"], capture_output=True, text=True)
     assert snake.returncode == 0, snake.stderr
-    assert f"accuracy_paper_simulate        {n_settings}" in snake.stdout
+    # a run whose profile is shipped in the archive is not scheduled
+    to_run = sum(r["kind"] == "run" and not r["shipped"] for r in runs.values())
+    assert f"accuracy_paper_simulate        {to_run}" in snake.stdout
