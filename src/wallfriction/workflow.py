@@ -131,18 +131,20 @@ def paper_case_settings(acc: dict, case: dict) -> list[str]:
 
 
 def check_paper_settings(config: dict) -> None:
-    """Each study case names known settings, and no two of them give the same run: dt =
+    """every_seed and each study case name known settings, and no two of a case's give the same run: dt =
     min(displacement_per_step / V, dt_max), so settings that differ only in how they reach one
     dt (tol1e-3_dps5e-3 and the defaults at V~ = 1) would spend hours on one run twice."""
     acc = config.get("accuracy_paper")
     if not acc:
         return
+    named = {f"cases.{k}.settings": c.get("settings", []) for k, c in enumerate(acc["cases"])}
+    for key, names in {"every_seed": acc.get("every_seed", []), **named}.items():
+        unknown = sorted(set(names) - set(acc["settings"]))
+        if unknown:
+            raise ValueError(f"config: accuracy_paper.{key}: {', '.join(unknown)} is not one of "
+                             "accuracy_paper.settings")
     base = {**config["simulate"], **config["solver"]}
     for k, c in enumerate(acc["cases"]):
-        unknown = sorted(set(c.get("settings", [])) - set(acc["settings"]))
-        if unknown:
-            raise ValueError(f"config: accuracy_paper.cases.{k}.settings: {', '.join(unknown)} is not "
-                             "one of accuracy_paper.settings")
         seen = {}
         for name in paper_case_settings(acc, c):
             run = {**base, **acc["settings"][name]}
@@ -158,11 +160,6 @@ def check_paper_settings(config: dict) -> None:
 def check_settings(config: dict) -> None:
     """Refuse, before any job, numerical settings that cannot give a result (ValueError naming
     the key and the case)."""
-    acc = config.get("accuracy_paper", {})
-    unknown = sorted(set(acc.get("every_seed", [])) - set(acc.get("settings", {})))
-    if unknown:
-        raise ValueError(f"config: accuracy_paper.every_seed: {', '.join(unknown)} is not one of "
-                         "accuracy_paper.settings")
     check_paper_settings(config)
     n_blocks = int(config["reduce"]["n_blocks"])
     for k, (cid, c) in enumerate(cases(config).items()):
