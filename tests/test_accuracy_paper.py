@@ -19,6 +19,40 @@ def _profile(shift_vx=0.0, err=0.002, scale_phi=1.0):
     return ds
 
 
+def _creep_tail_profile(u23, err):
+    """A V~ = 0.1-like profile (V = 1 here) over a 44 d bed whose label hangs on one slice:
+    D exceeds 0.995 where v_x < 0.005 x 0.5 = 0.0025, and z = 23 d is the last slice of the
+    lower half (z_hi - z_0 <= 22 d). u23 below that gives A, above it z_hi = 25 d: ambiguous."""
+    z = np.arange(1.0, 46.0, 2.0)
+    vx = np.where(z <= 21, 0.5 * np.exp(-(z - 1) / 4) + 0.003, np.where(z == 23, u23, 0.001 * (45 - z) / 20))
+    vx[0] = 0.5
+    base = _profile()  # every other quantity: the shear-band profile's, spread over the taller bed
+    ds = xr.Dataset({k: ("z", np.interp(z, base["z"].values, base[k].values)) for k in base.data_vars},
+                    coords={"z": z})
+    ds["vx"].values[:] = vx
+    ds["vx_err"].values[:] = err
+    return ds
+
+
+def test_the_regime_label_is_reported_with_its_share_under_the_runs_noise():
+    a, amb = _creep_tail_profile(0.0024, 1e-6), _creep_tail_profile(0.0026, 1e-6)
+    assert ap.regime(a, 1.0) == "A" and ap.regime(amb, 1.0) == "ambiguous"
+    # errors of 1e-6 cannot move the slice at 23 d across 0.0025: one label in every draw
+    assert ap.regime_shares(a, 1.0) == {"A": 1.0} and ap.regime_shares(amb, 1.0) == {"ambiguous": 1.0}
+    out = ap.compare(amb, a, V=1.0, mu_pw=0.3)
+    assert not out["regime_same"] and not out["regime_within_noise"] and not out["meets_target"]
+    # errors of 5e-4 put that slice on either side (0.0024 and 0.0026 are 0.2 sigma from the
+    # threshold): both labels come up in both runs, so the change is within their noise; the
+    # target itself still asks for the same label
+    noisy_a, noisy_amb = _creep_tail_profile(0.0024, 5e-4), _creep_tail_profile(0.0026, 5e-4)
+    for prof in (noisy_a, noisy_amb):
+        shares = ap.regime_shares(prof, 1.0)
+        assert shares["A"] >= ap.REGIME_NOISE_SHARE and shares["ambiguous"] >= ap.REGIME_NOISE_SHARE
+    out = ap.compare(noisy_amb, noisy_a, V=1.0, mu_pw=0.3)
+    assert not out["regime_same"] and out["regime_within_noise"] and not out["meets_target"]
+    assert out["regime_ref_shares"].startswith("A:")
+
+
 def test_a_run_equal_to_the_reference_meets_the_target():
     out = ap.compare(_profile(), _profile(), V=1.0, mu_pw=0.3)
     assert out["meets_target"] and out["regime_same"]

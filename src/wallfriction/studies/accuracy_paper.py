@@ -11,7 +11,9 @@ The accuracy target, stated before the runs (docs/studies.md, "Accuracy at paper
   mu_pw, the figures' full scales: figures 1 and 2 tell the regimes apart by changes of 0.1 or
   more, and 3 % in x and mu_w moves the fit's A and B by about as much);
 - phi within 0.5 % (the plug's and the shear band's phi differ by about 2 %);
-- the regime label unchanged;
+- the regime label unchanged (the table also gives each label's share over profiles drawn
+  from the run's block errors, and whether two labels that differ are within that noise:
+  reported, since at V~ = 0.1 the label hangs on the creep's tail);
 - sqrt(T_x), sigma_zz, mu_xz and x within 5 % (relative): reported, not part of the target,
   since the two contact models must differ there (restitution 0.1 against 0, elastic
   compression): the granular temperature is set by the dissipation per collision, which the
@@ -75,6 +77,33 @@ def regime(prof: xr.Dataset, V: float) -> str:
     return classify(prof["z"].values, prof["vx"].values / V)[0]
 
 
+# profiles drawn per run to see how its label stands its noise: a share of 0.05 is resolved to
+# +-0.01 (binomial, sqrt(0.05 0.95 / 2000) = 0.005)
+REGIME_DRAWS = 2000
+# a label seen in at least this share of a run's draws is within that run's noise
+REGIME_NOISE_SHARE = 0.05
+
+
+def regime_shares(prof: xr.Dataset, V: float, draws: int = REGIME_DRAWS, seed: int = 0) -> dict:
+    """The share of each regime label over ``draws`` profiles v_x + e, e normal with the
+    slices' block errors, independent between slices. Where the label hangs on a few slices
+    (at V~ = 0.1: creep of 0.001-0.002 V near 0.5 H against errors of 0.0006), both labels
+    come up; a label seen in every draw does not hang on the noise. Independent errors are a
+    simplification (neighbouring slices share their blocks), so read a share as a guide."""
+    rng = np.random.default_rng(seed)
+    z, u = prof["z"].values, prof["vx"].values / V
+    e = np.nan_to_num(prof["vx_err"].values / V) if "vx_err" in prof else np.zeros_like(u)
+    counts: dict[str, int] = {}
+    for _ in range(draws):
+        label = classify(z, u + e * rng.standard_normal(len(u)))[0]
+        counts[label] = counts.get(label, 0) + 1
+    return {k: n / draws for k, n in sorted(counts.items())}
+
+
+def _shares_text(shares: dict) -> str:
+    return " ".join(f"{k}:{v:.3f}" for k, v in shares.items())
+
+
 def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
     """Per quantity: the largest difference (in the target's terms), the largest in units of
     sigma, and whether every slice passes; and both regime labels."""
@@ -84,6 +113,13 @@ def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
     oa, ob = observables(a, V, mu_pw), observables(b, V, mu_pw)
     out = {"regime_run": regime(run, V), "regime_ref": regime(ref, V)}
     out["regime_same"] = out["regime_run"] == out["regime_ref"]
+    # reported beside the target: each label's share under its run's own noise; two labels that
+    # differ are within the noise when each is seen in the other run's draws
+    shares_run, shares_ref = regime_shares(run, V), regime_shares(ref, V)
+    out.update(regime_run_shares=_shares_text(shares_run), regime_ref_shares=_shares_text(shares_ref),
+               regime_within_noise=out["regime_same"] or (
+                   shares_run.get(out["regime_ref"], 0.0) >= REGIME_NOISE_SHARE
+                   and shares_ref.get(out["regime_run"], 0.0) >= REGIME_NOISE_SHARE))
     ok_all = out["regime_same"]
     for name, (_, kind, target, gating) in TARGETS.items():
         (va, sa), (vb, sb) = oa[name], ob[name]
