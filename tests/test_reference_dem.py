@@ -61,7 +61,9 @@ def test_the_reduction_reads_the_reference(reference):
 
 def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     """SIGTERM after the first production sample: the run saves LAMMPS's restart file and its
-    samples, raises StopRequested and writes no output; a rerun resumes and finishes."""
+    samples, raises StopRequested and writes no output; a rerun resumes and finishes. The
+    checkpoint's folder does not exist yet, as results/checkpoints/ on a fresh clone whose
+    first job is a reference (LAMMPS's write_restart does not create it)."""
     import os
     import signal
 
@@ -70,7 +72,7 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     packing, whole = reference
     args = dict(V=0.5, M=0.2, mu_pw=0.3, warmup_displacement=0.25, production_displacement=0.5,
                 sample_displacement=0.25)
-    out, ckpt = tmp_path / "raw.nc", tmp_path / "ref.npz"
+    out, ckpt = tmp_path / "raw.nc", tmp_path / "checkpoints" / "ref.npz"
     lines = []
 
     def stop_after_the_first_sample(line):
@@ -80,10 +82,10 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
 
     with pytest.raises(StopRequested):
         reference_dem.run_reference(packing, out, **args, checkpoint=ckpt, log=stop_after_the_first_sample)
-    assert not out.exists() and ckpt.exists() and len(list(tmp_path.glob("ref.npz.*.lammps"))) == 1
+    assert not out.exists() and ckpt.exists() and len(list(ckpt.parent.glob("ref.npz.*.lammps"))) == 1
     ds = reference_dem.run_reference(packing, out, **args, checkpoint=ckpt, log=lines.append)
     assert any("resumed from" in line and "after 2 of 3 samples" in line for line in lines)
-    assert out.exists() and not ckpt.exists() and not list(tmp_path.glob("ref.npz.*.lammps"))
+    assert out.exists() and not ckpt.exists() and not list(ckpt.parent.glob("ref.npz.*.lammps"))
     np.testing.assert_array_equal(ds["time"].values, whole["time"].values)
     # the sample taken before the stop comes back from the checkpoint bit for bit
     for name in ("position", "velocity", "contact_moment"):
@@ -91,6 +93,8 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     np.testing.assert_array_equal(ds["side_force"][: int(ds["side_count"][0])].values,
                                   whole["side_force"][: int(whole["side_count"][0])].values)
     assert ds.attrs["run_parts"] == 2 and whole.attrs["run_parts"] == 1
+    # the second part began after 2 samples (the warm-up's and the first production sample)
+    assert ds.attrs["run_part_starts"] == "0 2" and whole.attrs["run_part_starts"] == "0"
     # the sample after it: the resumed run parts from the uninterrupted one (the restart does
     # not keep every pair contact's spring: test below), by about 2e-3 d over these 0.5 time
     # units (5000 steps). 0.05 d, 25 times that, still catches a lost bottom-wall origin (it

@@ -243,7 +243,9 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     third of the largest force, as if those springs had been reset. So each resume is a small
     perturbation of the bed's static friction, and the run carries on as another realisation of
     the same flow. The raw file's ``run_parts`` counts the processes that took part (1: never
-    resumed).
+    resumed), and ``run_part_starts`` says where each began: the number of samples, warm-up's
+    included, taken before it (the first part's is 0), so that a reduction can be checked on
+    the samples of one part alone.
 
     ``threads``: OpenMP threads of LAMMPS's OPENMP styles (:class:`Cell`); not part of the
     checkpoint's key, since a resume is another realisation anyway. They spin at their barriers,
@@ -275,23 +277,30 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                     restart=str(ckpt.parent / str(held["restart"])), top_z0=float(held["top_z0"]),
                     time=float(held["time"]), threads=threads)
         done, cpu_before, parts_before = int(held["done"]), float(held["cpu_seconds"]), int(held["parts"])
+        # a checkpoint written before 2026-12-20 has no part_starts: its first part began at 0,
+        # any later one at a sample not recorded (-1)
+        part_starts = [int(k) for k in held.get("part_starts", [0] + [-1] * (parts_before - 1))]
+        part_starts.append(done)
         warm_t, warm_top = list(held["warm_t"]), list(held["warm_top"])
         samples = _samples_from_arrays(held)
         log(f"reference: resumed from {ckpt} after {done} of {n_warm + n_prod} samples")
     else:
         cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, threads=threads)
         done, cpu_before, parts_before, warm_t, warm_top, samples = 0, 0.0, 0, [], [], []
+        part_starts = [0]
 
     def cpu_so_far():  # this run's CPU seconds, every earlier part included
         return cpu_before + time.process_time() - t0
 
     def save():
         restart = ckpt.with_name(f"{ckpt.name}.{done}.lammps")
+        restart.parent.mkdir(parents=True, exist_ok=True)  # write_restart does not create it
         cell.lmp.command(f"write_restart {restart}")
         with atomic_path(ckpt) as tmp:
             with open(tmp, "wb") as f:
                 np.savez(f, digest=np.array(digest), restart=np.array(restart.name), done=done,
-                         parts=parts_before + 1, time=cell.time, top_z0=cell.top_z0,
+                         parts=parts_before + 1, part_starts=np.asarray(part_starts, np.int64),
+                         time=cell.time, top_z0=cell.top_z0,
                          cpu_seconds=cpu_so_far(),
                          warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
                          **_samples_as_arrays(samples))
@@ -340,7 +349,8 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         warmup_displacement=warmup_displacement, production_displacement=production_displacement,
         sample_displacement=sample_displacement, cpu_seconds=cpu,
         cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
-        warmup_steps=0, run_parts=parts_before + 1, n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
+        warmup_steps=0, run_parts=parts_before + 1, run_part_starts=" ".join(str(k) for k in part_starts),
+        n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
         box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=cell.threads)
     from wallfriction.io.cf import conform
 
