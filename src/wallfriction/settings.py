@@ -82,6 +82,13 @@ SOLVER_OPTIONS: dict[str, Option] = {
     "slabs": Option(int, 2, "x slabs of the parallel sweep, swept at the same time on numba's "
                     "threads; results depend on the slab count, never on the threads (1: the "
                     "plain serial order)", {"minimum": 1}),
+    "projection_slop": Option(float, 0.0, "position projection after each step: overlaps deeper "
+                              "than this (d) are pushed back to it, positions only "
+                              "(engine/projection.py; 0: off, the plain Moreau-Jean scheme). Not "
+                              "in the config until judged at paper scale", {"minimum": 0.0},
+                              config=False),
+    "projection_sweeps": Option(int, 50, "cap on the Gauss-Seidel sweeps of the position projection",
+                                {"minimum": 1}, config=False),
     "warm_start": Option(bool, True, "start each solve from the previous step's impulses, matched "
                          "by pair", config=False),
     "alert": Option(float, 0.02, "contacts with a gap below this (d) enter the solver; raised "

@@ -7,10 +7,13 @@
     solve           nonlinear Gauss-Seidel until the Quad measure is below tol
     diagnose        Signorini-Coulomb residual, overlaps, work of the impulses
     store_impulses  impulses back onto the persistent pairs (global frame)
+    project         (opt-in, projection_slop > 0) overlaps beyond the slop pushed back out,
+                    positions only (engine/projection.py)
     integrate       x += h ((1 - theta) v_begin + theta v_end), periodic wrap
 
-Restitution is 0 and there is no position correction, so there is no restitution or relax
-stage: an existing overlap is never pushed back (no energy is injected).
+Restitution is 0, so there is no restitution stage. Without projection an existing overlap is
+never pushed back (no energy is injected), and what unconverged solves leave accumulates;
+projection moves positions, never velocities, so it injects no kinetic energy either.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import numba
 import numpy as np
 from numba import literal_unroll
 
-from wallfriction.engine import cells, contacts, kinds, nlgs, solver
+from wallfriction.engine import cells, contacts, kinds, nlgs, projection, solver
 from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
 from wallfriction.engine.state import Bodies, Obstacles, Pairs
@@ -52,6 +55,8 @@ class StepReport:
     rebuilt: bool
     seconds: dict = field(default_factory=dict)
     threads: int = 1  # numba threads of the solve
+    projection_sweeps: int = 0  # sweeps of the position projection (0: off)
+    projection_excess: float = 0.0  # largest overlap beyond the slop in its last sweep (d)
 
 
 # The StepReport fields recorded per step in output files, with (units, long_name).
@@ -380,8 +385,14 @@ class Simulation:
         t5 = clock()
 
         # theta-method positions; orientations are never integrated (spheres)
-        self.x += h * ((1.0 - theta) * ctx["v_begin"] + theta * self.v)
-        self.wall_disp += h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
+        dx = h * ((1.0 - theta) * ctx["v_begin"] + theta * self.v)
+        dwall = h * ((1.0 - theta) * ctx["wall_v_begin"] + theta * self.wall_v)
+        proj = (0, 0.0)
+        if self.settings.projection_slop > 0.0:
+            proj = self.project(dx, dwall, h)
+        t6 = clock()
+        self.x += dx
+        self.wall_disp += dwall
         if self.n_planes:
             self.plane_disp += h * self.pl_v
             faces = self.pl_wall >= 0
@@ -391,13 +402,36 @@ class Simulation:
         self.time += h
         self.steps_done += 1
         self.last_dt = h
-        seconds = dict(ctx["seconds"], diagnose=t5 - t4, integrate=clock() - t5)
+        seconds = dict(ctx["seconds"], diagnose=t5 - t4, project=t6 - t5, integrate=clock() - t6)
         return StepReport(
             sweeps=int(sweeps), quad=float(quad), converged=bool(quad < self.settings.tol),
             residual=float(residual), max_overlap=float(max_ov), mean_overlap=float(mean_ov),
             n_contacts=int(n), n_loaded=int(loaded), impulse_work=float(impulse_work),
             rebuilt=bool(ctx["rebuilt"]), seconds=seconds, threads=int(ctx.get("threads", 1)),
+            projection_sweeps=int(proj[0]), projection_excess=float(proj[1]),
         )
+
+    def project(self, dx: np.ndarray, dwall: np.ndarray, h: float) -> tuple[int, float]:
+        """The project stage: correct this step's displacements ``dx`` (grains) and ``dwall``
+        (walls), in place, so that no gathered contact overlaps by more than the slop
+        (engine/projection.py). Returns (sweeps, largest excess of the last sweep)."""
+        st = self.settings
+        cs = self.cs
+        C = cs.contacts()
+        # the normal Delassus term: the diagonal one, or the full block's for a free wall
+        wnn = cs.wn[: cs.n].copy()
+        for q, kind in enumerate(kinds.KINDS):
+            if kind.law is kinds.free_wall:
+                lo, hi = cs.start[q], cs.start[q + 1]
+                wnn[lo:hi] = cs.W[lo:hi, 0, 0]
+        plane_d = h * self.pl_v
+        faces = self.pl_wall >= 0
+        plane_d[faces] = dwall[self.pl_wall[faces]]
+        static_d = np.concatenate([dwall, plane_d]) if self.n_walls + self.n_planes else np.zeros((0, 3))
+        B = Bodies(dx, np.zeros_like(self.w), self.radius, self.inv_m, self.rot, static_d, dwall,
+                   self.wall_invm, False)
+        return projection.project(C, B, cs.gap, wnn, float(st.projection_slop),
+                                  int(st.projection_sweeps), np.zeros((max(cs.n, 1), 3)))
 
     # -- checkpoints ------------------------------------------------------------------------
     _STATE = ("x", "v", "w", "wall_disp", "wall_v", "plane_disp", "gg_a", "gg_b", "gw_g", "gw_s",

@@ -203,18 +203,10 @@ class Cell:
                 "max_overlap": self.max_overlap(x[:n])}
 
     def max_overlap(self, x) -> float:
-        from scipy.spatial import cKDTree
+        from wallfriction.analysis.overlaps import grain_gaps
 
-        xp = x.copy()
-        xp[:, 0] %= self.lx
-        tree = cKDTree(xp, boxsize=[self.lx, 1e9, 1e9])
-        pairs = tree.query_pairs(2.0 * self.radii.max(), output_type="ndarray")
-        if len(pairs) == 0:
-            return 0.0
-        d = xp[pairs[:, 0]] - xp[pairs[:, 1]]
-        d[:, 0] -= self.lx * np.round(d[:, 0] / self.lx)
-        gap = np.linalg.norm(d, axis=1) - self.radii[pairs].sum(1)
-        return float(max(0.0, -gap.min()))
+        gap = grain_gaps(x, self.radii, self.lx)["gap"]
+        return float(max(0.0, -gap.min())) if len(gap) else 0.0
 
     def close(self):
         self.lmp.close()

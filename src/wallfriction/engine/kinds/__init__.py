@@ -6,9 +6,10 @@ A kind is a pair of a geometry and a law:
   and gap, written after the previous kinds' contacts (contacts.gather);
 - ``law``: a module with the kind's local Delassus block (``delassus``), its local solve
   inside a sweep (``sweep``), the velocity change of an impulse (``apply``), the relative
-  velocity for the residual (``velocity``) and the force it puts on a wall or plane
-  (``force``), each over a contact range [lo, hi) or one contact k, with the same arguments
-  for every kind;
+  velocity for the residual (``velocity``), the force it puts on a wall or plane
+  (``force``) and a pass of the position projection (``project``, from its velocity and
+  apply: engine/projection.py), each over a contact range [lo, hi) or one contact k, with the
+  same arguments for every kind;
 - ``group``: the persistent pair group (GROUPS) it reads its candidates from and stores its
   impulses into between steps (the warm start); several kinds may share one;
 - ``split``: how the slab-parallel sweep divides it (contacts.partition_domains): PAIR (two
@@ -67,6 +68,7 @@ SWEEP = tuple(k.law.sweep for k in KINDS)
 APPLY = tuple(k.law.apply for k in KINDS)
 VELOCITY = tuple(k.law.velocity for k in KINDS)
 FORCE = tuple(k.law.force for k in KINDS)
+PROJECT = tuple(k.law.project for k in KINDS)
 GROUP = np.array([GROUPS.index(k.group) for k in KINDS], np.int64)
 SPLIT = np.array([k.split for k in KINDS], np.int64)
 

@@ -10,6 +10,7 @@ from wallfriction.engine.kinds.common import (
     add_contact,
     mark,
     normal_speed,
+    projection_excess,
     push_grain,
     skipped,
     sphere_gap,
@@ -156,3 +157,18 @@ def velocity(k, C, B):
 def force(lo, hi, C, inv_h, F):
     """No wall or plane force: both bodies are grains."""
     return
+
+
+@kernel
+def project(lo, hi, C, B, gap0, wnn, slop, P):
+    """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
+    displacements (engine/projection.py). Returns the largest excess found."""
+    worst = 0.0
+    for k in range(lo, hi):
+        ux, uy, uz = velocity(k, C, B)
+        excess = projection_excess(k, ux, uy, uz, C, gap0, wnn, slop, P)
+        if excess > 0.0:
+            worst = max(worst, excess)
+            apply(k, k + 1, C, P, B)
+            P[k, 0], P[k, 1], P[k, 2] = 0.0, 0.0, 0.0
+    return worst

@@ -5,7 +5,14 @@ one. Shared by the grain-plane and grain-wall kinds, which differ only in their 
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import mark, push_grain, skipped, static_force, update_diag
+from wallfriction.engine.kinds.common import (
+    mark,
+    projection_excess,
+    push_grain,
+    skipped,
+    static_force,
+    update_diag,
+)
 
 
 @kernel
@@ -103,3 +110,18 @@ def one_grain_velocity(k, C, B, body_v):
 
 
 force = static_force
+
+
+@kernel
+def project(lo, hi, C, B, gap0, wnn, slop, P):
+    """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
+    displacements (engine/projection.py). Returns the largest excess found."""
+    worst = 0.0
+    for k in range(lo, hi):
+        ux, uy, uz = velocity(k, C, B)
+        excess = projection_excess(k, ux, uy, uz, C, gap0, wnn, slop, P)
+        if excess > 0.0:
+            worst = max(worst, excess)
+            apply(k, k + 1, C, P, B)
+            P[k, 0], P[k, 1], P[k, 2] = 0.0, 0.0, 0.0
+    return worst

@@ -1,0 +1,56 @@
+"""Position projection: push overlaps beyond a slop back out at the end of a step.
+
+The velocity law never pushes an existing overlap back (engine/step.py), so what each step's
+unconverged solve leaves accumulates where contacts last. In the resting part of a slowly
+sheared bed this stores a volumetric strain that grows without bound (0.5 % over the
+V~ = 0.1 bed after 300 d, phi up to 2.5 % high: docs/studies.md, "Slow shear in its steady
+state, against LAMMPS"). Projection moves positions only, after the velocities are final, so
+it adds no kinetic energy: the scheme of Siconos's Moreau-Jean with projection and of
+Box2D's position solver, here at the normal of each contact only.
+
+The step's contacts (gathered at its start, with their gap ``g0`` and normal) are reused:
+the gap after a displacement ``dx`` is g0 + n . (dx_i - dx_j), linear in the step's
+displacements, which are at most twice the alert distance. Each sweep visits the contacts in
+the table's order (Gauss-Seidel) and, where that gap is below ``-slop``, applies the normal
+"impulse" dp = (-slop - g) / W_nn to the displacements through the kind's own ``apply``, with
+the displacements in place of the velocities: grains move by dp n / m, a free wall along its
+free axes by its inverse masses, a prescribed body not at all. A normal impulse has no moment
+about a sphere's centre, so nothing rotates. Sweeps stop when none found an excess beyond
+``slop`` times ``PROJECTION_TOL``, or at the cap.
+"""
+
+from numba import literal_unroll
+
+from wallfriction.engine.jit import kernel
+from wallfriction.engine.kinds import PROJECT
+
+# a sweep that moved no contact by more than this share of the slop ends the projection
+PROJECTION_TOL = 0.1
+
+
+@kernel
+def _sweep(C, B, gap0, wnn, slop, P):
+    """One pass over every kind's contacts, in table order. Returns the largest excess."""
+    worst = 0.0
+    q = 0
+    for kind_project in literal_unroll(PROJECT):
+        worst = max(worst, kind_project(C.start[q], C.start[q + 1], C, B, gap0, wnn, slop, P))
+        q += 1
+    return worst
+
+
+@kernel
+def project(C, B, gap0, wnn, slop, max_sweeps, P):
+    """Project the displacements held in ``B`` (``B.v`` the grains', ``B.static_v`` the static
+    bodies', ``B.wall_v`` the free walls', all written in place) until every contact's gap is
+    at least ``-slop`` within the tolerance. ``wnn``: each contact's normal Delassus term;
+    ``P``: scratch of zeros, one row per contact. Returns (sweeps, the largest excess of the
+    last sweep)."""
+    worst = 0.0
+    sweeps = 0
+    while sweeps < max_sweeps:
+        worst = _sweep(C, B, gap0, wnn, slop, P)
+        sweeps += 1
+        if worst <= PROJECTION_TOL * slop:
+            break
+    return sweeps, worst
