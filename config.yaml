@@ -52,8 +52,9 @@ simulate:
   displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies.md, "Accuracy at paper scale")
   # so dt = 5e-3 at V~ = 1, 5e-4 at V~ = 10 and 1e-2 at V~ = 0.1 (the cap; was 5e-3): against
   # LAMMPS at N = 10000, V~ = 0.1, dt 1e-2 is as close as 5e-3 in v_x (0.016 V) and mu_w and
-  # closer in phi, at 38 CPU s per d instead of 105; 2e-2 misses v_x (0.055 V) (docs/studies.md,
-  # "Accuracy at paper scale")
+  # closer in phi, at 38 CPU s per d instead of 105; 2e-2 misses v_x (0.055 V). Confirmed in the
+  # steady state (300 d of shear-in, 20 d + 50 d): v_x within 0.014 V of LAMMPS at 1e-2, 0.047
+  # at 2e-2 (docs/studies.md, "Slow shear in its steady state, against LAMMPS")
   dt_max: 1.0e-2
   # warm up until steady (steadiness.py): at least 100 d, windows of 50 d compared pairwise, at
   # most 3000 d (was 2000): in LAMMPS the V~ = 10, mu_pw = 0.05 plug formed only after about
