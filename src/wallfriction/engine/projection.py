@@ -12,11 +12,11 @@ The step's contacts (gathered at its start, with their gap ``g0`` and normal) ar
 the gap after a displacement ``dx`` is g0 + n . (dx_i - dx_j), linear in the step's
 displacements, which are at most twice the alert distance. Each sweep visits the contacts in
 the table's order (Gauss-Seidel) and, where that gap is below ``-slop``, applies the normal
-"impulse" dp = (-slop - g) / W_nn to the displacements through the kind's own ``apply``, with
-the displacements in place of the velocities: grains move by dp n / m, a free wall along its
-free axes by its inverse masses, a prescribed body not at all. A normal impulse has no moment
-about a sphere's centre, so nothing rotates. Sweeps stop when none found an excess beyond
-``slop`` times ``PROJECTION_TOL``, or at the cap.
+"impulse" dp = (-slop - g) / W_nn (W_nn the law's normal Delassus term) to the displacements
+through the kind's own ``apply``, with the displacements in place of the velocities: grains
+move by dp n / m, a free wall along its free axes by its inverse masses, a prescribed body not
+at all. A normal impulse has no moment about a sphere's centre, so nothing rotates. Sweeps
+stop when none found an excess beyond ``slop`` times ``PROJECTION_TOL``, or at the cap.
 """
 
 from numba import literal_unroll
@@ -29,27 +29,26 @@ PROJECTION_TOL = 0.1
 
 
 @kernel
-def _sweep(C, B, gap0, wnn, slop, P):
+def _sweep(C, B, gap0, slop, P):
     """One pass over every kind's contacts, in table order. Returns the largest excess."""
     worst = 0.0
     q = 0
     for kind_project in literal_unroll(PROJECT):
-        worst = max(worst, kind_project(C.start[q], C.start[q + 1], C, B, gap0, wnn, slop, P))
+        worst = max(worst, kind_project(C.start[q], C.start[q + 1], C, B, gap0, slop, P))
         q += 1
     return worst
 
 
 @kernel
-def project(C, B, gap0, wnn, slop, max_sweeps, P):
+def project(C, B, gap0, slop, max_sweeps, P):
     """Project the displacements held in ``B`` (``B.v`` the grains', ``B.static_v`` the static
     bodies', ``B.wall_v`` the free walls', all written in place) until every contact's gap is
-    at least ``-slop`` within the tolerance. ``wnn``: each contact's normal Delassus term;
-    ``P``: scratch of zeros, one row per contact. Returns (sweeps, the largest excess of the
-    last sweep)."""
+    at least ``-slop`` within the tolerance. ``P``: scratch of zeros, one row per contact.
+    Returns (sweeps, the largest excess of the last sweep)."""
     worst = 0.0
     sweeps = 0
     while sweeps < max_sweeps:
-        worst = _sweep(C, B, gap0, wnn, slop, P)
+        worst = _sweep(C, B, gap0, slop, P)
         sweeps += 1
         if worst <= PROJECTION_TOL * slop:
             break

@@ -417,20 +417,13 @@ class Simulation:
         (engine/projection.py). Returns (sweeps, largest excess of the last sweep)."""
         st = self.settings
         cs = self.cs
-        C = cs.contacts()
-        # the normal Delassus term: the diagonal one, or the full block's for a free wall
-        wnn = cs.wn[: cs.n].copy()
-        for q, kind in enumerate(kinds.KINDS):
-            if kind.law is kinds.free_wall:
-                lo, hi = cs.start[q], cs.start[q + 1]
-                wnn[lo:hi] = cs.W[lo:hi, 0, 0]
         plane_d = h * self.pl_v
         faces = self.pl_wall >= 0
         plane_d[faces] = dwall[self.pl_wall[faces]]
-        static_d = np.concatenate([dwall, plane_d]) if self.n_walls + self.n_planes else np.zeros((0, 3))
-        B = Bodies(dx, np.zeros_like(self.w), self.radius, self.inv_m, self.rot, static_d, dwall,
-                   self.wall_invm, False)
-        return projection.project(C, B, cs.gap, wnn, float(st.projection_slop),
+        # the static table's displacements over the step: walls, then planes
+        B = Bodies(dx, np.zeros_like(self.w), self.radius, self.inv_m, self.rot,
+                   np.concatenate([dwall, plane_d]), dwall, self.wall_invm, False)
+        return projection.project(cs.contacts(), B, cs.gap, float(st.projection_slop),
                                   int(st.projection_sweeps), np.zeros((max(cs.n, 1), 3)))
 
     # -- checkpoints ------------------------------------------------------------------------

@@ -167,13 +167,14 @@ force = static_force
 
 
 @kernel
-def project(lo, hi, C, B, gap0, wnn, slop, P):
+def project(lo, hi, C, B, gap0, slop, P):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
-    displacements (engine/projection.py). Returns the largest excess found."""
+    displacements (engine/projection.py), with the normal Delassus term C.W[k, 0, 0] (the
+    full block's, the wall's mass included). Returns the largest excess found."""
     worst = 0.0
     for k in range(lo, hi):
         ux, uy, uz = velocity(k, C, B)
-        excess = projection_excess(k, ux, uy, uz, C, gap0, wnn, slop, P)
+        excess = projection_excess(k, ux, uy, uz, C, gap0, C.W[k, 0, 0], slop, P)
         if excess > 0.0:
             worst = max(worst, excess)
             apply(k, k + 1, C, P, B)
