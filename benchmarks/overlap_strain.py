@@ -19,7 +19,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from wallfriction.analysis.overlaps import grain_gaps, overlap_strain
+from wallfriction.analysis.overlaps import grain_gaps, overlap_strain, stored_strain
 
 
 def load(path):
@@ -42,10 +42,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     pos, rad, lx, ly, floor, top = load(args.state)
     edges = np.arange(0.0, pos[:, 2].max() + rad.max() + args.width, args.width)
-    s = overlap_strain(pos, rad, lx, ly, edges)
     g = grain_gaps(pos, rad, lx)
-    over = g["gap"] < 0
-    delta = -g["gap"][over]
+    s = overlap_strain(g, lx, ly, edges)
+    delta = -g["gap"][g["gap"] < 0]
     profiles = [xr.open_dataset(p) for p in args.profiles] if args.profiles else None
     print("z  pairs  mean_overlap  stored_strain" + ("  phi_run  phi_ref  rel_diff" if profiles else ""))
     for k, z in enumerate(s["z"]):
@@ -55,10 +54,10 @@ def main(argv=None):
             line += f"  {a:.4f} {b:.4f} {a / b - 1:+.4f}" if b > 0 else ""
         print(line)
     k = int(np.argmax(s["strain"]))
-    print(json.dumps({"overlapping_pairs": int(over.sum()),
+    print(json.dumps({"overlapping_pairs": len(delta),
                       "mean_overlap": float(delta.mean()) if len(delta) else 0.0,
                       "max_overlap": s["max_overlap"],
-                      "bed_strain": float(np.sum(delta * g["branch"][over]) / (lx * ly * (top - floor))),
+                      "bed_strain": stored_strain(g, lx * ly * (top - floor)),
                       "peak_strain": float(s["strain"][k]), "peak_z": float(s["z"][k])}))
 
 

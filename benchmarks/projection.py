@@ -25,16 +25,13 @@ import sys
 import time
 
 import numba
-import numpy as np
 
 
 def bed_strain(sim, ly):
-    from wallfriction.analysis.overlaps import grain_gaps
+    from wallfriction.analysis.overlaps import grain_gaps, stored_strain
 
-    g = grain_gaps(sim.x, sim.radius, float(sim.box[0]))
-    over = g["gap"] < 0
     height = float(sim.x[:, 2].max() - sim.x[:, 2].min()) + 2.0 * float(sim.radius.mean())
-    return float(np.sum(-g["gap"][over] * g["branch"][over]) / (float(sim.box[0]) * ly * height))
+    return stored_strain(grain_gaps(sim.x, sim.radius, float(sim.box[0])), float(sim.box[0]) * ly * height)
 
 
 def run(args, slop, packing):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from wallfriction.analysis.overlaps import grain_gaps, overlap_strain
+from wallfriction.analysis.overlaps import grain_gaps, overlap_strain, stored_strain
 
 
 def brute_gaps(x, r, lx):
@@ -44,10 +44,13 @@ def test_the_stored_strain_of_one_overlap_sits_in_its_slice():
     lx, ly, delta = 20.0, 10.0, 0.01
     x = np.array([[5.0, 5.0, 3.0 - 0.5 + delta / 2], [5.0, 5.0, 3.0 + 0.5 - delta / 2], [12.0, 5.0, 9.0]])
     edges = np.arange(0.0, 12.01, 2.0)
-    s = overlap_strain(x, np.full(3, 0.5), lx, ly, edges)
+    gaps = grain_gaps(x, np.full(3, 0.5), lx)
+    s = overlap_strain(gaps, lx, ly, edges)
     # the midpoint is at z = 3, in the slice [2, 4); overlap delta along a branch of 1 - delta
     expected = np.zeros(6)
     expected[1] = delta * (1 - delta) / (lx * ly * 2.0)
     assert s["strain"] == pytest.approx(expected, rel=1e-12, abs=0)
     assert list(s["count"]) == [0, 1, 0, 0, 0, 0]
     assert s["max_overlap"] == pytest.approx(delta)
+    # over the whole 12 d column: the same sum, over six slices' volume
+    assert stored_strain(gaps, lx * ly * 12.0) == pytest.approx(expected[1] / 6, rel=1e-12)

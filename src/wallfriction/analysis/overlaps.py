@@ -9,7 +9,8 @@ once. The strain they store in a region of volume V is
 
 (delta_c the overlap, l_c the branch length between the centres): the change of volume,
 relative, that removing every overlap along its branch would make (Love-Weber averaging of
-the branch stretch). It is what phi is over-estimated by there, to first order.
+the branch stretch). It marks where the scheme went wrong; a bed relieved of its overlaps
+need not dilate by as much (benchmarks/projection.py: the grains may move into the pores).
 
 The cell is periodic along x only: y is bounded by the sidewalls, z by the floor and top wall.
 """
@@ -38,12 +39,18 @@ def grain_gaps(positions: np.ndarray, radii: np.ndarray, lx: float) -> dict:
             "z": 0.5 * (p[i, 2] + p[j, 2])}
 
 
-def overlap_strain(positions, radii, lx: float, ly: float, edges: np.ndarray) -> dict:
-    """Per slice of ``edges`` (along z, by the contact's midpoint): the number of overlapping
-    pairs, their mean overlap and the stored volumetric strain sum(delta l) / (lx ly dz)."""
-    g = grain_gaps(positions, radii, lx)
-    over = g["gap"] < 0
-    delta, branch, z = -g["gap"][over], g["branch"][over], g["z"][over]
+def stored_strain(gaps: dict, volume: float) -> float:
+    """sum(delta l) / volume over the overlapping pairs of ``gaps`` (from :func:`grain_gaps`)."""
+    over = gaps["gap"] < 0
+    return float(np.sum(-gaps["gap"][over] * gaps["branch"][over]) / volume)
+
+
+def overlap_strain(gaps: dict, lx: float, ly: float, edges: np.ndarray) -> dict:
+    """Per slice of ``edges`` (along z, by the contact's midpoint) of the pairs ``gaps`` (from
+    :func:`grain_gaps`): the number of overlapping pairs, their mean overlap and the stored
+    volumetric strain sum(delta l) / (lx ly dz)."""
+    over = gaps["gap"] < 0
+    delta, branch, z = -gaps["gap"][over], gaps["branch"][over], gaps["z"][over]
     which = np.digitize(z, edges) - 1
     ns = len(edges) - 1
     inside = (which >= 0) & (which < ns)
