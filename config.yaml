@@ -158,6 +158,12 @@ accuracy_paper:
     # the lever here is the step: dt 5e-3 (the old cap), 1e-2 (the defaults) and 2e-2
     - {V: 0.1, M: 0.2, mu_pw: 0.3, production_displacement: 50.0,
        settings: [tol1e-3_dps5e-3, tol1e-3_dt2e-2, tol1e-3_dps5e-3_dt1e-2, tol1e-3_dps5e-3_dt1e-2_active2]}
+    # the same case sheared in from rest with the position projection (slop 1e-4 d), so that
+    # its bed never stores overlaps: 0.51 % of the volume after the plain 300 d, phi 2.5 % above
+    # LAMMPS's. Does it stay at LAMMPS's density? One packing (docs/studies.md, "Slow shear in
+    # its steady state, against LAMMPS")
+    - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
+       shear_in: {projection_slop: 1.0e-4}, settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
   # each state is sheared in by the simulate section's steadiness test (50 d windows, the trend
   # test), as the paper runs were whose checkpoints gave the seed-1 states (docs/studies.md)
   shear_in: {}
@@ -184,3 +190,6 @@ accuracy_paper:
     # V~ = 1 state as accurate as the default, about 10 % cheaper, not yet run at V~ = 10:
     # docs/studies.md, "Skipping converged contacts" and "The active-set schedule")
     tol1e-3_dps5e-3_dt1e-2_active2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2, active_every: 2}
+    # the defaults with the position projection (opt-in: engine/projection.py)
+    tol1e-3_dps5e-3_dt1e-2_proj1e-4: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2,
+                                      projection_slop: 1.0e-4}

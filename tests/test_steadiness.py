@@ -1,5 +1,7 @@
 """The warm-up that runs until the steadiness test holds (steadiness.py, simulate.run_case)."""
 
+import json
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -318,6 +320,40 @@ def test_a_checkpoints_state_is_the_state_of_the_run_at_that_step(packing, tmp_p
         state_from_checkpoint(old, packing, tmp_path / "y.nc", log=quiet)
     state_from_checkpoint(old, packing, tmp_path / "y.nc", spec=given, log=quiet)
     np.testing.assert_array_equal(read_packing(tmp_path / "y.nc")["positions"], state["positions"])
+
+
+def test_a_checkpoint_of_a_version_without_a_new_option_resumes_at_its_default(packing, tmp_path):
+    """A checkpoint written by a version that lacked an option (here both projection ones,
+    added 2026-12-22) is this case's when the option is at its default, which keeps the old
+    behaviour: run_case resumes it to the state of an unbroken run. Set to anything else, the
+    same checkpoint is of other settings, and the run starts afresh."""
+    from wallfriction.settings import spec_digest
+    from wallfriction.simulate import build_case, run_case
+
+    spec = _spec(steady_velocity_tol=1e9, steady_top_tol=1e9)
+    quiet = lambda *_: None  # noqa: E731
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=quiet,
+                    stop_after_steps=60) is None
+    older = {k: v for k, v in spec.__dict__.items() if not k.startswith("projection_")}
+    with np.load(ckpt) as d:
+        arrays = {**{k: d[k] for k in d.files}, "spec": np.array(json.dumps(older)),
+                  "digest": np.array(spec_digest(older))}
+    for name, case in (("same", spec), ("set", _spec(steady_velocity_tol=1e9, steady_top_tol=1e9,
+                                                      projection_slop=1e-4))):
+        np.savez(tmp_path / f"{name}.npz", **arrays)
+        lines = []
+        run_case(case, packing, tmp_path / f"{name}.nc", checkpoint=tmp_path / f"{name}.npz",
+                 log=lines.append, stop_after_steps=10)
+        resumed = any("resumed from" in line for line in lines)
+        assert resumed == (name == "same"), lines
+        assert any("other settings" in line for line in lines) == (name == "set"), lines
+    with np.load(tmp_path / "same.npz") as d:
+        x = d["state_x"]
+    direct = build_case(spec, packing)
+    for _ in range(70):
+        direct.step(spec.dt)
+    np.testing.assert_array_equal(x, direct.x)
 
 
 @pytest.fixture(scope="module")

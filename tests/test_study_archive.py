@@ -92,6 +92,46 @@ def test_a_shipped_state_of_other_settings_is_not_used_and_the_workflow_says_why
     assert snake.returncode == 0 and "tol = 0.001 (config: 0.0003)" in snake.stderr
 
 
+def test_pieces_shipped_by_a_version_without_a_new_option_are_used_at_its_default(tmp_path):
+    """A state, profile or carried shear-in recorded by a version that lacked an option (here
+    the projection ones, added 2026-12-22; the archive's V~ = 0.1 pieces are such) ran it at
+    its default: used while the config leaves it there, not once the config sets it, and the
+    note says which option and value."""
+    runs = wf.accuracy_paper_runs(_config())
+    older = lambda spec: {k: v for k, v in spec.items() if not k.startswith("projection_")}  # noqa: E731
+    shear = CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__
+    assert "projection_slop" in shear  # the test drops something this version has
+    state = _state(tmp_path / "state.nc", older(shear))
+    default = "tol1e-3_dps5e-3_dt1e-2"
+    run = _profile(tmp_path / "run.nc", state,
+                   older(CaseSpec.from_job(runs[f"{GROUP}/{default}"]["spec"])[0].__dict__))
+    folder = tmp_path / "archive"
+    study_archive.ship(folder, GROUP, state=state, profiles={default: run}, log=lambda *_: None)
+    runs = wf.accuracy_paper_runs(_config(folder))
+    assert runs[f"{GROUP}/shear_in"]["shipped"] and runs[f"{GROUP}/{default}"]["shipped"]
+    config = _config(folder)
+    config["solver"]["projection_slop"] = 1.0e-4
+    entry = wf.accuracy_paper_runs(config)[f"{GROUP}/shear_in"]
+    assert not entry["shipped"]
+    assert "projection_slop = 0.0 (config: 0.0001)" in entry["archive_notes"][0]
+    # a carried shear-in of that version: its checkpoint's digest is of the spec it held
+    from wallfriction.settings import spec_digest
+
+    group = "V1_M0.2_mu0.3_seed2"
+    shear = older(CaseSpec.from_job(runs[f"{group}/shear_in"]["spec"])[0].__dict__)
+    ckpt = tmp_path / "ckpt.npz"
+    np.savez(ckpt, digest=np.array(spec_digest(shear)), spec=np.array(json.dumps(shear)),
+             state_scalars=np.array([0.2, 1.0, 1234.0, 1.0]), records_first_step=np.array(0))
+    packing = tmp_path / "packing.nc"
+    xr.Dataset({k: (("n", "xyz") if "positions" in k else ("n",), np.ones((2, 3) if "positions" in k else 2))
+                for k in ("radii", "positions", "bottom_radii", "bottom_positions", "top_radii",
+                          "top_positions")}).to_netcdf(packing)
+    study_archive.ship(folder, group, shear_in_checkpoint=ckpt, packing=packing, log=lambda *_: None)
+    runs = wf.accuracy_paper_runs(_config(folder))
+    assert runs[f"{group}/shear_in"]["carry_from"] == str(folder / "carried" / f"{group}.npz")
+    assert wf.accuracy_paper_runs(config)[f"{group}/shear_in"]["carry_from"] is None
+
+
 def test_a_shipped_state_that_was_changed_is_not_used(tmp_path):
     folder, _ = _shipped(tmp_path)
     with open(folder / "state" / f"{GROUP}.nc", "ab") as f:

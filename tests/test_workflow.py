@@ -581,6 +581,33 @@ def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
         wf.validate_config(config)
 
 
+def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_in():
+    """A second entry of one (V, M, mu_pw) with a variant: its own groups, shear-in settings and
+    seeds, while the plain entry's groups and shear-in are as before; the same variant twice is
+    refused before anything runs."""
+    from wallfriction import workflow as wf
+
+    config = wf.load_config(["config.yaml"])
+    acc = config["accuracy_paper"]
+    plain = next(c for c in acc["cases"] if c["V"] == 0.1 and "variant" not in c)
+    wf.validate_config(config)  # fills in the defaults, as the Snakefile does
+    before = wf.accuracy_paper_runs(config)
+    acc["cases"] = [plain, {**plain, "variant": "lid2", "seeds": [2], "shear_in": {"steady_top_tol": 0.2},
+                            "settings": plain["settings"][:1]}]
+    wf.validate_config(config)
+    runs = wf.accuracy_paper_runs(config)
+    assert set(runs) == {k for k in before if k.startswith("V0.1_M0.2_mu0.3_seed")} | {
+        "V0.1_M0.2_mu0.3_lid2_seed2/shear_in", "V0.1_M0.2_mu0.3_lid2_seed2/lammps",
+        f"V0.1_M0.2_mu0.3_lid2_seed2/{plain['settings'][0]}"}
+    variant = runs["V0.1_M0.2_mu0.3_lid2_seed2/shear_in"]
+    assert variant["spec"]["steady_top_tol"] == 0.2 and variant["start"] == wf.packing_path(10000, 2)
+    assert runs["V0.1_M0.2_mu0.3_seed1/shear_in"] == before["V0.1_M0.2_mu0.3_seed1/shear_in"]
+    assert runs["V0.1_M0.2_mu0.3_lid2_seed2/lammps"]["start"] == variant["state"]
+    acc["cases"][1].pop("variant")
+    with pytest.raises(ValueError, match="V0.1_M0.2_mu0.3 is listed twice"):
+        wf.validate_config(config)
+
+
 def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     from wallfriction import workflow as wf
 
@@ -588,20 +615,20 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     runs = wf.accuracy_paper_runs(config)
     acc = config["accuracy_paper"]
     groups = {r["group"] for r in runs.values()}
-    seeds = acc.get("seeds", [1])
-    assert len(groups) == len(acc["cases"]) * len(seeds)
+    # each case from its own seeds where it lists them, else the study's
+    seeds = {wf.paper_case_label(c): c.get("seeds", acc.get("seeds", [1])) for c in acc["cases"]}
+    assert len(groups) == sum(map(len, seeds.values()))
     # every setting from the first seed's state, only every_seed's from the others'
     every = acc.get("every_seed", list(acc["settings"]))
     # each case its own settings (all where it lists none), from the later seeds only every_seed's
-    listed = {wf.case_id(c["V"], c["M"], c["mu_pw"]): c.get("settings", list(acc["settings"]))
-              for c in acc["cases"]}
-    n_settings = sum(len(names) + (len(seeds) - 1) * len(set(names) & set(every))
-                     for names in listed.values())
+    listed = {wf.paper_case_label(c): c.get("settings", list(acc["settings"])) for c in acc["cases"]}
+    n_settings = sum(len(names) + (len(seeds[label]) - 1) * len(set(names) & set(every))
+                     for label, names in listed.items())
     assert len(runs) == 2 * len(groups) + n_settings
     for key, r in runs.items():
         if r["kind"] == "run":
             assert r["setting"] in listed[r["case"]], key
-            if r["seed"] != seeds[0]:
+            if r["seed"] != seeds[r["case"]][0]:
                 assert r["setting"] in every, key
     for key, r in runs.items():
         # the group's shear-in end state: shipped in the archive, or the shear-in's output here

@@ -84,11 +84,12 @@ SOLVER_OPTIONS: dict[str, Option] = {
                     "plain serial order)", {"minimum": 1}),
     "projection_slop": Option(float, 0.0, "position projection after each step: overlaps deeper "
                               "than this (d) are pushed back to it, positions only "
-                              "(engine/projection.py; 0: off, the plain Moreau-Jean scheme). Not "
-                              "in the config until judged at paper scale", {"minimum": 0.0},
-                              config=False),
+                              "(engine/projection.py; 0: off, the plain Moreau-Jean scheme). "
+                              "Opt-in: at V~ = 0.1 it empties the overlap store but needs the "
+                              "sweep cap every step from a sheared state (docs/studies.md, "
+                              "'Slow shear in its steady state, against LAMMPS')", {"minimum": 0.0}),
     "projection_sweeps": Option(int, 50, "cap on the Gauss-Seidel sweeps of the position projection",
-                                {"minimum": 1}, config=False),
+                                {"minimum": 1}),
     "warm_start": Option(bool, True, "start each solve from the previous step's impulses, matched "
                          "by pair", config=False),
     "alert": Option(float, 0.02, "contacts with a gap below this (d) enter the solver; raised "
@@ -193,8 +194,32 @@ def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_disp
 
 
 def spec_digest(fields: dict) -> str:
-    """What a checkpoint is keyed by: a case's fields, every one (a new option changes it)."""
+    """What a checkpoint is keyed by: a case's fields, every one (a new option changes it:
+    ``same_case`` tells whether a run of an older version, without it, is the same case)."""
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def case_defaults() -> dict:
+    """{field: default} for every CaseSpec field that has one."""
+    return {f.name: f.default for f in dataclasses.fields(CaseSpec)
+            if f.default is not dataclasses.MISSING}
+
+
+def same_case(ran: dict, wanted: dict) -> bool:
+    """Whether a recorded spec (a checkpoint's, a shipped state's or profile's) is the spec
+    ``wanted``. An option that one of them lacks counts at its default: an option is added with
+    the default that keeps the old behaviour, so a run of a version without it ran that."""
+    defaults = case_defaults()
+    return {**defaults, **ran} == {**defaults, **wanted}
+
+
+def is_recorded_case(held: str, stored: dict | None, wanted: dict) -> bool:
+    """Whether a checkpoint of digest ``held``, which holds the spec ``stored`` (None for one
+    written before 2026-12-17, which holds none), is one of the case spec ``wanted``. The
+    stored spec counts only where it is the one digested."""
+    if held == spec_digest(wanted):
+        return True
+    return stored is not None and spec_digest(stored) == held and same_case(stored, wanted)
 
 
 # keys of a simulate job's spec that are run_case's options, not part of the case (its digest)

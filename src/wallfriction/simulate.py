@@ -45,7 +45,7 @@ from wallfriction.io.provenance import provenance_attrs
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.reduce.profiles import production_record
 from wallfriction.scenes import shear_cell
-from wallfriction.settings import CaseSpec, spec_digest
+from wallfriction.settings import CaseSpec, is_recorded_case
 from wallfriction.steadiness import WINDOW_LOG_COLUMNS, SteadinessTest, trend_rule
 
 
@@ -298,7 +298,8 @@ def state_from_checkpoint(checkpoint, packing, out, spec: dict | None = None,
     # a run of an older version, with fewer options, has the digest of the spec it was given
     # (the workflow gives every option of its version); the options added since are at their
     # defaults, which keep the old behaviour
-    if held not in (case.digest(), spec_digest(given)):
+    if not (is_recorded_case(held, given, case.__dict__)
+            or is_recorded_case(held, json.loads(stored or "null"), case.__dict__)):
         raise ValueError(f"{ckpt} is a checkpoint of other settings than the spec given for "
                          f"{case.case}")
     sim = build_case(case, packing)
@@ -469,7 +470,21 @@ def _resume(ckpt: Path, spec: CaseSpec, sim: Simulation, log, digest: str | None
         sim.load_state_dict({k[6:]: v for k, v in d.items() if k.startswith("state_")})
         return rec
 
-    return read_checkpoint(ckpt, digest or spec.digest(), spec.case, log, load)
+    return read_checkpoint(ckpt, digest or checkpoint_digest(ckpt, spec), spec.case, log, load)
+
+
+def checkpoint_digest(ckpt: Path, spec: CaseSpec) -> str:
+    """The digest under which ``ckpt`` is this case's: its own where it was written for
+    ``spec``, by this version or by an older one whose spec lacked options added since (at
+    their defaults: settings.same_case); else ``spec``'s, which read_checkpoint then finds to
+    be of other settings. An unreadable file is left for read_checkpoint to set aside."""
+    try:
+        with np.load(ckpt) as d:
+            held = str(d["digest"])
+            stored = json.loads(str(d["spec"])) if "spec" in d.files else None
+    except Exception:  # read_checkpoint reports it
+        return spec.digest()
+    return held if is_recorded_case(held, stored, spec.__dict__) else spec.digest()
 
 
 def potential_energy(sim: Simulation) -> float:
@@ -496,7 +511,7 @@ def carried_checkpoint(checkpoint, out, packing) -> dict:
     state as without the break; its raw file's per-step variables begin at the carried step
     (attribute ``step_records_from``), so its balances and drift cover the steps after it.
     ``packing``: the one the run started from, which must travel with it (run_case refuses
-    another: packing_hash). Returns {digest, steps_done, bytes}."""
+    another: packing_hash). Returns {digest, spec (None where it holds none), steps_done, bytes}."""
     with np.load(checkpoint) as f:
         d = {k: f[k] for k in f.files}
     if "error" in d:
@@ -509,7 +524,8 @@ def carried_checkpoint(checkpoint, out, packing) -> dict:
     with atomic_path(Path(out)) as tmp:
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **d)
-    return {"digest": str(d["digest"]), "steps_done": steps, "bytes": Path(out).stat().st_size}
+    return {"digest": str(d["digest"]), "spec": json.loads(str(d["spec"])) if "spec" in d else None,
+            "steps_done": steps, "bytes": Path(out).stat().st_size}
 
 
 def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, cost: tuple,

@@ -88,6 +88,7 @@ def config_schema() -> dict:
     acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in ACCURACY_FACTORS}
     paper = schema["properties"]["accuracy_paper"]["properties"]
     paper["shear_in"]["properties"] = dict(overrides)
+    paper["cases"]["items"]["properties"]["shear_in"]["properties"] = dict(overrides)
     paper["settings"]["additionalProperties"]["properties"] = dict(overrides)
     return schema
 
@@ -123,6 +124,12 @@ def _has_defaults(node: dict) -> bool:
 MAX_DISPLACEMENT_PER_STEP = 0.1
 
 
+def paper_case_label(case: dict) -> str:
+    """A study case's name: its case id, with its ``variant`` (its own shear-in) after it."""
+    cid = case_id(case["V"], case["M"], case["mu_pw"])
+    return f"{cid}_{case['variant']}" if "variant" in case else cid
+
+
 def paper_case_settings(acc: dict, case: dict) -> list[str]:
     """The names of accuracy_paper.settings that a study case runs: its own ``settings`` list,
     else every one, in the order of accuracy_paper.settings."""
@@ -143,6 +150,11 @@ def check_paper_settings(config: dict) -> None:
         if unknown:
             raise ValueError(f"config: accuracy_paper.{key}: {', '.join(unknown)} is not one of "
                              "accuracy_paper.settings")
+    labels = [paper_case_label(c) for c in acc["cases"]]
+    twice = sorted({lab for lab in labels if labels.count(lab) > 1})
+    if twice:
+        raise ValueError(f"config: accuracy_paper.cases: {', '.join(twice)} is listed twice; give "
+                         "each entry of one (V, M, mu_pw) its own variant")
     base = {**config["simulate"], **config["solver"]}
     for k, c in enumerate(acc["cases"]):
         seen = {}
@@ -393,8 +405,9 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
     """The paper-scale study's jobs (studies/accuracy_paper.py), by readable id:
 
     - '<case>_seed<s>/shear_in': the case sheared from the packing into its steady state, once,
-      with config.yaml's settings and the steadiness test (its end state is every other run's
-      start: a plug case is sheared into the plug once);
+      with config.yaml's settings and the steadiness test, and the study's and the case's
+      ``shear_in`` over them (its end state is every other run's start: a plug case is sheared
+      into the plug once). A case with a ``variant`` is '<case>_<variant>' throughout;
     - '<case>_seed<s>/lammps': the LAMMPS reference from that state;
     - '<case>_seed<s>/<setting>': the project with each named setting of the case (its
       ``settings`` list, else all) from that state, over the study's window or the case's own;
@@ -432,11 +445,12 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
         # the study's window, or the case's own (the same for the reference and every setting)
         window = {k: c.get(k, acc[k]) for k in ("warmup_displacement", "production_displacement",
                                                 "sample_displacement")}
-        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        cid = paper_case_label(c)
         triple = {"V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"])}
-        for seed_index, seed in enumerate(acc.get("seeds", [1])):
+        for seed_index, seed in enumerate(c.get("seeds", acc.get("seeds", [1]))):
             group = f"{cid}_seed{int(seed)}"
-            shear = {**base, **acc.get("shear_in", {}), **triple, "case": f"{group}/shear_in"}
+            shear = {**base, **acc.get("shear_in", {}), **c.get("shear_in", {}), **triple,
+                     "case": f"{group}/shear_in"}
             shear["production_displacement"] = shear["sample_displacement"] = max(
                 shear.get("sample_displacement", 1.0), 1.0)
             runs = {"lammps": ("reference", {**triple, "mu": config["grain_friction"],
@@ -454,8 +468,7 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             if folder is not None:  # the spec each run's profile records
                 recorded = {name: (CaseSpec.from_job(spec)[0].__dict__ if kind == "run" else spec)
                             for name, (kind, spec) in runs.items()}
-                use = study_archive.usable(folder, manifest, group, shear_case.__dict__,
-                                           shear_case.digest(), recorded)
+                use = study_archive.usable(folder, manifest, group, shear_case.__dict__, recorded)
             state = use["state"] or f"results/accuracy_paper/state/{group}.nc"
             tag = {"group": group, "case": cid, "seed": seed, "state": state}
             out[f"{group}/shear_in"] = {

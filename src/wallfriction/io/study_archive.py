@@ -27,6 +27,8 @@ import json
 import shutil
 from pathlib import Path
 
+from wallfriction.settings import case_defaults, is_recorded_case, same_case
+
 MANIFEST = "manifest.json"
 
 
@@ -119,7 +121,8 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         _copy(Path(packing), start)
         info = carried_checkpoint(shear_in_checkpoint, dest, read_packing(start))
         manifest["carried"][group] = {
-            "file": str(dest.relative_to(folder)), "digest": info["digest"], "steps_done": info["steps_done"],
+            "file": str(dest.relative_to(folder)), "digest": info["digest"], "spec": info["spec"],
+            "steps_done": info["steps_done"],
             "packing": str(start.relative_to(folder)), "packing_md5": file_md5(start), **provenance(None)}
         log(f"ship-study: {group}'s shear-in at step {info['steps_done']} -> {dest} "
             f"({info['bytes'] / 1e6:.1f} MB)")
@@ -182,23 +185,24 @@ def nothing_used() -> dict:
     return {"state": None, "carry_from": None, "carry_packing": None, "profiles": {}, "notes": []}
 
 
-def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: str,
-           runs: dict) -> dict:
+def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> dict:
     """What of ``group``'s shipped pieces a config can use: {'state': path or None,
     'carry_from': path or None, 'profiles': {run name: path}, 'notes': [why a shipped piece
-    is not used]}. ``shear_in``: the configured shear-in's case spec (a dict, its digest
-    ``shear_in_digest``); ``runs``: {name: the configured spec of the run, as its profile
-    records it}. A state is used when its spec is the configured shear-in's and its file the
-    one listed (md5); a carried shear-in, where no state is, when its digest is the shear-in's;
-    a profile when its spec is the configured run's and it started from the state used. A
-    carried shear-in goes on from its own packing ('carry_packing')."""
+    is not used]}. ``shear_in``: the configured shear-in's case spec (a dict); ``runs``:
+    {name: the configured spec of the run, as its profile records it}. A state is used when
+    its spec is the configured shear-in's and its file the one listed (md5); a carried
+    shear-in, where no state is, when it is a checkpoint of the shear-in
+    (settings.is_recorded_case); a profile when its spec is the configured run's and it
+    started from the state used. A spec recorded by a version without an option added since
+    counts with that option at its default (settings.same_case). A carried shear-in goes on
+    from its own packing ('carry_packing')."""
     folder = Path(folder)
     out = nothing_used()
     note = out["notes"].append
     held = manifest["states"].get(group)
     if held is not None:
         path = folder / held["file"]
-        if held["spec"] != shear_in:
+        if not same_case(held["spec"], shear_in):
             note(f"the shipped state of {group} was sheared in with other settings "
                  f"({spec_differences(held['spec'], shear_in)}): it is sheared in anew")
         elif not path.is_file() or file_md5(path) != held["md5"]:  # about 1 MB: milliseconds
@@ -208,7 +212,7 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: 
     carried = manifest["carried"].get(group)
     if out["state"] is None and carried is not None:
         start = folder / carried["packing"]
-        if carried["digest"] != shear_in_digest:
+        if not is_recorded_case(carried["digest"], carried.get("spec"), shear_in):
             note(f"the carried shear-in of {group} ran other settings than this config's shear-in: "
                  "it starts from its packing")
         elif not start.is_file() or file_md5(start) != carried["packing_md5"]:
@@ -222,7 +226,7 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: 
             continue
         if out["state"] is None or prof["start_md5"] != held["md5"]:
             note(f"the shipped profiles of {group}/{name} did not start from a state used here: it runs anew")
-        elif prof["spec"] != spec:
+        elif not same_case(prof["spec"], spec):
             note(f"the shipped profiles of {group}/{name} are of other settings "
                  f"({spec_differences(prof['spec'], spec)}): it runs anew")
         else:
@@ -232,5 +236,6 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, shear_in_digest: 
 
 def spec_differences(shipped: dict, wanted: dict) -> str:
     """'k = shipped value (config: configured value), ...' for the keys where two specs differ."""
+    shipped, wanted = {**case_defaults(), **shipped}, {**case_defaults(), **wanted}
     keys = sorted(k for k in set(shipped) | set(wanted) if shipped.get(k) != wanted.get(k))
     return ", ".join(f"{k} = {shipped.get(k)} (config: {wanted.get(k)})" for k in keys)

@@ -217,7 +217,18 @@ properties:
                        sample_displacement: {type: number, exclusiveMinimum: 0},
                        settings: {type: array, minItems: 1, uniqueItems: true, items: {type: string},
                                   description: "the names of accuracy_paper.settings this case runs
-                                    (absent: all); no two may give the same run (the same dt)"}}
+                                    (absent: all); no two may give the same run (the same dt)"},
+                       seeds: {type: array, minItems: 1, uniqueItems: true,
+                               items: {type: integer, minimum: 0},
+                               description: "the packings this case runs from (absent: the study's seeds)"},
+                       variant: {type: string, pattern: "^[A-Za-z0-9.-]+$",
+                                 description: "names a second entry of the same (V, M, mu_pw) with
+                                   its own shear-in: its groups are <case>_<variant>_seed<n>, with
+                                   their own state and reference"},
+                       shear_in: {type: object, additionalProperties: false,
+                                  description: "simulate and solver keys of this case's shear-in,
+                                    over accuracy_paper.shear_in",
+                                  properties: {}}}  # filled in from wallfriction/settings.py
       shear_in:
         type: object
         additionalProperties: false
