@@ -315,3 +315,39 @@ def test_bottom_slip_of_a_prescribed_velocity(packing):
     rec.add_sample(sim)
     ds = _dataset(sim, rec, V=V)
     assert float(ds["bottom_slip"][0]) == pytest.approx(s, rel=1e-12)
+
+
+def test_the_sidewall_observables_count_only_grains_in_contact(packing, monkeypatch):
+    """A sheared bed's contact list also holds sidewall contacts that are open (gap > 0 at the
+    step's start, within the alert distance) and carry no force: their grains do not touch the
+    wall. The sampling leaves exactly those out. Through the real sampling and reduction, from
+    the same samples: mu_w is unchanged (they add nothing to its sums), and each slice has as
+    many fewer sidewall contacts per sample as open ones were left out of it."""
+    sim = Simulation(shear_cell.scene_from_packing(packing, 0.5, 0.3, V=1.0, M=0.2))
+
+    def every_plane_contact(s):  # the sampling before 2026-12-22
+        c = observe.contact_forces(s)
+        sel = slice(c["n_gg"], c["n_planes_end"])
+        return {"grain": c["i"][sel], "plane": c["j"][sel] - s.n_walls, "point": c["point"][sel],
+                "force": -c["force"][sel], "gap": c["gap"][sel]}
+
+    new_rec, old_rec, open_z = Records(), Records(), []
+    for _ in range(4):
+        for _ in range(25):
+            sim.step(5e-3)
+        new_rec.add_sample(sim)
+        with monkeypatch.context() as m:
+            m.setattr(observe, "plane_contacts", every_plane_contact)
+            old_rec.add_sample(sim)
+        every = every_plane_contact(sim)
+        is_open = (every["gap"] > 0.0) & np.all(every["force"] == 0.0, axis=1)
+        open_z.append(every["point"][is_open, 2])
+        assert len(new_rec.side["grain"][-1]) == (~is_open).sum()
+    open_z = np.concatenate(open_z)
+    assert len(open_z) > 0  # the list holds open sidewall contacts: the test has something to leave out
+    new = reduce_case(_dataset(sim, new_rec, V=1.0), width=1.0, n_blocks=1)
+    was = reduce_case(_dataset(sim, old_rec, V=1.0), width=1.0, n_blocks=1)
+    np.testing.assert_allclose(new["mu_w"].values, was["mu_w"].values, rtol=1e-12)
+    left_out = np.array([((open_z >= lo) & (open_z < hi)).sum() for lo, hi in new["z_bounds"].values]) / 4
+    np.testing.assert_allclose(new["n_side_contacts"].values,
+                               was["n_side_contacts"].values - left_out, atol=1e-12)

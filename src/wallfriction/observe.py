@@ -61,9 +61,14 @@ def contact_moments(sim) -> np.ndarray:
 
 def plane_contacts(sim) -> dict:
     """Contacts with the planes: ``grain``, ``plane`` (index in the scene's planes), ``point``
-    (contact point) and ``force`` (of the grain *on the plane*, global frame)."""
+    (contact point) and ``force`` (of the grain *on the plane*, global frame). Only those in
+    contact: touching at the step's start (gap <= 0) or carrying a force (closed during it).
+    The solver's list also holds open contacts within the alert distance, at zero force; their
+    grains do not touch the plane (before 2026-12-22 the sampling kept them: about a third of
+    the sidewall contacts in a sheared bed), and the reference counts only overlaps."""
     c = contact_forces(sim)
-    sel = slice(c["n_gg"], c["n_planes_end"])
+    sel = np.arange(c["n_gg"], c["n_planes_end"])
+    sel = sel[(c["gap"][sel] <= 0.0) | np.any(c["force"][sel] != 0.0, axis=1)]
     return {"grain": c["i"][sel], "plane": c["j"][sel] - sim.n_walls, "point": c["point"][sel],
             "force": -c["force"][sel]}
 
