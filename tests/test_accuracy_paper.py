@@ -170,8 +170,10 @@ def test_the_table_gives_the_run_to_run_floor_between_seeds(tmp_path):
 
     config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
     acc = config["accuracy_paper"]
+    # archive None: every run's profile is this test's own, none the shipped ones (seed 2's
+    # state and reference are shipped since 2026-12-22)
     acc.update(cases=[{"V": 1, "M": 0.2, "mu_pw": 0.3}], seeds=[1, 2], every_seed=["default"],
-               settings={"default": {"tol": 1.0e-3}, "loose": {"tol": 3.0e-3}})
+               settings={"default": {"tol": 1.0e-3}, "loose": {"tol": 3.0e-3}}, archive=None)
     shifts = {("seed1", "lammps"): 0.0, ("seed1", "default"): 0.01, ("seed1", "loose"): 0.04,
               ("seed2", "lammps"): 0.02, ("seed2", "default"): 0.025}
     for (seed, name), shift in shifts.items():
