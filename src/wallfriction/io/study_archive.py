@@ -236,6 +236,7 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
 
 def spec_differences(shipped: dict, wanted: dict) -> str:
     """'k = shipped value (config: configured value), ...' for the keys where two specs differ."""
-    shipped, wanted = {**case_defaults(), **shipped}, {**case_defaults(), **wanted}
+    defaults = case_defaults()  # an option one of them lacks ran at its default (same_case)
+    shipped, wanted = {**defaults, **shipped}, {**defaults, **wanted}
     keys = sorted(k for k in set(shipped) | set(wanted) if shipped.get(k) != wanted.get(k))
     return ", ".join(f"{k} = {shipped.get(k)} (config: {wanted.get(k)})" for k in keys)
