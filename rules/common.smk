@@ -41,6 +41,32 @@ PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] 
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set
 # NUMBA_NUM_THREADS).
 
+# Run locally with both --cores and --jobs (`snakemake -j2` beside profiles/default's
+# `cores: 2`), Snakemake 9 takes --jobs for cluster nodes and stops counting cores
+# (scheduling/job_scheduler.py: "Do not restrict cores locally if nodes are used"): a
+# 2-thread job then starts beside another one, and LAMMPS's OpenMP threads, which spin at
+# their barriers, crawl. A rule of several threads takes them from held_threads, which then
+# gives each job at most cores / jobs threads, so the jobs never ask for more than the cores.
+_THREADS_CLAMPED = []
+
+
+def held_threads(n):
+    def threads(wildcards):
+        if n <= 1 or not workflow.local_exec or workflow.nodes is None:
+            return n
+        held = max(1, min(n, workflow.cores // workflow.nodes))
+        if held < n and not _THREADS_CLAMPED:
+            _THREADS_CLAMPED.append(True)
+            print(
+                f"note: --jobs {workflow.nodes} with --cores {workflow.cores}: Snakemake then "
+                f"limits only the number of jobs, so a {n}-thread rule runs on {held} here; "
+                f"give -c {workflow.cores} alone (or --jobs 1) for {n} threads a job",
+                file=sys.stderr,
+            )
+        return held
+
+    return threads
+
 
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),

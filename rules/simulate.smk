@@ -55,7 +55,7 @@ rule simulate:
     conda:
         "../envs/wallfriction.yaml"
     # the slab-parallel sweep: 1.8x on two threads at N = 10000 (docs/studies.md, "Solver convergence")
-    threads: config["threads_per_simulation"]
+    threads: held_threads(config["threads_per_simulation"])
     resources:
         # the cost model's estimate x 2 (`python -m wallfriction estimate`); a job killed at its
         # limit resumes from its checkpoint when retried

@@ -120,7 +120,7 @@ rule accuracy_paper_shear_in:
         "results/logs/accuracy_paper/{group}_shear_in.log",
     conda:
         "../envs/wallfriction.yaml"
-    threads: 2
+    threads: held_threads(2)
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/shear_in"),
         mem_mb=4000,
@@ -145,7 +145,7 @@ rule accuracy_paper_reference:
     conda:
         "../envs/reference.yaml"
     # OpenMP threads (LAMMPS's OPENMP package): they busy-wait, so they get cores of their own
-    threads: config.get("accuracy_paper", {}).get("reference_threads", 1)
+    threads: held_threads(config.get("accuracy_paper", {}).get("reference_threads", 1))
     resources:
         runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/lammps"),
         mem_mb=4000,

@@ -654,3 +654,17 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     # a run whose profile is shipped in the archive is not scheduled
     to_run = sum(r["kind"] == "run" and not r["shipped"] for r in runs.values())
     assert f"accuracy_paper_simulate        {to_run}" in snake.stdout
+
+
+@pytest.mark.parametrize("options,threads", [(["-c", "2"], 2), (["--cores", "2", "--jobs", "2"], 1),
+                                             (["--cores", "4", "--jobs", "2"], 2)])
+def test_multi_thread_jobs_never_ask_for_more_than_the_cores(options, threads):
+    # With --cores and --jobs both given, Snakemake 9 runs locally without counting cores
+    # (rules/common.smk, held_threads): the study's 2-thread shear-ins and LAMMPS references
+    # then get cores // jobs threads each, so two of them cannot share two cores.
+    res = _snakemake("-n", "--forceall", *options, "accuracy_paper")
+    assert res.returncode == 0, res.stderr
+    shown = [line.split()[1] for line in res.stdout.splitlines() if line.strip().startswith("threads:")]
+    # the dry run prints a job's threads only when there are more than one
+    assert (shown and set(shown) == {str(threads)}) if threads > 1 else not shown
+    assert ("limits only the number of jobs" in res.stderr) == (threads == 1)
