@@ -2,8 +2,11 @@
 # times mu_pw in {0.05, 0.1, 0.2, 0.3}. Keys are documented in
 # src/wallfriction/schemas/config.schema.yaml. The numerical defaults (displacement per step,
 # dt_max, tol) come from the paper-scale study against LAMMPS (docs/studies.md, "Accuracy at
-# paper scale"): at N = 10000 they gave the same v_x profiles as the reference within 2 % of V
-# for a twentieth of the old settings' CPU time.
+# paper scale"): at N = 10000 they gave the same v_x profiles as the reference within 2 % of V,
+# and the same regime labels, for a twentieth of the old settings' CPU time. mu_w misses the
+# 0.03 target where grains creep or stick (0.09-0.13), a difference of the contact models.
+# phi misses by 2.5 % at V~ = 0.1, from overlaps stored in the creeping bed; the projection
+# variant of accuracy_paper tests the remedy ("Where the targets stand").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -134,7 +137,7 @@ stability:
     mu: [0, 1]
     overlap: [0.02, 0.1]
   cross_M: [2, 20]
-# Accuracy at paper scale, against LAMMPS soft-sphere DEM (`snakemake -j2 accuracy_paper`, needs
+# Accuracy at paper scale, against LAMMPS soft-sphere DEM (`snakemake -c 2 accuracy_paper`, needs
 # the lammps extra; docs/studies.md, "Accuracy at paper scale"). Hours of CPU per run.
 accuracy_paper:
   n_grains: 10000
