@@ -6,7 +6,6 @@ dry runs stay fast.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from importlib import resources
@@ -17,6 +16,7 @@ from wallfriction.settings import (
     SIMULATE_KEYS,
     SOLVER_OPTIONS,
     CaseSpec,
+    case_defaults,
     run_steps,
 )
 
@@ -329,8 +329,7 @@ def archive_index(config: dict, basedir) -> dict:
                          + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
                          + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
     found, differences = {}, {}
-    defaults = {f.name: f.default for f in dataclasses.fields(CaseSpec)
-                if f.default is not dataclasses.MISSING}
+    defaults = case_defaults()
     for cid in cases(config):
         entry = manifest["cases"].get(cid)
         if entry is None:
