@@ -164,9 +164,12 @@ accuracy_paper:
     # the same case sheared in from rest with the position projection (slop 1e-4 d), so that
     # its bed never stores overlaps: 0.51 % of the volume after the plain 300 d, phi 2.5 % above
     # LAMMPS's. Does it stay at LAMMPS's density? One packing (docs/studies.md, "Slow shear in
-    # its steady state, against LAMMPS")
+    # its steady state, against LAMMPS"). projection_tol 1: at the default 0.1 the projection
+    # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
+    # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
-       shear_in: {projection_slop: 1.0e-4}, settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
+       shear_in: {projection_slop: 1.0e-4, projection_tol: 1.0},
+       settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
   # each state is sheared in by the simulate section's steadiness test (50 d windows, the trend
   # test), as the paper runs were whose checkpoints gave the seed-1 states (docs/studies.md)
   shear_in: {}
@@ -195,4 +198,4 @@ accuracy_paper:
     tol1e-3_dps5e-3_dt1e-2_active2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2, active_every: 2}
     # the defaults with the position projection (opt-in: engine/projection.py)
     tol1e-3_dps5e-3_dt1e-2_proj1e-4: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2,
-                                      projection_slop: 1.0e-4}
+                                      projection_slop: 1.0e-4, projection_tol: 1.0}

@@ -11,7 +11,7 @@ shear-in) is pushed apart in the first steps, as LAMMPS's soft contacts pushed i
 once (docs/studies.md, "Slow shear in its steady state, against LAMMPS").
 
     python benchmarks/projection.py --state STATE.nc --V 0.1 --dt 1e-2 [--slops 0 1e-4] [--steps 100]
-        [--projection-sweeps 50]
+        [--projection-sweeps 50] [--projection-tol 0.1]
 
 One thread, slabs 1 unless ``--slabs``. The last line printed is one JSON object.
 """
@@ -43,6 +43,7 @@ def run(args, slop, packing):
     sim.settings.adaptive_threads = False
     sim.settings.projection_slop = slop
     sim.settings.projection_sweeps = args.projection_sweeps
+    sim.settings.projection_tol = args.projection_tol
     ly = float(packing["box_ly"])
     top = sim.wall_names.index("top")
     strain0, z0 = bed_strain(sim, ly), float(sim.wall_disp[top, 2])
@@ -80,6 +81,7 @@ def main(argv=None):
     ap.add_argument("--slops", type=float, nargs="+", default=[0.0, 1e-4])
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--projection-sweeps", type=int, default=50, help="SolverSettings.projection_sweeps")
+    ap.add_argument("--projection-tol", type=float, default=0.1, help="SolverSettings.projection_tol")
     args = ap.parse_args(argv)
     from wallfriction.io.packing import read_packing
 
@@ -93,7 +95,8 @@ def main(argv=None):
             runs.setdefault(name, []).append(p)
             print(f"round {r + 1} {name}: {json.dumps(p)}", file=sys.stderr, flush=True)
     print(json.dumps({"V": args.V, "dt": args.dt, "tol": args.tol, "steps": args.steps,
-                      "projection_sweeps": args.projection_sweeps, "runs": runs,
+                      "projection_sweeps": args.projection_sweeps,
+                      "projection_tol": args.projection_tol, "runs": runs,
                       "cpu_s_per_d_median": {k: statistics.median(p["cpu_s_per_d"] for p in v)
                                              for k, v in runs.items()}}))
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings, kinds
-from wallfriction.engine.projection import PROJECTION_TOL
 
 SLOP = 1e-4
+PROJECTION_TOL = SolverSettings().projection_tol  # the default stopping share of the slop
 H = 1e-3
 
 
@@ -31,7 +31,7 @@ def _gaps(sim):
     return np.r_[d[np.triu_indices(len(r), 1)], x[:, 2] - r]
 
 
-def naive_projection(sim, slop, max_sweeps):
+def naive_projection(sim, slop, max_sweeps, tol=PROJECTION_TOL):
     """The same Gauss-Seidel pass, written out for grain-grain and grain-plane contacts: the
     displacements that push every gathered contact's linearised gap back to -slop."""
     cs = sim.cs
@@ -50,7 +50,7 @@ def naive_projection(sim, slop, max_sweeps):
                 dx[i] += excess / w * n * sim.inv_m[i]
                 if pair:
                     dx[j] -= excess / w * n * sim.inv_m[j]
-        if worst <= PROJECTION_TOL * slop:
+        if worst <= tol * slop:
             break
     return dx
 
@@ -62,6 +62,18 @@ def test_the_projection_is_the_plain_loop():
     assert rep.projection_sweeps > 1  # it had overlaps to push out, more than one sweep's worth
     # both apply the same operations in the same order: round-off only
     assert np.allclose(sim.x - x0, naive_projection(sim, SLOP, 50), rtol=0, atol=1e-15)
+
+
+def test_a_looser_stopping_share_stops_sooner_at_the_same_loop():
+    """projection_tol is the loop's stopping test: at 1.0 the projection stops once no contact
+    is deeper than twice the slop, after fewer sweeps, and is still the plain loop's output."""
+    sweeps = {}
+    for tol in (PROJECTION_TOL, 1.0):
+        sim = Simulation(_cluster(), SolverSettings(projection_slop=SLOP, projection_tol=tol, slabs=1))
+        x0 = sim.x.copy()
+        sweeps[tol] = sim.step(H).projection_sweeps
+        assert np.allclose(sim.x - x0, naive_projection(sim, SLOP, 50, tol), rtol=0, atol=1e-15)
+    assert 1 <= sweeps[1.0] < sweeps[PROJECTION_TOL]
 
 
 def test_it_pushes_the_overlaps_back_to_the_slop_and_leaves_the_velocities():

@@ -90,6 +90,10 @@ SOLVER_OPTIONS: dict[str, Option] = {
                               "'Slow shear in its steady state, against LAMMPS')", {"minimum": 0.0}),
     "projection_sweeps": Option(int, 50, "cap on the Gauss-Seidel sweeps of the position projection",
                                 {"minimum": 1}),
+    "projection_tol": Option(float, 0.1, "the projection's sweeps stop once none finds a contact "
+                             "deeper than the slop by more than this share of it (engine/"
+                             "projection.py); overlaps then stay within about (1 + this) slop",
+                             {"exclusiveMinimum": 0.0}),
     "warm_start": Option(bool, True, "start each solve from the previous step's impulses, matched "
                          "by pair", config=False),
     "alert": Option(float, 0.02, "contacts with a gap below this (d) enter the solver; raised "

@@ -16,16 +16,14 @@ the table's order (Gauss-Seidel) and, where that gap is below ``-slop``, applies
 through the kind's own ``apply``, with the displacements in place of the velocities: grains
 move by dp n / m, a free wall along its free axes by its inverse masses, a prescribed body not
 at all. A normal impulse has no moment about a sphere's centre, so nothing rotates. Sweeps
-stop when none found an excess beyond ``slop`` times ``PROJECTION_TOL``, or at the cap.
+stop when none found an excess beyond ``slop`` times ``tol`` (SolverSettings.projection_tol),
+or at the cap.
 """
 
 from numba import literal_unroll
 
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.kinds import PROJECT
-
-# a sweep that moved no contact by more than this share of the slop ends the projection
-PROJECTION_TOL = 0.1
 
 
 @kernel
@@ -40,16 +38,16 @@ def _sweep(C, B, gap0, slop, P):
 
 
 @kernel
-def project(C, B, gap0, slop, max_sweeps, P):
+def project(C, B, gap0, slop, tol, max_sweeps, P):
     """Project the displacements held in ``B`` (``B.v`` the grains', ``B.static_v`` the static
     bodies', ``B.wall_v`` the free walls', all written in place) until every contact's gap is
-    at least ``-slop`` within the tolerance. ``P``: scratch of zeros, one row per contact.
+    at least ``-slop`` within ``tol`` slop. ``P``: scratch of zeros, one row per contact.
     Returns (sweeps, the largest excess of the last sweep)."""
     worst = 0.0
     sweeps = 0
     while sweeps < max_sweeps:
         worst = _sweep(C, B, gap0, slop, P)
         sweeps += 1
-        if worst <= PROJECTION_TOL * slop:
+        if worst <= tol * slop:
             break
     return sweeps, worst
