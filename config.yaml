@@ -178,8 +178,8 @@ accuracy_paper:
   sample_displacement: 1.0
   reference: {kn: 2.0e+5, dt: 1.0e-4}
   # LAMMPS's OPENMP styles on 2 threads: 1.65x faster in wall time than 1 thread on idle cores, for
-  # 1.2x the CPU (N = 10000, 2026-12-19, benchmarks/lammps_cell.py --threads 1,2): the V~ = 0.1
-  # reference's 3.9 h become about 2.4 h, short enough for one part (a resume perturbs it)
+  # 1.2x the CPU (N = 10000, 2026-12-19, benchmarks/lammps_cell.py --threads 1,2). From the steady
+  # V~ = 0.1 state it gains 1.56x, and that reference took 3.3 h for 20 d + 50 d (docs/studies.md)
   reference_threads: 2
   # what earlier machines finished or began (shear-in states, run profiles, carried shear-ins;
   # `python -m wallfriction ship-study`), used where it matches these settings (docs/studies.md)
