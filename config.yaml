@@ -5,8 +5,10 @@
 # paper scale"): at N = 10000 they gave the same v_x profiles as the reference within 2 % of V,
 # and the same regime labels, for a twentieth of the old settings' CPU time. mu_w misses the
 # 0.03 target where grains creep or stick (0.09-0.13), a difference of the contact models.
-# phi misses by 2.5 % at V~ = 0.1, from overlaps stored in the creeping bed; the projection
-# variant of accuracy_paper tests the remedy ("Where the targets stand").
+# phi misses by 2.5 % at V~ = 0.1 (bed mean 0.76 %). The projection variant of accuracy_paper
+# stores 30 times fewer overlaps, yet its steady bed is only 0.16 % less dense than the plain
+# one: most of the excess is compaction under slow shear, not yet judged against LAMMPS run
+# from that state ("Where the targets stand").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -167,6 +169,7 @@ accuracy_paper:
     # its steady state, against LAMMPS"). projection_tol 1: at the default 0.1 the projection
     # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
     # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
+    # Its shear-in met the steadiness test at 350 d (state shipped in the archive; 2026-12-22)
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
        shear_in: {projection_slop: 1.0e-4, projection_tol: 1.0},
        settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
