@@ -10,7 +10,7 @@ V~ = 0.1 state at 300 d differs from its own next 70 d average by up to 0.9 % in
 (docs/notes/2026-12-22-session28.md). The last line is one JSON object:
 ``overlapping_pairs``, ``mean_overlap``, ``max_overlap``, ``bed_strain`` (sum of delta l
 over the bed's volume, floor to top wall), ``peak_strain`` with its slice ``peak_z``, and
-``phi_bed_state`` (the state's mean phi over the bed's slices, one slice in from each wall,
+``phi_bed_state`` (the state's mean phi over the bed's slices, BED_MARGIN in from each wall,
 as the accuracy study's phi_bed) with ``phi_bed_run`` and ``phi_bed_ref`` over the same
 slices when profiles are given.
 
@@ -27,6 +27,7 @@ import xarray as xr
 
 from wallfriction.analysis.overlaps import grain_gaps, overlap_strain, stored_strain
 from wallfriction.reduce.slabs import bin_sum, volume_fractions
+from wallfriction.studies.accuracy_paper import BED_MARGIN
 
 
 def snapshot_phi(pos, rad, lx, ly, edges):
@@ -60,9 +61,11 @@ def main(argv=None):
     s = overlap_strain(g, lx, ly, edges)
     delta = -g["gap"][g["gap"] < 0]
     phi = snapshot_phi(pos, rad, lx, ly, edges)
-    # the bed's slices: wholly between the floor's spheres and the top wall's, less one each side
+    # the bed's slices: wholly between the floor's spheres and the top wall's, less the accuracy
+    # study's margin at each wall (its phi_bed)
+    zc = s["z"]
     bed = (edges[:-1] >= floor) & (edges[1:] <= top)
-    bed[np.flatnonzero(bed)[[0, -1]]] = False
+    bed &= (zc >= zc[bed].min() + BED_MARGIN) & (zc <= zc[bed].max() - BED_MARGIN)
     profiles = [xr.open_dataset(p) for p in args.profiles] if args.profiles else None
     print("z  pairs  mean_overlap  stored_strain  phi_state"
           + ("  phi_run  phi_ref  run/ref-1  state/ref-1" if profiles else ""))
