@@ -138,6 +138,7 @@ rule accuracy_paper_shear_in:
 rule accuracy_paper_reference:
     input:
         state=lambda w: PAPER_RUNS[f"{w.group}/lammps"]["start"],  # shipped, or sheared in here
+        carried=lambda w: [c] if (c := PAPER_RUNS[f"{w.group}/lammps"]["carry_from"]) else [],
     output:
         protected("results/accuracy_paper/raw/{group}/lammps.nc"),
     log:
@@ -151,9 +152,12 @@ rule accuracy_paper_reference:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
+        # a reference begun on another machine goes on from its carried checkpoint (archive)
+        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/lammps"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} reference-dem --spec {params.spec:q} --packing {input.state}"
-        " -o {output} --checkpoint results/checkpoints/paper_{wildcards.group}_lammps.npz 2> {log}"
+        " -o {output} --checkpoint results/checkpoints/paper_{wildcards.group}_lammps.npz"
+        " {params.carry} 2> {log}"
 
 
 rule accuracy_paper_simulate:

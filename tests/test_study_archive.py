@@ -250,3 +250,62 @@ def test_a_shipped_state_keeps_how_its_shear_in_reached_it(tmp_path):
     xr.Dataset(attrs={"case": f"{GROUP}/lammps", "case_spec": json.dumps(spec)}).to_netcdf(other)
     with pytest.raises(ValueError, match="not the raw file of the run"):
         study_archive.ship(tmp_path / "d", GROUP, state=old_state, shear_in_raw=other, log=quiet)
+
+
+def test_a_carried_reference_goes_on_in_the_next_workflow_until_its_profiles_are_shipped(tmp_path):
+    """A LAMMPS reference not finished ships as a carried checkpoint, with its restart file
+    inside: the workflow's reference then goes on from it (--carry-from), only from the state
+    it started from, with the configured spec and the LAMMPS that wrote it; once its profiles
+    are shipped, the carried file goes. (That run_reference resumes from it: test_reference_dem.)"""
+    from wallfriction.io.packing import read_packing
+    from wallfriction.io.provenance import package_version
+    from wallfriction.studies.reference_dem import start_hash
+
+    runs = wf.accuracy_paper_runs(_config())
+    state = _state(tmp_path / "state.nc", CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__)
+    with xr.open_dataset(state) as ds:  # a state with grains, as the reference starts from
+        ds = ds.load()
+    ds["positions"] = (("grain", "xyz"), [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    ds.to_netcdf(state)
+    folder = tmp_path / "archive"
+    spec = runs[f"{GROUP}/lammps"]["spec"]
+
+    def checkpoint(name, spec, start):
+        (tmp_path / f"{name}.npz.7.lammps").write_bytes(b"LAMMPS restart bytes")
+        np.savez(tmp_path / f"{name}.npz", digest=np.array("d"), restart=np.array(f"{name}.npz.7.lammps"),
+                 done=7, total=70, spec=np.array(json.dumps(spec)), start=np.array(start),
+                 lammps_version=np.array(package_version("lammps")))
+        return tmp_path / f"{name}.npz"
+
+    good = checkpoint("ref", spec, start_hash(read_packing(state)))
+    with pytest.raises(ValueError, match="ship V1_M0.2_mu0.3_seed1's state first"):
+        study_archive.ship(folder, GROUP, reference_checkpoint=good, log=lambda *_: None)
+    manifest = study_archive.ship(folder, GROUP, state=state, reference_checkpoint=good, log=lambda *_: None)
+    entry = manifest["carried_references"][f"{GROUP}/lammps"]
+    assert (entry["samples_done"], entry["samples_total"]) == (7, 70)
+    with np.load(folder / entry["file"]) as d:  # the restart file travels inside it
+        assert d["restart_bytes"].tobytes() == b"LAMMPS restart bytes"
+    ref = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/lammps"]
+    assert ref["carry_from"] == str(folder / "carried" / f"{GROUP}_lammps.npz") and not ref["shipped"]
+    assert wf.accuracy_paper_runs(_config())[f"{GROUP}/lammps"]["carry_from"] is None
+    # a checkpoint from another state is refused, and leaves nothing behind
+    with pytest.raises(ValueError, match="not a checkpoint of V1_M0.2_mu0.3_seed1/lammps started from"):
+        study_archive.ship(folder, GROUP, reference_checkpoint=checkpoint("other", spec, "0" * 16),
+                           log=lambda *_: None)
+    assert study_archive.read_manifest(folder)["carried_references"][f"{GROUP}/lammps"] == entry
+    # another reference spec, or another LAMMPS: it runs anew, and the workflow says why
+    config = _config(folder)
+    config["accuracy_paper"]["reference"]["kn"] = 4.0e5
+    ref = wf.accuracy_paper_runs(config)
+    assert ref[f"{GROUP}/lammps"]["carry_from"] is None
+    assert "kn = 200000.0 (config: 400000.0)" in "\n".join(ref[f"{GROUP}/shear_in"]["archive_notes"])
+    manifest = study_archive.read_manifest(folder)
+    manifest["carried_references"][f"{GROUP}/lammps"]["lammps_version"] = "1999.1.1"
+    (folder / study_archive.MANIFEST).write_text(json.dumps(manifest))
+    runs = wf.accuracy_paper_runs(_config(folder))
+    assert runs[f"{GROUP}/lammps"]["carry_from"] is None
+    assert "written by LAMMPS 1999.1.1" in "\n".join(runs[f"{GROUP}/shear_in"]["archive_notes"])
+    # the reference finished: its profiles ship, and the carried checkpoint is gone
+    done = _profile(tmp_path / "done.nc", folder / "state" / f"{GROUP}.nc", spec, reference=True)
+    manifest = study_archive.ship(folder, GROUP, profiles={"lammps": done}, log=lambda *_: None)
+    assert not manifest["carried_references"] and not list((folder / "carried").iterdir())

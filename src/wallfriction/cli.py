@@ -348,7 +348,7 @@ def _reference_dem(args) -> int:
 
     spec = json.loads(args.spec)
     run_reference(read_packing(args.packing), args.output, **spec, log=_log, checkpoint=args.checkpoint,
-                  threads=args.threads or 1,
+                  threads=args.threads or 1, carry_from=args.carry_from,
                   provenance={"packing": str(args.packing), "reference_spec": args.spec})
     return 0
 
@@ -436,7 +436,7 @@ def _ship_study(args) -> int:
     profiles = dict(item.partition("=")[::2] for item in args.profile)
     ship(args.folder, args.group, state=args.state, profiles=profiles,
          shear_in_checkpoint=args.shear_in_checkpoint, packing=args.packing, commit=args.commit,
-         shear_in_raw=args.shear_in_raw, log=_log)
+         shear_in_raw=args.shear_in_raw, reference_checkpoint=args.reference_checkpoint, log=_log)
     return 0
 
 
@@ -590,6 +590,9 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="packing or final-state file to start from")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--checkpoint", help="saved every 10 min and on SIGINT/SIGTERM; a rerun resumes from it")
+    p.add_argument("--carry-from", help="a carried checkpoint of this reference (ship-study "
+                   "--reference-checkpoint), begun on another machine: the run goes on from it "
+                   "where --checkpoint does not exist yet")
     p.set_defaults(func=_reference_dem)
 
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
@@ -625,6 +628,10 @@ def main(argv=None) -> int:
                    "records so that another machine goes on from it")
     p.add_argument("--packing", help="with --shear-in-checkpoint: the packing the shear-in started "
                    "from (results/prepared/N*_seed*.nc), which travels with it")
+    p.add_argument("--reference-checkpoint", help="the checkpoint of the group's LAMMPS reference, "
+                   "not finished (results/checkpoints/paper_GROUP_lammps.npz, its restart file beside "
+                   "it), carried so that another machine goes on from it; the group's state must be "
+                   "shipped (the reference started from it)")
     p.add_argument("--commit", help="the code's commit, recorded for files whose provenance says "
                    "'unknown' (a run from an exported tree without .git)")
     p.add_argument("--shear-in-raw", help="with --state: the shear-in's raw file, whose warm-up and "

@@ -287,7 +287,7 @@ def as_json(d: dict) -> str:
 
 
 def carry_option(path) -> str:
-    """simulate's ``--carry-from PATH`` for a rule's shell, or nothing."""
+    """simulate's or reference-dem's ``--carry-from PATH`` for a rule's shell, or nothing."""
     import shlex
 
     return "" if path is None else f"--carry-from {shlex.quote(str(path))}"
@@ -420,9 +420,10 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
 
     With ``accuracy_paper.archive`` (io/study_archive.py), a state shipped there whose shear-in
     spec is the configured one replaces the shear-in (start and state name the shipped file), a
-    carried shear-in gives it a checkpoint to go on from (carry_from), and a shipped profile
-    replaces its run (profile names it; ``shipped`` is True). A shipped piece that does not
-    match is not used, and the group's shear-in entry says why (``archive_notes``).
+    carried shear-in gives it a checkpoint to go on from (carry_from), as a carried reference
+    gives the reference (its entry's carry_from, else None), and a shipped profile replaces its
+    run (profile names it; ``shipped`` is True). A shipped piece that does not match is not
+    used, and the group's shear-in entry says why (``archive_notes``).
     """
     from pathlib import Path
 
@@ -480,7 +481,8 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
                 shipped = use["profiles"].get(name)
                 out[key] = {"kind": kind, **tag, "spec": spec, "start": state, "shipped": bool(shipped),
                             "profile": shipped or f"results/accuracy_paper/profiles/{key}.nc",
-                            **({"setting": name} if kind == "run" else {})}
+                            **({"setting": name} if kind == "run" else
+                               {"carry_from": use["reference_carry_from"]})}
     return out
 
 

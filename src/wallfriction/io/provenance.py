@@ -30,13 +30,17 @@ def source_commit() -> str:
     return commit + ("-dirty" if dirty else "")
 
 
+def package_version(name: str) -> str:
+    """An installed distribution's version, or "not installed" (no import of the package)."""
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def versions() -> dict:
     out = {"python": sys.version.split()[0], "platform": platform.platform()}
-    for name in _PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
+    out.update((name, package_version(name)) for name in _PACKAGES)
     out["wallfriction_commit"] = source_commit()
     return out
 

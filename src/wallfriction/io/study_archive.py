@@ -15,6 +15,10 @@ study's finished pieces are kept in the repository, each checked before it is us
   (simulate.carried_checkpoint: its state and warm-up test, without the per-step records), from
   which the next machine's shear-in goes on where it stopped, when its settings digest is the
   configured shear-in's. Shipping the group's state removes it.
+- ``carried/<group>_lammps.npz``: a LAMMPS reference not finished (reference_dem.carried_reference:
+  its samples so far with LAMMPS's restart file inside), begun from the group's shipped state,
+  from which the next machine's reference goes on when its spec is the configured reference's
+  and the installed LAMMPS is the one that wrote it. Shipping the reference's profiles removes it.
 
 ``manifest.json`` lists them with those specs, so that the workflow checks them when it parses
 (JSON only: no netCDF import at parse time). Written by ``python -m wallfriction ship-study``.
@@ -27,6 +31,7 @@ import json
 import shutil
 from pathlib import Path
 
+from wallfriction.io.provenance import package_version
 from wallfriction.settings import case_defaults, is_recorded_case, same_case
 
 MANIFEST = "manifest.json"
@@ -44,9 +49,9 @@ def read_manifest(folder) -> dict:
     """The folder's manifest; an empty one where the folder has none yet."""
     path = Path(folder) / MANIFEST
     if not path.is_file():
-        return {"states": {}, "profiles": {}, "carried": {}}
+        return {"states": {}, "profiles": {}, "carried": {}, "carried_references": {}}
     with open(path) as f:
-        return {"carried": {}, **json.load(f)}
+        return {"carried": {}, "carried_references": {}, **json.load(f)}
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:
@@ -88,7 +93,8 @@ def shear_in_summary(attrs: dict) -> dict:
 
 
 def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
-         packing=None, commit: str | None = None, shear_in_raw=None, log=print) -> dict:
+         packing=None, commit: str | None = None, shear_in_raw=None, reference_checkpoint=None,
+         log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
     ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
@@ -97,7 +103,9 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
     commit, for files whose provenance does not know it (a run from an exported tree, without
     .git, records 'unknown'); the manifest marks it as stated. A state's entry keeps its
     shear-in's warm-up and cost (shear_in_summary), from the state's attributes, or from the
-    shear-in's raw file ``shear_in_raw`` for a state written before they were in it."""
+    shear-in's raw file ``shear_in_raw`` for a state written before they were in it. Or the
+    ``reference_checkpoint`` of the group's LAMMPS reference, not finished, which must have
+    started from the group's shipped state (shipped first or with it)."""
     import xarray as xr
 
     folder = Path(folder)
@@ -155,6 +163,8 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
         if carried is not None:  # the shear-in is done: nothing to go on from
             for key in ("file", "packing"):
                 (folder / carried[key]).unlink(missing_ok=True)
+    if reference_checkpoint is not None:
+        _ship_reference_checkpoint(folder, manifest, group, reference_checkpoint, provenance, log)
     for name, path in (profiles or {}).items():
         held = manifest["states"].get(group)
         if held is None:
@@ -175,27 +185,58 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
             "file": str(dest.relative_to(folder)), "spec": json.loads(spec), "start_md5": held["md5"],
             **provenance(attrs.get("run_version_wallfriction_commit"))}
         log(f"ship-study: {group}/{name}'s profiles -> {dest}")
+        carried = manifest["carried_references"].pop(f"{group}/{name}", None)
+        if carried is not None:  # the reference is done: nothing to go on from
+            (folder / carried["file"]).unlink(missing_ok=True)
     folder.mkdir(parents=True, exist_ok=True)
     _write_manifest(folder, manifest)
     return manifest
 
 
+def _ship_reference_checkpoint(folder: Path, manifest: dict, group: str, checkpoint, provenance, log):
+    from wallfriction.io.packing import read_packing
+    from wallfriction.studies.reference_dem import carried_reference, start_hash
+
+    held = manifest["states"].get(group)
+    if held is None:
+        raise ValueError(f"ship-study: {group}'s reference: ship {group}'s state first (the reference "
+                         "is carried only with the state it started from)")
+    if f"{group}/lammps" in manifest["profiles"]:
+        raise ValueError(f"ship-study: {group}/lammps's profiles are shipped: its reference is done")
+    dest = folder / "carried" / f"{group}_lammps.npz"
+    info = carried_reference(checkpoint, dest)
+    started = info["start"] == start_hash(read_packing(folder / held["file"]))
+    if not started or info["spec"].get("case") != f"{group}/lammps":
+        dest.unlink()
+        raise ValueError(f"ship-study: {checkpoint} is not a checkpoint of {group}/lammps started from "
+                         f"{held['file']} (its case: {info['spec'].get('case')!r})")
+    manifest["carried_references"][f"{group}/lammps"] = {
+        "file": str(dest.relative_to(folder)), "spec": info["spec"], "start_md5": held["md5"],
+        "samples_done": info["done"], "samples_total": info["total"],
+        "lammps_version": info["lammps_version"], **provenance(None)}
+    log(f"ship-study: {group}/lammps after {info['done']} of {info['total']} samples -> {dest} "
+        f"({info['bytes'] / 1e6:.1f} MB)")
+
+
 def nothing_used() -> dict:
     """usable's answer where no archive is configured."""
-    return {"state": None, "carry_from": None, "carry_packing": None, "profiles": {}, "notes": []}
+    return {"state": None, "carry_from": None, "carry_packing": None, "reference_carry_from": None,
+            "profiles": {}, "notes": []}
 
 
 def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> dict:
     """What of ``group``'s shipped pieces a config can use: {'state': path or None,
-    'carry_from': path or None, 'profiles': {run name: path}, 'notes': [why a shipped piece
-    is not used]}. ``shear_in``: the configured shear-in's case spec (a dict); ``runs``:
-    {name: the configured spec of the run, as its profile records it}. A state is used when
-    its spec is the configured shear-in's and its file the one listed (md5); a carried
-    shear-in, where no state is, when it is a checkpoint of the shear-in
+    'carry_from': path or None, 'reference_carry_from': path or None, 'profiles': {run name:
+    path}, 'notes': [why a shipped piece is not used]}. ``shear_in``: the configured shear-in's
+    case spec (a dict); ``runs``: {name: the configured spec of the run, as its profile records
+    it}. A state is used when its spec is the configured shear-in's and its file the one listed
+    (md5); a carried shear-in, where no state is, when it is a checkpoint of the shear-in
     (settings.is_recorded_case); a profile when its spec is the configured run's and it
     started from the state used. A spec recorded by a version without an option added since
     counts with that option at its default (settings.same_case). A carried shear-in goes on
-    from its own packing ('carry_packing')."""
+    from its own packing ('carry_packing'). A carried reference ('reference_carry_from'), where
+    its profiles are not shipped, when it started from the state used, its spec is the configured
+    reference's and the installed LAMMPS wrote it."""
     folder = Path(folder)
     out = nothing_used()
     note = out["notes"].append
@@ -231,6 +272,21 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
                  f"({spec_differences(prof['spec'], spec)}): it runs anew")
         else:
             out["profiles"][name] = str(folder / prof["file"])
+    carried = manifest["carried_references"].get(f"{group}/lammps")
+    if carried is not None and "lammps" in runs and "lammps" not in out["profiles"]:
+        path, here = folder / carried["file"], package_version("lammps")
+        if out["state"] is None or carried["start_md5"] != held["md5"]:
+            note(f"the carried reference of {group} did not start from a state used here: it runs anew")
+        elif not same_case(carried["spec"], runs["lammps"]):
+            note(f"the carried reference of {group} ran other settings "
+                 f"({spec_differences(carried['spec'], runs['lammps'])}): it runs anew")
+        elif carried["lammps_version"] != here:
+            note(f"the carried reference of {group} was written by LAMMPS {carried['lammps_version']}, "
+                 f"and this is {here}: it runs anew (LAMMPS reads a restart with the version that wrote it)")
+        elif not path.is_file():
+            note(f"{path} is missing: the reference of {group} runs anew")
+        else:
+            out["reference_carry_from"] = str(path)
     return out
 
 
