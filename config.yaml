@@ -7,8 +7,9 @@
 # 0.03 target where grains creep or stick (0.09-0.13), a difference of the contact models.
 # phi misses by 2.5 % at V~ = 0.1 (bed mean 0.76 %). The projection variant of accuracy_paper
 # stores 30 times fewer overlaps, yet its steady bed is only 0.16 % less dense than the plain
-# one: most of the excess is compaction under slow shear, not yet judged against LAMMPS run
-# from that state ("Where the targets stand").
+# one, and its 70 d production is 0.65 % above LAMMPS run from the plain state: most of the
+# excess is compaction under slow shear, not yet judged against LAMMPS run from the projection's
+# state (its warm-up is carried in the archive; "Where the targets stand").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -169,7 +170,8 @@ accuracy_paper:
     # its steady state, against LAMMPS"). projection_tol 1: at the default 0.1 the projection
     # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
     # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
-    # Its shear-in met the steadiness test at 350 d (state shipped in the archive; 2026-12-22)
+    # Its shear-in met the steadiness test at 350 d and its setting ran (state and profile
+    # shipped in the archive), and its LAMMPS reference is carried after its warm-up (2026-12-22)
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
        shear_in: {projection_slop: 1.0e-4, projection_tol: 1.0},
        settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
@@ -184,8 +186,9 @@ accuracy_paper:
   # 1.2x the CPU (N = 10000, 2026-12-19, benchmarks/lammps_cell.py --threads 1,2). From the steady
   # V~ = 0.1 state it gains 1.56x, and that reference took 3.3 h for 20 d + 50 d (docs/studies.md)
   reference_threads: 2
-  # what earlier machines finished or began (shear-in states, run profiles, carried shear-ins;
-  # `python -m wallfriction ship-study`), used where it matches these settings (docs/studies.md)
+  # what earlier machines finished or began (shear-in states, run profiles, carried shear-ins
+  # and references; `python -m wallfriction ship-study`), used where it matches these settings
+  # (docs/studies.md)
   archive: archive/accuracy_paper
   settings:
     old: {tol: 1.666e-4, displacement_per_step: 2.0e-3, dt_max: 2.0e-3, max_sweeps: 1000}
