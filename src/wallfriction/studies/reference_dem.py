@@ -380,9 +380,10 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
 def carried_reference(checkpoint, out) -> dict:
     """A reference's checkpoint made into one file that another machine goes on from
     (``run_reference(carry_from=...)``): the .npz (samples so far, warm-up, cost, parts) with
-    LAMMPS's restart file inside it, compressed. At N = 10000 the restart holds about 2 MB and
-    each production sample 0.4 MB (float32 positions, velocities and moments), so a reference
-    is best carried early in its production window. LAMMPS reads a restart file with the
+    LAMMPS's restart file inside it, compressed. At N = 10000 the restart holds 3.7 MB (2.1 MB
+    compressed, 2026-12-22) and each production sample 0.4 MB (float32 positions, velocities
+    and moments), so a reference is best carried at the end of its warm-up, which also keeps
+    its production window in one part. LAMMPS reads a restart file with the
     version that wrote it, which the file records (``lammps_version``). Returns {digest, spec,
     start, done, total, lammps_version, bytes}."""
     from pathlib import Path
