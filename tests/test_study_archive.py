@@ -293,6 +293,8 @@ def test_a_carried_reference_goes_on_in_the_next_workflow_until_its_profiles_are
         study_archive.ship(folder, GROUP, reference_checkpoint=checkpoint("other", spec, "0" * 16),
                            log=lambda *_: None)
     assert study_archive.read_manifest(folder)["carried_references"][f"{GROUP}/lammps"] == entry
+    assert sorted(p.name for p in (folder / "carried").iterdir()) == [f"{GROUP}_lammps.npz"]
+    assert wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/lammps"]["carry_from"] == ref["carry_from"]
     # another reference spec, or another LAMMPS: it runs anew, and the workflow says why
     config = _config(folder)
     config["accuracy_paper"]["reference"]["kn"] = 4.0e5

@@ -204,16 +204,19 @@ def _ship_reference_checkpoint(folder: Path, manifest: dict, group: str, checkpo
     if f"{group}/lammps" in manifest["profiles"]:
         raise ValueError(f"ship-study: {group}/lammps's profiles are shipped: its reference is done")
     dest = folder / "carried" / f"{group}_lammps.npz"
-    info = carried_reference(checkpoint, dest)
+    # checked before it replaces a carried file shipped earlier
+    trial = dest.with_name(f".{dest.name}.new")
+    info = carried_reference(checkpoint, trial)
     started = info["start"] == start_hash(read_packing(folder / held["file"]))
     if not started or info["spec"].get("case") != f"{group}/lammps":
-        dest.unlink()
+        trial.unlink()
         raise ValueError(f"ship-study: {checkpoint} is not a checkpoint of {group}/lammps started from "
                          f"{held['file']} (its case: {info['spec'].get('case')!r})")
     manifest["carried_references"][f"{group}/lammps"] = {
         "file": str(dest.relative_to(folder)), "spec": info["spec"], "start_md5": held["md5"],
         "samples_done": info["done"], "samples_total": info["total"],
         "lammps_version": info["lammps_version"], **provenance(None)}
+    trial.replace(dest)
     log(f"ship-study: {group}/lammps after {info['done']} of {info['total']} samples -> {dest} "
         f"({info['bytes'] / 1e6:.1f} MB)")
 
