@@ -171,10 +171,14 @@ accuracy_paper:
     # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
     # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
     # Its shear-in met the steadiness test at 350 d and its setting ran (state and profile
-    # shipped in the archive), and its LAMMPS reference is carried after its warm-up (2026-12-22)
+    # shipped in the archive), and its LAMMPS reference is carried after its warm-up (2026-12-22).
+    # The same setting at tol 3e-4: at 1e-3 the rigid bed goes on compacting under this shear
+    # (its top wall sank 0.13 d in 70 d) where LAMMPS's stays level; at 3e-4 it stayed level over
+    # the 9 d tried (docs/studies.md). About 140 s per d on two threads: 2.8 h, carried between
+    # machines (ship-study --run-checkpoint)
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
        shear_in: {projection_slop: 1.0e-4, projection_tol: 1.0},
-       settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4]}
+       settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4, tol3e-4_dps5e-3_dt1e-2_proj1e-4]}
   # each state is sheared in by the simulate section's steadiness test (50 d windows, the trend
   # test), as the paper runs were whose checkpoints gave the seed-1 states (docs/studies.md)
   shear_in: {}
@@ -204,4 +208,6 @@ accuracy_paper:
     tol1e-3_dps5e-3_dt1e-2_active2: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2, active_every: 2}
     # the defaults with the position projection (opt-in: engine/projection.py)
     tol1e-3_dps5e-3_dt1e-2_proj1e-4: {tol: 1.0e-3, displacement_per_step: 5.0e-3, dt_max: 1.0e-2,
+                                      projection_slop: 1.0e-4, projection_tol: 1.0}
+    tol3e-4_dps5e-3_dt1e-2_proj1e-4: {tol: 3.0e-4, displacement_per_step: 5.0e-3, dt_max: 1.0e-2,
                                       projection_slop: 1.0e-4, projection_tol: 1.0}

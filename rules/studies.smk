@@ -164,6 +164,7 @@ rule accuracy_paper_simulate:
     input:
         state=lambda w: PAPER_RUNS[f"{w.group}/{w.setting}"]["start"],
         compiled=ancient(rules.compile_kernels.output),
+        carried=lambda w: [c] if (c := PAPER_RUNS[f"{w.group}/{w.setting}"]["carry_from"]) else [],
     output:
         protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
     log:
@@ -176,10 +177,13 @@ rule accuracy_paper_simulate:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
+        # a run begun on another machine goes on from its carried checkpoint (archive)
+        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/{w.setting}"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} simulate"
         " --spec {params.spec:q} --packing {input.state} -o {output}"
-        " --checkpoint results/checkpoints/paper_{wildcards.group}_{wildcards.setting}.npz 2> {log}"
+        " --checkpoint results/checkpoints/paper_{wildcards.group}_{wildcards.setting}.npz"
+        " {params.carry} 2> {log}"
 
 
 rule accuracy_paper_reduce:

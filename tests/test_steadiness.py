@@ -211,11 +211,14 @@ def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
             assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
 
 
-def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing, tmp_path):
+@pytest.mark.parametrize("stop", [130, 250])
+def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing, tmp_path, stop):
     """A checkpoint carried to another machine (simulate.carried_checkpoint: no per-step records)
     resumes exactly: the same samples, warm-up test and end state as a run without the break,
     bit for bit; its per-step records are the uninterrupted run's from the carried step on,
-    which the file says (step_records_from), and its drift is the same."""
+    which the file says (step_records_from), and its drift is the same. Stopped in the warm-up
+    (a shear-in's) or in production (a setting's run, 200 warm-up steps then 100: its samples
+    so far travel with it)."""
     from wallfriction.io.packing import read_packing
     from wallfriction.simulate import carried_checkpoint, run_case
 
@@ -224,9 +227,9 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
     ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet, final_state=tmp_path / "ref_end.nc")
     ckpt = tmp_path / "case.npz"
     assert run_case(spec, packing, tmp_path / "part.nc", checkpoint=ckpt, log=quiet,
-                    stop_after_steps=130) is None
+                    stop_after_steps=stop) is None
     info = carried_checkpoint(ckpt, tmp_path / "carried.npz", packing)
-    assert info["steps_done"] == 130 and info["bytes"] < ckpt.stat().st_size
+    assert info["steps_done"] == stop and info["bytes"] < ckpt.stat().st_size
     ckpt.unlink()
     # from another packing (a preparation run again elsewhere): refused before any step
     other = {**packing, "top_positions": np.asarray(packing["top_positions"]) + [0.0, 0.0, 1e-3]}
@@ -237,11 +240,11 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
     out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=tmp_path / "new" / "case.npz",
                    log=quiet, carry_from=tmp_path / "carried.npz", final_state=tmp_path / "out_end.nc")
     with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
-        assert b.attrs["step_records_from"] == 130 and a.attrs["step_records_from"] == 0
+        assert b.attrs["step_records_from"] == stop and a.attrs["step_records_from"] == 0
         for name in a.variables:
             x, y = a[name].values, b[name].values
             if "step" in a[name].dims:
-                x = x[130:]
+                x = x[stop:]
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
         for key in ("warmup_steps", "drift_top_height", "drift_sidewall_velocity_profile", "run_parts"):
             assert a.attrs[key] == b.attrs[key] or key == "run_parts", key

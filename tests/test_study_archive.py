@@ -311,3 +311,69 @@ def test_a_carried_reference_goes_on_in_the_next_workflow_until_its_profiles_are
     done = _profile(tmp_path / "done.nc", folder / "state" / f"{GROUP}.nc", spec, reference=True)
     manifest = study_archive.ship(folder, GROUP, profiles={"lammps": done}, log=lambda *_: None)
     assert not manifest["carried_references"] and not list((folder / "carried").iterdir())
+
+
+def test_a_carried_setting_run_goes_on_in_the_next_workflow_until_its_profiles_are_shipped(tmp_path):
+    """A setting's run not finished ships as a carried checkpoint (simulate.carried_checkpoint,
+    with the group's shipped state as its packing): the workflow's run then goes on from it
+    (--carry-from), only from the state it started from and with the configured settings; once
+    its profiles are shipped, the carried file goes. (That run_case goes on from it to the same
+    samples: test_steadiness, test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state.)"""
+    from wallfriction.simulate import packing_hash
+
+    runs = wf.accuracy_paper_runs(_config())
+    setting = "tol1e-3_dps5e-3_dt1e-2"
+    state = _state(tmp_path / "state.nc", CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__)
+    with xr.open_dataset(state) as ds:  # a state with grains and walls, as a run starts from
+        ds = ds.load()
+    for k in ("positions", "bottom_positions", "top_positions"):
+        ds[k] = (("n", "xyz"), np.arange(6.0).reshape(2, 3))
+    for k in ("bottom_radii", "top_radii"):
+        ds[k] = ("n", [0.5, 0.5])
+    ds.to_netcdf(state)
+    folder = tmp_path / "archive"
+    case = CaseSpec.from_job(runs[f"{GROUP}/{setting}"]["spec"])[0]
+
+    def checkpoint(name, case):
+        np.savez(tmp_path / f"{name}.npz", digest=np.array(case.digest()),
+                 spec=np.array(json.dumps(case.__dict__)), state_scalars=np.array([0.2, 1.0, 4321.0, 1.0]),
+                 step_sweeps=np.ones(5000), records_first_step=np.array(0), sample_vx=np.ones((3, 4)))
+        return tmp_path / f"{name}.npz"
+
+    good = checkpoint("run", case)
+    with pytest.raises(ValueError, match="ship V1_M0.2_mu0.3_seed1's state first"):
+        study_archive.ship(folder, GROUP, run_checkpoints={setting: good}, log=lambda *_: None)
+    manifest = study_archive.ship(folder, GROUP, state=state, run_checkpoints={setting: good},
+                                  log=lambda *_: None)
+    entry = manifest["carried_runs"][f"{GROUP}/{setting}"]
+    assert entry["steps_done"] == 4321 and entry["digest"] == case.digest()
+    with np.load(folder / entry["file"]) as d:  # its samples travel, its per-step records do not
+        assert d["sample_vx"].shape == (3, 4) and len(d["step_sweeps"]) == 0
+        assert str(d["packing_hash"]) == packing_hash(xr.load_dataset(folder / "state" / f"{GROUP}.nc"))
+    run = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/{setting}"]
+    assert run["carry_from"] == str(folder / "carried" / f"{GROUP}_{setting}.npz") and not run["shipped"]
+    assert wf.accuracy_paper_runs(_config())[f"{GROUP}/{setting}"]["carry_from"] is None
+    # the rule passes it on
+    dry = subprocess.run(["snakemake", "-n", "-p", f"results/accuracy_paper/raw/{GROUP}/{setting}.nc",
+                          "--configfile", "config.yaml", str(_extra(tmp_path, {"archive": str(folder)}))],
+                         capture_output=True, text=True)
+    assert dry.returncode == 0, dry.stdout + dry.stderr
+    assert f"--carry-from {run['carry_from']}" in dry.stdout
+    # a checkpoint of another run is refused, and leaves the carried one as it was
+    other = checkpoint("other", CaseSpec.from_job(runs[f"{GROUP}/tol1e-3_dps1e-2"]["spec"])[0])
+    with pytest.raises(ValueError, match=f"not a checkpoint of {GROUP}/{setting}"):
+        study_archive.ship(folder, GROUP, run_checkpoints={setting: other}, log=lambda *_: None)
+    assert study_archive.read_manifest(folder)["carried_runs"][f"{GROUP}/{setting}"] == entry
+    assert sorted(p.name for p in (folder / "carried").iterdir()) == [f"{GROUP}_{setting}.npz"]
+    # other settings in the config: it runs anew, and the workflow says why
+    config = _config(folder)
+    config["accuracy_paper"]["settings"][setting]["tol"] = 3.0e-4
+    runs = wf.accuracy_paper_runs(config)
+    assert runs[f"{GROUP}/{setting}"]["carry_from"] is None
+    assert "tol = 0.001 (config: 0.0003)" in "\n".join(runs[f"{GROUP}/shear_in"]["archive_notes"])
+    # the run finished: its profiles ship, and the carried checkpoint is gone
+    done = _profile(tmp_path / "done.nc", folder / "state" / f"{GROUP}.nc", case.__dict__)
+    manifest = study_archive.ship(folder, GROUP, profiles={setting: done}, log=lambda *_: None)
+    assert not manifest["carried_runs"] and not list((folder / "carried").iterdir())
+    with pytest.raises(ValueError, match="profiles are shipped: its run is done"):
+        study_archive.ship(folder, GROUP, run_checkpoints={setting: good}, log=lambda *_: None)

@@ -434,9 +434,14 @@ def _ship_study(args) -> int:
     if args.shear_in_raw and not args.state:
         raise SystemExit("ship-study: --shear-in-raw goes with --state")
     profiles = dict(item.partition("=")[::2] for item in args.profile)
+    runs = dict(item.partition("=")[::2] for item in args.run_checkpoint)
+    if any(not name or not path for name, path in runs.items()) or any(
+            not name or not path for name, path in profiles.items()):
+        raise SystemExit("ship-study: --profile and --run-checkpoint take NAME=PATH")
     ship(args.folder, args.group, state=args.state, profiles=profiles,
          shear_in_checkpoint=args.shear_in_checkpoint, packing=args.packing, commit=args.commit,
-         shear_in_raw=args.shear_in_raw, reference_checkpoint=args.reference_checkpoint, log=_log)
+         shear_in_raw=args.shear_in_raw, reference_checkpoint=args.reference_checkpoint,
+         run_checkpoints=runs, log=_log)
     return 0
 
 
@@ -520,8 +525,8 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
     p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
     p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
-    p.add_argument("--carry-from", help="a carried checkpoint (ship-study --shear-in-checkpoint) "
-                   "to go on from when --checkpoint holds none yet")
+    p.add_argument("--carry-from", help="a carried checkpoint (ship-study --shear-in-checkpoint or "
+                   "--run-checkpoint) to go on from when --checkpoint holds none yet")
     p.add_argument("--final-state", help="also write the end state as a packing file (to start "
                    "other runs from this sheared state)")
     p.set_defaults(func=_simulate)
@@ -632,6 +637,11 @@ def main(argv=None) -> int:
                    "not finished (results/checkpoints/paper_GROUP_lammps.npz, its restart file beside "
                    "it), carried so that another machine goes on from it; the group's state must be "
                    "shipped (the reference started from it)")
+    p.add_argument("--run-checkpoint", action="append", metavar="SETTING=CHECKPOINT", default=[],
+                   help="the checkpoint of a setting's run, not finished "
+                   "(results/checkpoints/paper_GROUP_SETTING.npz), carried without its per-step "
+                   "records so that another machine goes on from it; the group's state must be "
+                   "shipped (the run started from it; repeatable)")
     p.add_argument("--commit", help="the code's commit, recorded for files whose provenance says "
                    "'unknown' (a run from an exported tree without .git)")
     p.add_argument("--shear-in-raw", help="with --state: the shear-in's raw file, whose warm-up and "

@@ -421,7 +421,7 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
     With ``accuracy_paper.archive`` (io/study_archive.py), a state shipped there whose shear-in
     spec is the configured one replaces the shear-in (start and state name the shipped file), a
     carried shear-in gives it a checkpoint to go on from (carry_from), as a carried reference
-    gives the reference (its entry's carry_from, else None), and a shipped profile replaces its
+    or setting's run gives that run (its entry's carry_from, else None), and a shipped profile replaces its
     run (profile names it; ``shipped`` is True). A shipped piece that does not match is not
     used, and the group's shear-in entry says why (``archive_notes``).
     """
@@ -481,8 +481,9 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
                 shipped = use["profiles"].get(name)
                 out[key] = {"kind": kind, **tag, "spec": spec, "start": state, "shipped": bool(shipped),
                             "profile": shipped or f"results/accuracy_paper/profiles/{key}.nc",
-                            **({"setting": name} if kind == "run" else
-                               {"carry_from": use["reference_carry_from"]})}
+                            "carry_from": (use["run_carry_from"].get(name) if kind == "run"
+                                           else use["reference_carry_from"]),
+                            **({"setting": name} if kind == "run" else {})}
     return out
 
 

@@ -19,6 +19,10 @@ study's finished pieces are kept in the repository, each checked before it is us
   its samples so far with LAMMPS's restart file inside), begun from the group's shipped state,
   from which the next machine's reference goes on when its spec is the configured reference's
   and the installed LAMMPS is the one that wrote it. Shipping the reference's profiles removes it.
+- ``carried/<group>_<setting>.npz``: a setting's run not finished, begun from the group's
+  shipped state, as a carried checkpoint (as a shear-in's: its samples so far, without the
+  per-step records), from which the next machine's run goes on when its settings digest is the
+  configured setting's. Shipping the setting's profiles removes it.
 
 ``manifest.json`` lists them with those specs, so that the workflow checks them when it parses
 (JSON only: no netCDF import at parse time). Written by ``python -m wallfriction ship-study``.
@@ -49,9 +53,9 @@ def read_manifest(folder) -> dict:
     """The folder's manifest; an empty one where the folder has none yet."""
     path = Path(folder) / MANIFEST
     if not path.is_file():
-        return {"states": {}, "profiles": {}, "carried": {}, "carried_references": {}}
+        return {"states": {}, "profiles": {}, "carried": {}, "carried_references": {}, "carried_runs": {}}
     with open(path) as f:
-        return {"carried": {}, "carried_references": {}, **json.load(f)}
+        return {"carried": {}, "carried_references": {}, "carried_runs": {}, **json.load(f)}
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:
@@ -94,7 +98,7 @@ def shear_in_summary(attrs: dict) -> dict:
 
 def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_checkpoint=None,
          packing=None, commit: str | None = None, shear_in_raw=None, reference_checkpoint=None,
-         log=print) -> dict:
+         run_checkpoints: dict | None = None, log=print) -> dict:
     """Add a group's shear-in ``state`` and/or ``profiles`` ({run name: profile path}) to the
     folder. A profile must have started from the group's shipped state (the file its
     ``run_packing`` names has the same md5), so its state is shipped first or with it. Or, for
@@ -105,7 +109,8 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
     shear-in's warm-up and cost (shear_in_summary), from the state's attributes, or from the
     shear-in's raw file ``shear_in_raw`` for a state written before they were in it. Or the
     ``reference_checkpoint`` of the group's LAMMPS reference, not finished, which must have
-    started from the group's shipped state (shipped first or with it)."""
+    started from the group's shipped state (shipped first or with it). Or ``run_checkpoints``
+    ({setting name: checkpoint}) of settings' runs not finished, begun from that state too."""
     import xarray as xr
 
     folder = Path(folder)
@@ -165,6 +170,8 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
                 (folder / carried[key]).unlink(missing_ok=True)
     if reference_checkpoint is not None:
         _ship_reference_checkpoint(folder, manifest, group, reference_checkpoint, provenance, log)
+    for name, checkpoint in (run_checkpoints or {}).items():
+        _ship_run_checkpoint(folder, manifest, group, name, checkpoint, provenance, log)
     for name, path in (profiles or {}).items():
         held = manifest["states"].get(group)
         if held is None:
@@ -185,9 +192,10 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
             "file": str(dest.relative_to(folder)), "spec": json.loads(spec), "start_md5": held["md5"],
             **provenance(attrs.get("run_version_wallfriction_commit"))}
         log(f"ship-study: {group}/{name}'s profiles -> {dest}")
-        carried = manifest["carried_references"].pop(f"{group}/{name}", None)
-        if carried is not None:  # the reference is done: nothing to go on from
-            (folder / carried["file"]).unlink(missing_ok=True)
+        for kind in ("carried_references", "carried_runs"):
+            carried = manifest[kind].pop(f"{group}/{name}", None)
+            if carried is not None:  # the run is done: nothing to go on from
+                (folder / carried["file"]).unlink(missing_ok=True)
     folder.mkdir(parents=True, exist_ok=True)
     _write_manifest(folder, manifest)
     return manifest
@@ -221,16 +229,45 @@ def _ship_reference_checkpoint(folder: Path, manifest: dict, group: str, checkpo
         f"({info['bytes'] / 1e6:.1f} MB)")
 
 
+def _ship_run_checkpoint(folder: Path, manifest: dict, group: str, name: str, checkpoint,
+                         provenance, log):
+    from wallfriction.io.packing import read_packing
+    from wallfriction.simulate import carried_checkpoint
+
+    held = manifest["states"].get(group)
+    if held is None:
+        raise ValueError(f"ship-study: {group}/{name}'s run: ship {group}'s state first (a run is "
+                         "carried only with the state it started from)")
+    if f"{group}/{name}" in manifest["profiles"]:
+        raise ValueError(f"ship-study: {group}/{name}'s profiles are shipped: its run is done")
+    dest = folder / "carried" / f"{group}_{name}.npz"
+    # checked before it replaces a carried file shipped earlier
+    trial = dest.with_name(f".{dest.name}.new")
+    # the run refuses a carried checkpoint whose packing_hash is not its start's (run_case)
+    info = carried_checkpoint(checkpoint, trial, read_packing(folder / held["file"]))
+    if (info["spec"] or {}).get("case") != f"{group}/{name}":
+        trial.unlink()
+        raise ValueError(f"ship-study: {checkpoint} is not a checkpoint of {group}/{name} (its case: "
+                         f"{(info['spec'] or {}).get('case')!r})")
+    manifest["carried_runs"][f"{group}/{name}"] = {
+        "file": str(dest.relative_to(folder)), "digest": info["digest"], "spec": info["spec"],
+        "start_md5": held["md5"], "steps_done": info["steps_done"], **provenance(None)}
+    trial.replace(dest)
+    log(f"ship-study: {group}/{name} at step {info['steps_done']} -> {dest} "
+        f"({info['bytes'] / 1e6:.1f} MB)")
+
+
 def nothing_used() -> dict:
     """usable's answer where no archive is configured."""
     return {"state": None, "carry_from": None, "carry_packing": None, "reference_carry_from": None,
-            "profiles": {}, "notes": []}
+            "run_carry_from": {}, "profiles": {}, "notes": []}
 
 
 def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> dict:
     """What of ``group``'s shipped pieces a config can use: {'state': path or None,
-    'carry_from': path or None, 'reference_carry_from': path or None, 'profiles': {run name:
-    path}, 'notes': [why a shipped piece is not used]}. ``shear_in``: the configured shear-in's
+    'carry_from': path or None, 'reference_carry_from': path or None, 'run_carry_from': {run
+    name: path}, 'profiles': {run name: path}, 'notes': [why a shipped piece is not used]}.
+    ``shear_in``: the configured shear-in's
     case spec (a dict); ``runs``: {name: the configured spec of the run, as its profile records
     it}. A state is used when its spec is the configured shear-in's and its file the one listed
     (md5); a carried shear-in, where no state is, when it is a checkpoint of the shear-in
@@ -239,7 +276,9 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
     counts with that option at its default (settings.same_case). A carried shear-in goes on
     from its own packing ('carry_packing'). A carried reference ('reference_carry_from'), where
     its profiles are not shipped, when it started from the state used, its spec is the configured
-    reference's and the installed LAMMPS wrote it."""
+    reference's and the installed LAMMPS wrote it. A setting's carried run ('run_carry_from'),
+    where its profiles are not shipped, when it started from the state used and it is a
+    checkpoint of the configured run."""
     folder = Path(folder)
     out = nothing_used()
     note = out["notes"].append
@@ -290,6 +329,20 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
             note(f"{path} is missing: the reference of {group} runs anew")
         else:
             out["reference_carry_from"] = str(path)
+    for name, spec in runs.items():
+        carried = manifest["carried_runs"].get(f"{group}/{name}")
+        if carried is None or name in out["profiles"]:
+            continue
+        path = folder / carried["file"]
+        if out["state"] is None or carried["start_md5"] != held["md5"]:
+            note(f"the carried run of {group}/{name} did not start from a state used here: it runs anew")
+        elif not is_recorded_case(carried["digest"], carried.get("spec"), spec):
+            note(f"the carried run of {group}/{name} ran other settings "
+                 f"({spec_differences(carried.get('spec') or {}, spec)}): it runs anew")
+        elif not path.is_file():
+            note(f"{path} is missing: {group}/{name} runs anew")
+        else:
+            out["run_carry_from"][name] = str(path)
     return out
 
 
