@@ -267,9 +267,8 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
     """What of ``group``'s shipped pieces a config can use: {'state': path or None,
     'carry_from': path or None, 'reference_carry_from': path or None, 'run_carry_from': {run
     name: path}, 'profiles': {run name: path}, 'notes': [why a shipped piece is not used]}.
-    ``shear_in``: the configured shear-in's
-    case spec (a dict); ``runs``: {name: the configured spec of the run, as its profile records
-    it}. A state is used when its spec is the configured shear-in's and its file the one listed
+    ``shear_in``: the configured shear-in's case spec (a dict); ``runs``: {name: the configured
+    spec of the run, as its profile records it}. A state is used when its spec is the configured shear-in's and its file the one listed
     (md5); a carried shear-in, where no state is, when it is a checkpoint of the shear-in
     (settings.is_recorded_case); a profile when its spec is the configured run's and it
     started from the state used. A spec recorded by a version without an option added since
