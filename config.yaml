@@ -15,11 +15,14 @@ seed: 1
 grain_friction: 0.5
 # numba threads per simulate job: 1 for -j2 over many cases, 2 to run one case on both cores
 threads_per_simulation: 1
+# The slow-shear group (V~ = 0.1) runs with the position projection (slop 1e-4 d, projection_tol
+# 1): without it the rigid bed stores overlaps (0.51 % of its volume after 300 d), which a soft
+# bed pushes out, and phi misses the target (docs/studies.md, "Where the targets stand")
 cases:
-  - {V: 0.1, M: 0.2, mu_pw: 0.05}
-  - {V: 0.1, M: 0.2, mu_pw: 0.1}
-  - {V: 0.1, M: 0.2, mu_pw: 0.2}
-  - {V: 0.1, M: 0.2, mu_pw: 0.3}
+  - {V: 0.1, M: 0.2, mu_pw: 0.05, settings: &slow_shear {projection_slop: 1.0e-4, projection_tol: 1.0}}
+  - {V: 0.1, M: 0.2, mu_pw: 0.1, settings: *slow_shear}
+  - {V: 0.1, M: 0.2, mu_pw: 0.2, settings: *slow_shear}
+  - {V: 0.1, M: 0.2, mu_pw: 0.3, settings: *slow_shear}
   - {V: 1, M: 0.2, mu_pw: 0.05}
   - {V: 1, M: 0.2, mu_pw: 0.1}
   - {V: 1, M: 0.2, mu_pw: 0.2}

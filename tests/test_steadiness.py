@@ -216,9 +216,9 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
     """A checkpoint carried to another machine (simulate.carried_checkpoint: no per-step records)
     resumes exactly: the same samples, warm-up test and end state as a run without the break,
     bit for bit; its per-step records are the uninterrupted run's from the carried step on,
-    which the file says (step_records_from), and its drift is the same. Stopped in the warm-up
-    (a shear-in's) or in production (a setting's run, 200 warm-up steps then 100: its samples
-    so far travel with it)."""
+    which the file says (step_records_from). Stopped in the warm-up (a shear-in's) or in
+    production (a setting's run, 200 warm-up steps then 100: its samples so far travel with it,
+    and its top wall's drift covers the production steps after the carried one)."""
     from wallfriction.io.packing import read_packing
     from wallfriction.simulate import carried_checkpoint, run_case
 
@@ -246,8 +246,15 @@ def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing,
             if "step" in a[name].dims:
                 x = x[stop:]
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
-        for key in ("warmup_steps", "drift_top_height", "drift_sidewall_velocity_profile", "run_parts"):
-            assert a.attrs[key] == b.attrs[key] or key == "run_parts", key
+        for key in ("warmup_steps", "drift_sidewall_velocity_profile"):  # from the samples
+            assert a.attrs[key] == b.attrs[key], key
+        # the top wall's drift comes from the per-step records: carried in production, those of
+        # the steps after the carried one (its two halves), as the docs say
+        top = a["top_z"].values[max(stop, a.attrs["warmup_steps"]):]
+        half = len(top) // 2
+        assert b.attrs["drift_top_height"] == top[half:].mean() - top[:half].mean()
+        same = b.attrs["drift_top_height"] == a.attrs["drift_top_height"]
+        assert same == (stop <= a.attrs["warmup_steps"])
         assert b.attrs["run_parts"] == 2
         for key in ("warmup_window_velocity_change", "warmup_window_top_change"):
             assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key

@@ -561,14 +561,33 @@ TWO_THREAD_SPEEDUP = 1.72
 SWEEP_FACTOR_BY_V = {0.1: 22.0 / 75.0, 1.0: 1.0}
 
 
+# The position projection (engine/projection.py; the V~ = 0.1 cases' default since 2026-12-23)
+# adds its own Gauss-Seidel sweeps to each step. Measured from one V~ = 0.1 state (35 d into a
+# projection shear-in) at N = 10000, one thread: 40 CPU s per d for the plain scheme, 208 at
+# projection_tol 0.1, 82 at 0.5 and 66 at 1.0 (benchmarks/projection.py; docs/studies.md, "In a
+# shear-in from rest the projection sat at its cap"). Interpolated in log projection_tol, held
+# at the ends
+PROJECTION_STEP_FACTOR_BY_TOL = {0.1: 208.0 / 40.0, 0.5: 82.0 / 40.0, 1.0: 66.0 / 40.0}
+
+
+def _log_interpolated(table: dict, x: float) -> float:
+    """Piecewise-linear in log x between a table's measured points; held beyond its ends."""
+    points = sorted(table.items())
+    if x <= points[0][0]:
+        return points[0][1]
+    for (x0, f0), (x1, f1) in zip(points, points[1:], strict=False):
+        if x <= x1:
+            return f0 + math.log(x / x0) / math.log(x1 / x0) * (f1 - f0)
+    return points[-1][1]
+
+
 def sweep_factor(V: float) -> float:
-    (v0, f0), (v1, f1) = sorted(SWEEP_FACTOR_BY_V.items())
-    if V <= v0:
-        return f0
-    if V >= v1:
-        return f1
-    w = math.log(V / v0) / math.log(v1 / v0)
-    return f0 + w * (f1 - f0)
+    return _log_interpolated(SWEEP_FACTOR_BY_V, V)
+
+
+def projection_factor(projection_slop: float, projection_tol: float) -> float:
+    """The step's cost with the position projection over the plain scheme's (1 where it is off)."""
+    return _log_interpolated(PROJECTION_STEP_FACTOR_BY_TOL, projection_tol) if projection_slop > 0 else 1.0
 
 
 def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL, V: float = 1.0) -> float:
@@ -599,6 +618,7 @@ def spec_cost(spec: dict, n: int, threads: int = 1) -> dict:
     step = sweeps * n * SWEEP_SECONDS_PER_GRAIN
     step /= TWO_THREAD_SPEEDUP if threads >= 2 else 1.0  # the sweep has 2 slabs: no gain beyond
     step += n * STEP_SECONDS_PER_GRAIN
+    step *= projection_factor(case.projection_slop, case.projection_tol)
     return {"steps": least + prod, "seconds_per_step": step, "hours": (least + prod) * step / 3600.0,
             "hours_cap": (most + prod) * step / 3600.0, "threads": threads}
 

@@ -264,20 +264,20 @@ def nothing_used() -> dict:
 
 
 def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> dict:
-    """What of ``group``'s shipped pieces a config can use: {'state': path or None,
-    'carry_from': path or None, 'reference_carry_from': path or None, 'run_carry_from': {run
-    name: path}, 'profiles': {run name: path}, 'notes': [why a shipped piece is not used]}.
-    ``shear_in``: the configured shear-in's case spec (a dict); ``runs``: {name: the configured
-    spec of the run, as its profile records it}. A state is used when its spec is the configured shear-in's and its file the one listed
-    (md5); a carried shear-in, where no state is, when it is a checkpoint of the shear-in
-    (settings.is_recorded_case); a profile when its spec is the configured run's and it
-    started from the state used. A spec recorded by a version without an option added since
-    counts with that option at its default (settings.same_case). A carried shear-in goes on
-    from its own packing ('carry_packing'). A carried reference ('reference_carry_from'), where
-    its profiles are not shipped, when it started from the state used, its spec is the configured
-    reference's and the installed LAMMPS wrote it. A setting's carried run ('run_carry_from'),
-    where its profiles are not shipped, when it started from the state used and it is a
-    checkpoint of the configured run."""
+    """What of ``group``'s shipped pieces a config can use: {'state': path or None, 'carry_from':
+    path or None, 'reference_carry_from': path or None, 'run_carry_from': {run name: path},
+    'profiles': {run name: path}, 'notes': [why a shipped piece is not used]}. ``shear_in``: the
+    configured shear-in's case spec (a dict); ``runs``: {name: the configured spec of the run,
+    as its profile records it}. A state is used when its spec is the configured shear-in's and
+    its file the one listed (md5); a carried shear-in, where no state is, when it is a
+    checkpoint of the shear-in (settings.is_recorded_case); a profile when its spec is the
+    configured run's and it started from the state used. A spec recorded by a version without an
+    option added since counts with that option at its default (settings.same_case). A carried
+    shear-in goes on from its own packing ('carry_packing'). A carried reference
+    ('reference_carry_from'), where its profiles are not shipped, when it started from the state
+    used, its spec is the configured reference's and the installed LAMMPS wrote it. A setting's
+    carried run ('run_carry_from'), where its profiles are not shipped, when it started from the
+    state used and it is a checkpoint of the configured run."""
     folder = Path(folder)
     out = nothing_used()
     note = out["notes"].append
