@@ -5,11 +5,10 @@
 # paper scale"): at N = 10000 they gave the same v_x profiles as the reference within 2 % of V,
 # and the same regime labels, for a twentieth of the old settings' CPU time. mu_w misses the
 # 0.03 target where grains creep or stick (0.09-0.13), a difference of the contact models.
-# phi misses by 2.5 % at V~ = 0.1 (bed mean 0.76 %). The projection variant of accuracy_paper
-# stores 30 times fewer overlaps, yet its steady bed is only 0.16 % less dense than the plain
-# one, and its 70 d production is 0.65 % above LAMMPS run from the plain state: most of the
-# excess is compaction under slow shear, not yet judged against LAMMPS run from the projection's
-# state (its warm-up is carried in the archive; "Where the targets stand").
+# phi at V~ = 0.1 needs the position projection (the slow-shear group's settings below): from one
+# state its bed mean is 0.24 % above LAMMPS's and every slice within 0.71 %, where the plain
+# scheme stores overlaps that a soft bed pushes out (2.1-2.5 % in a slice; "Where the targets
+# stand").
 n_grains: 10000
 seed: 1
 grain_friction: 0.5
@@ -173,10 +172,10 @@ accuracy_paper:
     # its steady state, against LAMMPS"). projection_tol 1: at the default 0.1 the projection
     # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
     # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
-    # Its shear-in met the steadiness test at 350 d and its setting ran (state and profile
-    # shipped in the archive), and its LAMMPS reference is carried after its warm-up (2026-12-22).
+    # Its shear-in met the steadiness test at 350 d; its setting and its LAMMPS reference ran
+    # (state and profiles shipped in the archive; phi within 0.24 % in the bed mean, 2026-12-23).
     # The same setting at tol 3e-4: at 1e-3 the rigid bed goes on compacting under this shear
-    # (its top wall sank 0.13 d in 70 d) where LAMMPS's stays level; at 3e-4 it stayed level over
+    # (its top wall sank 0.13 d in 70 d) where LAMMPS's rose 0.07 d; at 3e-4 it stayed level over
     # the 9 d tried (docs/studies.md). About 140 s per d on two threads: 2.8 h, carried between
     # machines (ship-study --run-checkpoint)
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
