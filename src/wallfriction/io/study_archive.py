@@ -201,19 +201,25 @@ def ship(folder, group: str, state=None, profiles: dict | None = None, shear_in_
     return manifest
 
 
+def _carry_target(folder: Path, manifest: dict, group: str, name: str, what: str):
+    """The group's shipped state and where a carried checkpoint of its run ``name`` goes:
+    (state entry, destination, trial file). The checkpoint is written to the trial file and
+    checked before it replaces a carried file shipped earlier."""
+    held = manifest["states"].get(group)
+    if held is None:
+        raise ValueError(f"ship-study: {group}/{name}'s {what}: ship {group}'s state first (a {what} "
+                         "is carried only with the state it started from)")
+    if f"{group}/{name}" in manifest["profiles"]:
+        raise ValueError(f"ship-study: {group}/{name}'s profiles are shipped: its {what} is done")
+    dest = folder / "carried" / f"{group}_{name}.npz"
+    return held, dest, dest.with_name(f".{dest.name}.new")
+
+
 def _ship_reference_checkpoint(folder: Path, manifest: dict, group: str, checkpoint, provenance, log):
     from wallfriction.io.packing import read_packing
     from wallfriction.studies.reference_dem import carried_reference, start_hash
 
-    held = manifest["states"].get(group)
-    if held is None:
-        raise ValueError(f"ship-study: {group}'s reference: ship {group}'s state first (the reference "
-                         "is carried only with the state it started from)")
-    if f"{group}/lammps" in manifest["profiles"]:
-        raise ValueError(f"ship-study: {group}/lammps's profiles are shipped: its reference is done")
-    dest = folder / "carried" / f"{group}_lammps.npz"
-    # checked before it replaces a carried file shipped earlier
-    trial = dest.with_name(f".{dest.name}.new")
+    held, dest, trial = _carry_target(folder, manifest, group, "lammps", "reference")
     info = carried_reference(checkpoint, trial)
     started = info["start"] == start_hash(read_packing(folder / held["file"]))
     if not started or info["spec"].get("case") != f"{group}/lammps":
@@ -234,15 +240,7 @@ def _ship_run_checkpoint(folder: Path, manifest: dict, group: str, name: str, ch
     from wallfriction.io.packing import read_packing
     from wallfriction.simulate import carried_checkpoint
 
-    held = manifest["states"].get(group)
-    if held is None:
-        raise ValueError(f"ship-study: {group}/{name}'s run: ship {group}'s state first (a run is "
-                         "carried only with the state it started from)")
-    if f"{group}/{name}" in manifest["profiles"]:
-        raise ValueError(f"ship-study: {group}/{name}'s profiles are shipped: its run is done")
-    dest = folder / "carried" / f"{group}_{name}.npz"
-    # checked before it replaces a carried file shipped earlier
-    trial = dest.with_name(f".{dest.name}.new")
+    held, dest, trial = _carry_target(folder, manifest, group, name, "run")
     # the run refuses a carried checkpoint whose packing_hash is not its start's (run_case)
     info = carried_checkpoint(checkpoint, trial, read_packing(folder / held["file"]))
     if (info["spec"] or {}).get("case") != f"{group}/{name}":
