@@ -116,7 +116,8 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     impulses as they were; convergence is only tested on full sweeps (1, 4, 7, ... for
     active_every 3), and the solve ends on a full sweep below tol."""
     from wallfriction.engine import solver
-    from wallfriction.engine.nlgs import sweep_serial
+    from wallfriction.engine.kinds import N_KINDS
+    from wallfriction.engine.nlgs import compact, sweep_serial
     from wallfriction.engine.state import Activity
 
     sim = Simulation(_cluster_scene(0.4), SolverSettings(slabs=1, momentum=0.0))
@@ -128,8 +129,10 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     C, B = cs.contacts(), sim.bodies()
     mask = np.zeros(cs.n, np.uint8)
     mask[::2] = 1  # every other contact active
+    act = Activity(mask, 0.0, False, np.empty(cs.n, np.int64), np.zeros((N_KINDS, 3), np.int64))
+    compact(act, C.start, solver.NO_SLABS, 1)
     before = cs.impulse[: cs.n].copy()
-    sweep_serial(C, B, None, Activity(mask, 0.0, False))
+    sweep_serial(C, B, None, act)
     changed = np.abs(cs.impulse[: cs.n] - before).max(1) > 0
     assert not changed[1::2].any(), "a partial sweep changed a skipped contact"
     assert changed[::2].any()
@@ -143,6 +146,37 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     assert quad < 1e-6 and (sweeps - 1) % 3 == 0 and sweeps < 400
     full = history[: sweeps][::3]
     assert np.all(full[:-1] >= 1e-6), "converged at a full sweep before the one that stopped"
+
+
+@pytest.mark.parametrize("n_dom", [1, 2, 3])
+def test_the_compact_list_holds_the_masked_contacts_in_sweep_order(n_dom):
+    """nlgs.compact against numpy: for every range a sweep visits (a kind's contacts serially,
+    a slab class with slabs), the list's part is that range's contacts whose mask is set, in
+    order, so that a partial sweep over it visits what the mask test visited."""
+    from wallfriction.engine.contacts import slab_bounds
+    from wallfriction.engine.kinds import N_KINDS, ONE, PAIR, SPLIT
+    from wallfriction.engine.nlgs import compact
+    from wallfriction.engine.state import Activity
+
+    rng = np.random.default_rng(n_dom)
+    sizes = rng.integers(0, 40, N_KINDS)
+    start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    bounds = slab_bounds(n_dom)
+    ranges = []  # the (kind, class) ranges in the order the sweep reads them
+    for q in range(N_KINDS):
+        nc = 1 if n_dom == 1 else (2 * n_dom if SPLIT[q] == PAIR else n_dom if SPLIT[q] == ONE else 1)
+        cuts = np.sort(rng.integers(start[q], start[q + 1] + 1, nc - 1))
+        edges = np.concatenate([[start[q]], cuts, [start[q + 1]]])
+        bounds[q, : nc + 1] = edges
+        ranges += [(q, c, edges[c], edges[c + 1]) for c in range(nc)]
+    n = int(start[-1])
+    mask = (rng.random(n) < 0.4).astype(np.uint8)
+    act = Activity(mask, 0.0, False, np.full(n, -1, np.int64), np.zeros((N_KINDS, 2 * n_dom + 1), np.int64))
+    compact(act, start, bounds, n_dom)
+    for q, c, lo, hi in ranges:
+        a, b = act.bounds[q, c], act.bounds[q, c + 1]
+        assert np.array_equal(act.idx[a:b], lo + np.flatnonzero(mask[lo:hi]))
+    assert act.bounds[ranges[-1][0], ranges[-1][1] + 1] == mask.sum()
 
 
 @pytest.mark.parametrize("changes, word", [({"momentum": 1.0}, "momentum"), ({"omega": 1.4}, "omega"),

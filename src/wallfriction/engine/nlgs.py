@@ -40,20 +40,77 @@ def quad_measure(sum_dv, sum_wp, n):
 
 
 @kernel
+def _kind_range(act, start, q):
+    """Kind q's range in a serial sweep: its contacts [start[q], start[q + 1]), or in a partial
+    sweep its part of the compact list (:func:`compact`)."""
+    if act is None:
+        return start[q], start[q + 1]
+    if act.full:
+        return start[q], start[q + 1]
+    return act.bounds[q, 0], act.bounds[q, 1]
+
+
+@kernel
+def _class_bounds(act, bounds):
+    """The slab classes' ranges of a sweep: the contacts' (``bounds``), or in a partial sweep
+    the compact list's (:func:`compact`)."""
+    if act is None:
+        return bounds
+    if act.full:
+        return bounds
+    return act.bounds
+
+
+@kernel
 def sweep_serial(C, B, omega, act):
     """One sweep in the contact order, kind by kind. Returns the sums of the Quad measure.
     ``act``: None (every contact), or an Activity (engine/state.py): a full sweep visits
-    every contact, a partial one only those whose mask is set; both set each visited
-    contact's mask to whether its change was above the threshold."""
+    every contact, a partial one the compact list of those whose mask was set when it was
+    built (:func:`compact`); both set each visited contact's mask to whether its change was
+    above the threshold."""
     sum_dv = 0.0
     sum_wp = 0.0
     q = 0
     for kind_sweep in literal_unroll(SWEEP):
-        a, b = kind_sweep(C.start[q], C.start[q + 1], C, B, omega, act)
+        lo, hi = _kind_range(act, C.start, q)
+        a, b = kind_sweep(lo, hi, C, B, omega, act)
         sum_dv += a
         sum_wp += b
         q += 1
     return sum_dv, sum_wp
+
+
+@kernel
+def compact(act, start, bounds, n_dom):
+    """Rebuild the active-set schedule's list (engine/solver.py): ``act.idx`` receives the
+    contacts whose mask is set, in the order a sweep visits them, and ``act.bounds`` the
+    list's ranges in the layout the sweep reads (:func:`_kind_range` for a serial sweep,
+    n_dom <= 1: one range per kind; the classes of contacts.partition_domains otherwise).
+    A partial sweep over the list visits the same contacts in the same order as one that
+    tested every contact's mask, and pays nothing for the quiet ones: with the mask test in
+    the loop, a partial sweep over half the contacts cost 80 % of a full one (mispredicted
+    branches; benchmarks/active_set.py)."""
+    mask, idx, ab = act.mask, act.idx, act.bounds
+    w = 0
+    for q in range(len(SPLIT)):
+        if n_dom <= 1:
+            nc = 1
+        elif SPLIT[q] == PAIR:
+            nc = 2 * n_dom
+        elif SPLIT[q] == ONE:
+            nc = n_dom
+        else:
+            nc = 1
+        for c in range(nc):
+            if n_dom <= 1:
+                lo, hi = start[q], start[q + 1]
+            else:
+                lo, hi = bounds[q, c], bounds[q, c + 1]
+            ab[q, c] = w
+            for t in range(lo, hi):
+                idx[w] = t  # w <= t: a quiet contact's slot is taken by the next active one
+                w += mask[t]
+            ab[q, c + 1] = w
 
 
 @kernel
@@ -73,6 +130,7 @@ def stop_test(history, sweeps, quad, tol):
 @kernel
 def _sweep_class(c, C, B, omega, bounds, act, splits):
     """Class c of every kind whose split is in ``splits`` (kinds/__init__.py), kind by kind."""
+    bounds = _class_bounds(act, bounds)
     sum_dv = 0.0
     sum_wp = 0.0
     q = 0

@@ -15,9 +15,10 @@ slabs in parallel when ``n_dom`` > 1) with the accelerators as options of it:
   production steps at N = 10000, docs/studies.md). One sweep in ``active_every`` is full: it
   visits every contact, gives the Quad measure and tests convergence; the sweeps between visit
   only the contacts whose velocity change |W dP| was above ``active_scale`` tol times the rms
-  |W P| of the last full sweep when they were last visited. So the stopping test stays global
-  and exact (a full sweep's), and a contact skipped since changes less, when next visited
-  by the full sweep, than its neighbours' changes make it.
+  |W P| of the last full sweep when they were last visited, from a compact list rebuilt after
+  every sweep (nlgs.compact), so that a partial sweep costs in proportion to the contacts it
+  visits. So the stopping test stays global and exact (a full sweep's), and a contact skipped
+  since changes less, when next visited by the full sweep, than its neighbours' changes make it.
 
 The stopping test is the same for all (nlgs' Quad measure of the last sweep below ``tol``, or
 NaN), and the loop stops right after a plain sweep, at the cap too: what a solve returns is
@@ -29,7 +30,7 @@ import numpy as np
 from wallfriction.engine import anderson, momentum
 from wallfriction.engine.contacts import slab_bounds
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.nlgs import quad_measure, record, stop_test, sweep_serial, sweep_slabs
+from wallfriction.engine.nlgs import compact, quad_measure, record, stop_test, sweep_serial, sweep_slabs
 from wallfriction.engine.state import Activity, Schedule
 
 NO_SLABS = slab_bounds(1)  # the bounds argument of a serial solve
@@ -63,6 +64,8 @@ def solve(C, B, S, omega, bounds, history):
     mixer = anderson.new_state(C, S.anderson_depth)
     use_active = S.active_every > 0
     mask = np.ones(C.n if use_active else 0, np.uint8)
+    idx = np.empty(C.n if use_active else 0, np.int64)
+    list_bounds = np.zeros((bounds.shape[0], max(bounds.shape[1], 2)), np.int64)
     thr2 = 0.0
     wp_full = 0.0
     last = np.inf
@@ -74,7 +77,11 @@ def solve(C, B, S, omega, bounds, history):
             # the last sweep before the cap is full too: a skipped contact may hold a pushed
             # impulse, and what the solve returns must be a sweep's output
             full = sweeps % S.active_every == 0 or sweeps == S.max_sweeps - 1
-            sum_dv, sum_wp = _sweep(C, B, omega, bounds, n_dom, sums, Activity(mask, thr2, full))
+            act = Activity(mask, thr2, full, idx, list_bounds)
+            sum_dv, sum_wp = _sweep(C, B, omega, bounds, n_dom, sums, act)
+            after = sweeps + 1  # the next sweep's index: partial ones visit the list built here
+            if after % S.active_every != 0 and after < S.max_sweeps - 1:
+                compact(act, C.start, bounds, n_dom)
         else:
             sum_dv, sum_wp = _sweep(C, B, omega, bounds, n_dom, sums, None)
         sweeps += 1

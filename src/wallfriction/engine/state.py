@@ -33,9 +33,10 @@ Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "
 Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",
                                    "anderson_restart", "anderson_every", "active_every", "active_scale"])
 # the active-set schedule of a sweep (engine/solver.py): which contacts changed by more than
-# sqrt(thr2) in velocity when last visited (mask, uint8 per contact), and whether this sweep
-# visits every contact (full) or only those
-Activity = namedtuple("Activity", ["mask", "thr2", "full"])
+# sqrt(thr2) in velocity when last visited (mask, uint8 per contact), whether this sweep
+# visits every contact (full) or only those, and their compact list (idx, with its ranges
+# bounds: nlgs.compact)
+Activity = namedtuple("Activity", ["mask", "thr2", "full", "idx", "bounds"])
 # what gather writes per contact and partition_domains reorders (views of a ContactSet)
 Geometry = namedtuple("Geometry", ["ci", "cj", "src", "normal", "gap", "bias"])
 # the persistent candidate pairs, one group per kind of partner: grain-grain (a, b), grain-wall

@@ -1,4 +1,4 @@
-"""What the contact kinds share: the diagonal local solve, over-relaxation, the active-set skip
+"""What the contact kinds share: the diagonal local solve, over-relaxation, the active-set list
 and mark, and the writing of one gathered contact.
 
 A kind whose local Delassus block is diagonal in (n, t1, t2) (a grain against a grain or
@@ -14,12 +14,15 @@ from wallfriction.engine.local_coulomb import coulomb_diag_vec
 
 
 @kernel
-def skipped(act, k):
-    """Whether a sweep with the active-set schedule ``act`` (None: every contact) passes over
-    contact k: a partial sweep skips a contact that was quiet when it was last visited."""
+def visit(act, t):
+    """The contact at position t of a sweep's range: t itself in a full sweep (``act`` None, or
+    a full sweep of the active-set schedule), else entry t of the schedule's compact list of
+    active contacts (engine/solver.py), so that a partial sweep never touches a quiet contact."""
     if act is None:
-        return False
-    return not act.full and act.mask[k] == 0
+        return t
+    if act.full:
+        return t
+    return act.idx[t]
 
 
 @kernel

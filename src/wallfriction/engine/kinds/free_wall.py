@@ -6,7 +6,7 @@ serially after the slabs (kinds/__init__.py, SERIAL).
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import mark, projection_excess, push_grain, skipped, static_force
+from wallfriction.engine.kinds.common import mark, projection_excess, push_grain, static_force, visit
 from wallfriction.engine.kinds.static_body import one_grain_velocity
 from wallfriction.engine.local_coulomb import coulomb_general, tangent_frame
 
@@ -76,9 +76,8 @@ def sweep(lo, hi, C, B, omega, act):
     wall_v, wall_invm = B.wall_v, B.wall_invm
     sum_dv = 0.0
     sum_wp = 0.0
-    for k in range(lo, hi):
-        if skipped(act, k):
-            continue
+    for t in range(lo, hi):
+        k = visit(act, t)
         i = ci[k]
         j = cj[k]
         f = frame[k]

@@ -12,9 +12,9 @@ from wallfriction.engine.kinds.common import (
     normal_speed,
     projection_excess,
     push_grain,
-    skipped,
     sphere_gap,
     update_diag,
+    visit,
 )
 
 
@@ -62,9 +62,8 @@ def sweep(lo, hi, C, B, omega, act):
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     sum_dv = 0.0
     sum_wp = 0.0
-    for k in range(lo, hi):
-        if skipped(act, k):
-            continue
+    for t in range(lo, hi):
+        k = visit(act, t)
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]

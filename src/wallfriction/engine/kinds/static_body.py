@@ -9,9 +9,9 @@ from wallfriction.engine.kinds.common import (
     mark,
     projection_excess,
     push_grain,
-    skipped,
     static_force,
     update_diag,
+    visit,
 )
 
 
@@ -39,9 +39,8 @@ def sweep(lo, hi, C, B, omega, act):
     static_v = B.static_v
     sum_dv = 0.0
     sum_wp = 0.0
-    for k in range(lo, hi):
-        if skipped(act, k):
-            continue
+    for t in range(lo, hi):
+        k = visit(act, t)
         i = ci[k]
         j = cj[k]
         nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
