@@ -183,8 +183,7 @@ accuracy_paper:
     # (state and profiles shipped in the archive; phi within 0.24 % in the bed mean, 2026-12-23).
     # The same setting at tol 3e-4: at 1e-3 the rigid bed goes on compacting under this shear
     # (its top wall sank 0.13 d in 70 d) where LAMMPS's rose 0.07 d; at 3e-4 it stayed level over
-    # the 9 d tried (docs/studies.md). About 140 s per d on two threads: 2.8 h, carried between
-    # machines (ship-study --run-checkpoint)
+    # the 9 d tried (docs/studies.md). About 140 s per d on two threads: 2.8 h
     - {V: 0.1, M: 0.2, mu_pw: 0.3, variant: proj1e-4, seeds: [1], production_displacement: 50.0,
        shear_in: {projection_slop: 1.0e-4, projection_tol: 1.0},
        settings: [tol1e-3_dps5e-3_dt1e-2_proj1e-4, tol3e-4_dps5e-3_dt1e-2_proj1e-4]}
@@ -199,8 +198,8 @@ accuracy_paper:
   # 1.2x the CPU (N = 10000, 2026-12-19, benchmarks/lammps_cell.py --threads 1,2). From the steady
   # V~ = 0.1 state it gains 1.56x, and that reference took 3.3 h for 20 d + 50 d (docs/studies.md)
   reference_threads: 2
-  # what earlier machines finished or began (shear-in states, run profiles, carried shear-ins
-  # and references; `python -m wallfriction ship-study`), used where it matches these settings
+  # what earlier machines finished (shear-in states, run profiles; `python -m wallfriction
+  # ship-study`), used where it matches these settings
   # (docs/studies.md)
   archive: archive/accuracy_paper
   settings:

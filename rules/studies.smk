@@ -112,7 +112,6 @@ rule accuracy_paper_shear_in:
     input:
         packing=lambda w: paper_run(f"{w.group}/shear_in")["start"],
         compiled=ancient(rules.compile_kernels.output),
-        carried=lambda w: [c] if (c := paper_run(f"{w.group}/shear_in")["carry_from"]) else [],
     output:
         state="results/accuracy_paper/state/{group}.nc",
         raw=temp("results/accuracy_paper/state/{group}.raw.nc"),
@@ -126,19 +125,16 @@ rule accuracy_paper_shear_in:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
-        # a shear-in begun on another machine goes on from its carried checkpoint (archive)
-        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/shear_in"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} simulate"
         " --spec {params.spec:q} --packing {input.packing} -o {output.raw}"
         " --final-state {output.state} --checkpoint results/checkpoints/paper_{wildcards.group}.npz"
-        " {params.carry} 2> {log}"
+        " 2> {log}"
 
 
 rule accuracy_paper_reference:
     input:
         state=lambda w: paper_run(f"{w.group}/lammps")["start"],  # shipped, or sheared in here
-        carried=lambda w: [c] if (c := paper_run(f"{w.group}/lammps")["carry_from"]) else [],
     output:
         protected("results/accuracy_paper/raw/{group}/lammps.nc"),
     log:
@@ -152,19 +148,16 @@ rule accuracy_paper_reference:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
-        # a reference begun on another machine goes on from its carried checkpoint (archive)
-        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/lammps"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} reference-dem --spec {params.spec:q} --packing {input.state}"
         " -o {output} --checkpoint results/checkpoints/paper_{wildcards.group}_lammps.npz"
-        " {params.carry} 2> {log}"
+        " 2> {log}"
 
 
 rule accuracy_paper_simulate:
     input:
         state=lambda w: paper_run(f"{w.group}/{w.setting}")["start"],
         compiled=ancient(rules.compile_kernels.output),
-        carried=lambda w: [c] if (c := paper_run(f"{w.group}/{w.setting}")["carry_from"]) else [],
     output:
         protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
     log:
@@ -177,13 +170,11 @@ rule accuracy_paper_simulate:
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),
-        # a run begun on another machine goes on from its carried checkpoint (archive)
-        carry=lambda w: wf.carry_option(PAPER_RUNS[f"{w.group}/{w.setting}"]["carry_from"]),
     shell:
         "python -m wallfriction --threads {threads} simulate"
         " --spec {params.spec:q} --packing {input.state} -o {output}"
         " --checkpoint results/checkpoints/paper_{wildcards.group}_{wildcards.setting}.npz"
-        " {params.carry} 2> {log}"
+        " 2> {log}"
 
 
 rule accuracy_paper_reduce:

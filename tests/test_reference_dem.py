@@ -107,63 +107,6 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     assert float(ds["top_z"][1]) == pytest.approx(float(whole["top_z"][1]), abs=0.01)
 
 
-def test_a_carried_reference_resumes_elsewhere_as_it_would_here(reference, tmp_path, monkeypatch):
-    """A stopped reference's checkpoint, carried (its restart file inside) and unpacked into
-    another checkpoint path, as on another machine, resumes as the checkpoint it came from
-    does: the same samples before the stop, and after it within what a resume changes. It
-    refuses a run of other settings, and a LAMMPS other than the one that wrote it."""
-    import os
-    import signal
-
-    from wallfriction.io import provenance
-    from wallfriction.io.stopping import StopRequested
-
-    packing, _ = reference
-    args = dict(V=0.5, M=0.2, mu_pw=0.3, warmup_displacement=0.25, production_displacement=0.5,
-                sample_displacement=0.25, log=lambda *_: None)
-    here = tmp_path / "here" / "ref.npz"
-
-    def stop_after_the_first_sample(line):
-        if line.startswith("reference production 1/"):
-            os.kill(os.getpid(), signal.SIGTERM)
-
-    with pytest.raises(StopRequested):
-        reference_dem.run_reference(packing, tmp_path / "stopped.nc",
-                                    **{**args, "log": stop_after_the_first_sample}, checkpoint=here)
-    carried = tmp_path / "carried.npz"
-    info = reference_dem.carried_reference(here, carried)
-    assert (info["done"], info["total"], info["spec"]["mu_pw"]) == (2, 3, 0.3)
-    with pytest.raises(ValueError, match="ran other settings or from another state"):
-        reference_dem.run_reference(packing, tmp_path / "x.nc", **{**args, "mu_pw": 0.4},
-                                    checkpoint=tmp_path / "x" / "ref.npz", carry_from=carried)
-    with monkeypatch.context() as m:
-        m.setattr(provenance, "package_version", lambda name: "1999.1.1")
-        with pytest.raises(ValueError, match="written by LAMMPS .* and this is 1999.1.1"):
-            reference_dem.run_reference(packing, tmp_path / "x.nc", **args,
-                                        checkpoint=tmp_path / "x" / "ref.npz", carry_from=carried)
-    lines = []
-    there = reference_dem.run_reference(packing, tmp_path / "there.nc", **{**args, "log": lines.append},
-                                        checkpoint=tmp_path / "there" / "other_name.npz", carry_from=carried)
-    assert any("starting from the carried reference" in line and "(2 of 3 samples done)" in line
-               for line in lines)
-    assert any("resumed from" in line and "after 2 of 3 samples" in line for line in lines)
-    resumed = reference_dem.run_reference(packing, tmp_path / "resumed.nc", **args, checkpoint=here)
-    # the sample before the stop comes from the carried file bit for bit
-    for name in ("position", "velocity", "contact_moment"):
-        np.testing.assert_array_equal(there[name][0].values, resumed[name][0].values, err_msg=name)
-    np.testing.assert_array_equal(there["time"].values, resumed["time"].values)
-    # after it, these are two resumes of one restart file, which does not keep every pair
-    # contact's spring: bit for bit on the development machine, but 7e-3 d apart on a CI run
-    # (2026-12-22). 0.05 d, the bound of a local resume against the uninterrupted run (test
-    # above), still catches a lost bottom-wall origin (0.25 d) or top wall
-    moved = there["position"][1].values - resumed["position"][1].values
-    moved[:, 0] -= 20.0 * np.round(moved[:, 0] / 20.0)
-    assert np.abs(moved).max() < 0.05
-    assert float(there["top_z"][1]) == pytest.approx(float(resumed["top_z"][1]), abs=0.01)
-    assert there.attrs["run_parts"] == 2 and there.attrs["run_part_starts"] == "0 2"
-    assert not list((tmp_path / "there").iterdir())  # a finished run keeps no checkpoint
-
-
 def test_what_a_lammps_restart_keeps(packing, tmp_path):
     """From one state, before and after write_restart / read_restart: the grains' positions,
     velocities and spins and the sidewall contacts (their tangential springs: the force is

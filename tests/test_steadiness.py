@@ -211,65 +211,6 @@ def test_a_run_killed_in_its_warmup_resumes_to_the_same_file(packing, tmp_path):
             assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
 
 
-@pytest.mark.parametrize("stop", [130, 250])
-def test_a_carried_checkpoint_goes_on_to_the_same_samples_and_end_state(packing, tmp_path, stop):
-    """A checkpoint carried to another machine (simulate.carried_checkpoint: no per-step records)
-    resumes exactly: the same samples, warm-up test and end state as a run without the break,
-    bit for bit; its per-step records are the uninterrupted run's from the carried step on,
-    which the file says (step_records_from). Stopped in the warm-up (a shear-in's) or in
-    production (a setting's run, 200 warm-up steps then 100: its samples so far travel with it,
-    and its top wall's drift covers the production steps after the carried one)."""
-    from wallfriction.io.packing import read_packing
-    from wallfriction.simulate import carried_checkpoint, run_case
-
-    spec = _spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12)  # 200 warm-up steps, never steady
-    quiet = lambda *_: None  # noqa: E731
-    ref = run_case(spec, packing, tmp_path / "ref.nc", log=quiet, final_state=tmp_path / "ref_end.nc")
-    ckpt = tmp_path / "case.npz"
-    assert run_case(spec, packing, tmp_path / "part.nc", checkpoint=ckpt, log=quiet,
-                    stop_after_steps=stop) is None
-    info = carried_checkpoint(ckpt, tmp_path / "carried.npz", packing)
-    assert info["steps_done"] == stop and info["bytes"] < ckpt.stat().st_size
-    ckpt.unlink()
-    # from another packing (a preparation run again elsewhere): refused before any step
-    other = {**packing, "top_positions": np.asarray(packing["top_positions"]) + [0.0, 0.0, 1e-3]}
-    with pytest.raises(ValueError, match="another packing"):
-        run_case(spec, other, tmp_path / "x.nc", checkpoint=tmp_path / "x" / "case.npz", log=quiet,
-                 carry_from=tmp_path / "carried.npz")
-    # another machine: no checkpoint of its own yet, the carried one beside it
-    out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=tmp_path / "new" / "case.npz",
-                   log=quiet, carry_from=tmp_path / "carried.npz", final_state=tmp_path / "out_end.nc")
-    with xr.open_dataset(ref, engine="netcdf4") as a, xr.open_dataset(out, engine="netcdf4") as b:
-        assert b.attrs["step_records_from"] == stop and a.attrs["step_records_from"] == 0
-        for name in a.variables:
-            x, y = a[name].values, b[name].values
-            if "step" in a[name].dims:
-                x = x[stop:]
-            assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
-        for key in ("warmup_steps", "drift_sidewall_velocity_profile"):  # from the samples
-            assert a.attrs[key] == b.attrs[key], key
-        # the top wall's drift comes from the per-step records: carried in production, those of
-        # the steps after the carried one (its two halves), as the docs say
-        top = a["top_z"].values[max(stop, a.attrs["warmup_steps"]):]
-        half = len(top) // 2
-        assert b.attrs["drift_top_height"] == top[half:].mean() - top[:half].mean()
-        same = b.attrs["drift_top_height"] == a.attrs["drift_top_height"]
-        assert same == (stop <= a.attrs["warmup_steps"])
-        assert b.attrs["run_parts"] == 2
-        for key in ("warmup_window_velocity_change", "warmup_window_top_change"):
-            assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), key
-    end_a, end_b = read_packing(tmp_path / "ref_end.nc"), read_packing(tmp_path / "out_end.nc")
-    for key in ("positions", "velocities"):
-        np.testing.assert_array_equal(end_a[key], end_b[key])
-    # each end state says how it was reached: its run's warm-up test and windows, and cost
-    for raw, end in ((ref, "ref_end.nc"), (out, "out_end.nc")):
-        with xr.open_dataset(raw, engine="netcdf4") as a, xr.open_dataset(tmp_path / end) as b:
-            for key in ("warmup_steady", "warmup_done_displacement", "warmup_window_velocity_change",
-                        "warmup_window_top_change", "cpu_seconds_total", "run_parts"):
-                assert np.array_equal(a.attrs[key], b.attrs[key], equal_nan=True), (end, key)
-            assert b.attrs["steps_done"] == a.attrs["warmup_steps"] + spec.steps()[1], end
-
-
 def test_a_run_restarted_from_its_final_state_goes_on_from_where_it_ended(packing, tmp_path):
     """The final state is a packing: grains, velocities and walls where the run left them."""
     from wallfriction.io.packing import read_packing

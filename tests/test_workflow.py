@@ -717,11 +717,7 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
                          else f"results/accuracy_paper/state/{r['group']}.nc"), key
         if r["kind"] == "shear_in":
             assert r["spec"]["steady_window"] > 0, key
-            if r["carry_from"]:  # a carried shear-in goes on from the packing it started from
-                assert r["start"] == r["carry_from"].removesuffix(".npz") + ".packing.nc", key
-                assert os.path.isfile(r["start"]) and os.path.isfile(r["carry_from"]), key
-            else:
-                assert r["start"].startswith("results/prepared/"), key
+            assert r["start"].startswith("results/prepared/"), key
         else:
             assert r["start"] == state, key
         if r["kind"] == "run":

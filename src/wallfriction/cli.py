@@ -145,8 +145,7 @@ def _simulate(args) -> int:
 
     case, options = CaseSpec.from_job(json.loads(args.spec))
     run_case(case, read_packing(args.packing), args.output, checkpoint=args.checkpoint, log=_log,
-             provenance={"packing": str(args.packing)}, final_state=args.final_state,
-             carry_from=args.carry_from, **options)
+             provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
     return 0
 
 
@@ -363,7 +362,7 @@ def _reference_dem(args) -> int:
 
     spec = json.loads(args.spec)
     run_reference(read_packing(args.packing), args.output, **spec, log=_log, checkpoint=args.checkpoint,
-                  threads=args.threads or 1, carry_from=args.carry_from,
+                  threads=args.threads or 1,
                   provenance={"packing": str(args.packing), "reference_spec": args.spec})
     return 0
 
@@ -449,14 +448,10 @@ def _ship_study(args) -> int:
     if args.shear_in_raw and not args.state:
         raise SystemExit("ship-study: --shear-in-raw goes with --state")
     profiles = dict(item.partition("=")[::2] for item in args.profile)
-    runs = dict(item.partition("=")[::2] for item in args.run_checkpoint)
-    if any(not name or not path for name, path in runs.items()) or any(
-            not name or not path for name, path in profiles.items()):
-        raise SystemExit("ship-study: --profile and --run-checkpoint take NAME=PATH")
-    ship(args.folder, args.group, state=args.state, profiles=profiles,
-         shear_in_checkpoint=args.shear_in_checkpoint, packing=args.packing, commit=args.commit,
-         shear_in_raw=args.shear_in_raw, reference_checkpoint=args.reference_checkpoint,
-         run_checkpoints=runs, log=_log)
+    if any(not name or not path for name, path in profiles.items()):
+        raise SystemExit("ship-study: --profile takes NAME=PATH")
+    ship(args.folder, args.group, state=args.state, profiles=profiles, commit=args.commit,
+         shear_in_raw=args.shear_in_raw, log=_log)
     return 0
 
 
@@ -551,8 +546,6 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="prepared packing (NetCDF)")
     p.add_argument("--checkpoint", help="checkpoint file (resumed from when it exists)")
     p.add_argument("-o", "--output", required=True, help="raw records (NetCDF)")
-    p.add_argument("--carry-from", help="a carried checkpoint (ship-study --shear-in-checkpoint or "
-                   "--run-checkpoint) to go on from when --checkpoint holds none yet")
     p.add_argument("--final-state", help="also write the end state as a packing file (to start "
                    "other runs from this sheared state)")
     p.set_defaults(func=_simulate)
@@ -621,9 +614,6 @@ def main(argv=None) -> int:
     p.add_argument("--packing", required=True, help="packing or final-state file to start from")
     p.add_argument("-o", "--output", required=True, help="the reference's raw records (NetCDF)")
     p.add_argument("--checkpoint", help="saved every 10 min and on SIGINT/SIGTERM; a rerun resumes from it")
-    p.add_argument("--carry-from", help="a carried checkpoint of this reference (ship-study "
-                   "--reference-checkpoint), begun on another machine: the run goes on from it "
-                   "where --checkpoint does not exist yet")
     p.set_defaults(func=_reference_dem)
 
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
@@ -654,20 +644,6 @@ def main(argv=None) -> int:
     p.add_argument("--state", help="the group's shear-in end state (results/accuracy_paper/state/GROUP.nc)")
     p.add_argument("--profile", action="append", metavar="NAME=PROFILE", default=[],
                    help="a finished run's profiles, started from the group's state (repeatable)")
-    p.add_argument("--shear-in-checkpoint", help="the checkpoint of the group's shear-in, still "
-                   "warming up (results/checkpoints/paper_GROUP.npz), carried without its per-step "
-                   "records so that another machine goes on from it")
-    p.add_argument("--packing", help="with --shear-in-checkpoint: the packing the shear-in started "
-                   "from (results/prepared/N*_seed*.nc), which travels with it")
-    p.add_argument("--reference-checkpoint", help="the checkpoint of the group's LAMMPS reference, "
-                   "not finished (results/checkpoints/paper_GROUP_lammps.npz, its restart file beside "
-                   "it), carried so that another machine goes on from it; the group's state must be "
-                   "shipped (the reference started from it)")
-    p.add_argument("--run-checkpoint", action="append", metavar="SETTING=CHECKPOINT", default=[],
-                   help="the checkpoint of a setting's run, not finished "
-                   "(results/checkpoints/paper_GROUP_SETTING.npz), carried without its per-step "
-                   "records so that another machine goes on from it; the group's state must be "
-                   "shipped (the run started from it; repeatable)")
     p.add_argument("--commit", help="the code's commit, recorded for files whose provenance says "
                    "'unknown' (a run from an exported tree without .git)")
     p.add_argument("--shear-in-raw", help="with --state: the shear-in's raw file, whose warm-up and "

@@ -23,7 +23,6 @@ state, the records so far and the error) instead of an output.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import shutil
@@ -75,9 +74,6 @@ class Records:
         self.cpu_seconds_before = 0.0
         self.wall_seconds_before = 0.0
         self.parts_before = 0
-        # the step whose record comes first: 0, or the step at which a carried checkpoint
-        # (carried_checkpoint) dropped the per-step records before it
-        self.first_step = 0
 
     def add_step(self, sim: Simulation, rep) -> None:
         """The per-step record of the step just taken (``rep`` its StepReport)."""
@@ -120,7 +116,6 @@ class Records:
             out[f"side_{k}"] = np.concatenate(v) if v else empty
         out["warmup_steps"] = np.array(self.warmup_steps)
         out["steady_met"] = np.array(self.steady_met)
-        out["records_first_step"] = np.array(self.first_step)
         if self.steadiness is not None:
             out.update(self.steadiness.to_arrays())
         return out
@@ -139,7 +134,6 @@ class Records:
             r.side[k] = [arr[bounds[s]:bounds[s + 1]] for s in range(len(counts))]
         r.warmup_steps = int(d["warmup_steps"])
         r.steady_met = bool(d["steady_met"])
-        r.first_step = int(d["records_first_step"]) if "records_first_step" in d else 0
         # the cost so far, which _write_checkpoint adds (absent from checkpoints written before
         # 2026-12-16)
         if "cpu_seconds_before" in d:
@@ -167,13 +161,12 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
              checkpoint_seconds: float = 600.0, log=print, provenance: dict | None = None,
              stop_after_steps: int | None = None, on_failed_balance: str = "stop",
              max_nonconverged_share: float = MAX_NONCONVERGED_SHARE,
-             final_state=None, carry_from=None) -> Path | None:
+             final_state=None) -> Path | None:
     """Run one case to completion (or ``stop_after_steps``, for tests); returns ``out``.
     ``final_state``: also write the end state as a packing file (another run, or the LAMMPS
     reference, then starts from this sheared state). The balances and the production's share of
     steps that hit the sweep cap (``max_nonconverged_share``) are checked at the end; a failed
-    check stops the job unless ``on_failed_balance`` is "keep_going". ``carry_from``: a carried checkpoint
-    (carried_checkpoint) to resume from where ``checkpoint`` holds none yet."""
+    check stops the job unless ``on_failed_balance`` is "keep_going"."""
     out = Path(out)
     check_writable(out)  # before the run, not after its last step
     sim = build_case(spec, packing)
@@ -181,16 +174,6 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     warm_least, warm_most, window = spec.warmup_bounds()
     rec = _new_records(spec, sim)
     ckpt = Path(checkpoint) if checkpoint else None
-    if carry_from is not None and ckpt and not ckpt.exists():
-        with np.load(carry_from) as d:
-            carried = str(d["packing_hash"])
-        if carried != packing_hash(packing):
-            raise ValueError(f"{spec.case}: the carried checkpoint {carry_from} went on from another "
-                             "packing than the one given (its walls' spheres would not match its state)")
-        ckpt.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(ckpt) as tmp:
-            shutil.copyfile(carry_from, tmp)
-        log(f"{spec.case}: starting from the carried checkpoint {carry_from}")
     if ckpt and ckpt.exists():
         resumed = _resume(ckpt, spec, sim, log)
         if resumed is None:
@@ -522,41 +505,6 @@ def potential_energy(sim: Simulation) -> float:
     return float(g * (sim.mass @ sim.x[:, 2]) + g * sim.wall_mass[1] * sim.wall_disp[1, 2])
 
 
-def packing_hash(packing) -> str:
-    """What identifies a packing for a checkpoint: its grains' and walls' arrays. A checkpoint
-    holds the grains' state but not the walls' spheres, which the run takes from its packing,
-    and a preparation run again elsewhere (another thread count) need not give the same one."""
-    h = hashlib.sha256()
-    for k in ("radii", "positions", "bottom_radii", "bottom_positions", "top_radii", "top_positions"):
-        h.update(np.ascontiguousarray(packing[k], float).tobytes())
-    return h.hexdigest()[:16]
-
-
-def carried_checkpoint(checkpoint, out, packing) -> dict:
-    """A checkpoint made small enough to keep in the repository, so that a run can go on from
-    it on another machine: the same state, samples, warm-up test and cost, less the per-step
-    records (at N = 10000, 0.16 kB per step: 32 MB over 200 d at V~ = 0.1, against 3 MB for
-    the state), compressed. The run resumes from it exactly, to the same samples and end
-    state as without the break; its raw file's per-step variables begin at the carried step
-    (attribute ``step_records_from``), so its balances and drift cover the steps after it.
-    ``packing``: the one the run started from, which must travel with it (run_case refuses
-    another: packing_hash). Returns {digest, spec (None where it holds none), steps_done, bytes}."""
-    with np.load(checkpoint) as f:
-        d = {k: f[k] for k in f.files}
-    if "error" in d:
-        raise ValueError(f"{checkpoint} is the record of a failed step, not a checkpoint to go on from")
-    steps = int(d["state_scalars"][2])
-    for k in Records.PER_STEP:
-        d[f"step_{k}"] = np.zeros(0)
-    d["records_first_step"] = np.array(steps)
-    d["packing_hash"] = np.array(packing_hash(packing))
-    with atomic_path(Path(out)) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **d)
-    return {"digest": str(d["digest"]), "spec": json.loads(str(d["spec"])) if "spec" in d else None,
-            "steps_done": steps, "bytes": Path(out).stat().st_size}
-
-
 def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records, cost: tuple,
                       error: str = ""):
     """``cost``: (CPU s, wall s, processes) of the run so far, for the process that resumes."""
@@ -667,10 +615,7 @@ def records_dataset(sim: Simulation, rec: Records, *, V: float, M: float, mu_pw:
     ds["V"] = ((), V, {"units": "sqrt(g d)", "long_name": "bottom wall velocity"})
     ds["M"] = ((), M, {"units": "1", "long_name": "top wall mass / (N m)"})
     ds["mu_pw"] = ((), mu_pw, {"units": "1", "long_name": "grain-sidewall friction"})
-    # step_records_from: the per-step variables begin after that many steps (0 unless the run
-    # resumed from a carried checkpoint, which drops the records before it)
     ds.attrs.update(dt=dt, warmup_steps=warmup_steps, sample_every_steps=sample_every,
-                    step_records_from=rec.first_step,
                     box=f"{box[0]:g} x {box[1]:g}, periodic x", box_lx=box[0], box_ly=box[1],
                     n_grains=sim.n_grains)
     return ds

@@ -313,13 +313,6 @@ def as_json(d: dict) -> str:
     return json.dumps(d, sort_keys=True)
 
 
-def carry_option(path) -> str:
-    """simulate's or reference-dem's ``--carry-from PATH`` for a rule's shell, or nothing."""
-    import shlex
-
-    return "" if path is None else f"--carry-from {shlex.quote(str(path))}"
-
-
 def same_walls_spelled(spec: dict) -> dict:
     """A packing spec with its ``walls`` written out in full (scenes/walls.construction): a
     spec without the key (the config leaves it out, or the packing predates the option) is the
@@ -458,11 +451,9 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
     shear-in's end state); a reference's or setting's also its profile file.
 
     With ``accuracy_paper.archive`` (io/study_archive.py), a state shipped there whose shear-in
-    spec is the configured one replaces the shear-in (start and state name the shipped file), a
-    carried shear-in gives it a checkpoint to go on from (carry_from), as a carried reference
-    or setting's run gives that run (its entry's carry_from, else None), and a shipped profile replaces its
-    run (profile names it; ``shipped`` is True). A shipped piece that does not match is not
-    used, and the group's shear-in entry says why (``archive_notes``).
+    spec is the configured one replaces the shear-in (start and state name the shipped file), and
+    a shipped profile replaces its run (profile names it; ``shipped`` is True). A shipped piece
+    that does not match is not used, and the group's shear-in entry says why (``archive_notes``).
     """
     from pathlib import Path
 
@@ -512,16 +503,13 @@ def accuracy_paper_runs(config: dict, basedir=".") -> dict:
             tag = {"group": group, "case": cid, "seed": seed, "state": state}
             out[f"{group}/shear_in"] = {
                 "kind": "shear_in", **tag, "spec": shear, "shipped": use["state"] is not None,
-                "start": use["carry_packing"] or packing_path(acc["n_grains"], seed),
-                "carry_from": use["carry_from"],
+                "start": packing_path(acc["n_grains"], seed),
                 "archive_notes": [f"accuracy_paper.archive: {n}" for n in use["notes"]]}
             for name, (kind, spec) in runs.items():
                 key = f"{group}/{name}"
                 shipped = use["profiles"].get(name)
                 out[key] = {"kind": kind, **tag, "spec": spec, "start": state, "shipped": bool(shipped),
                             "profile": shipped or f"results/accuracy_paper/profiles/{key}.nc",
-                            "carry_from": (use["run_carry_from"].get(name) if kind == "run"
-                                           else use["reference_carry_from"]),
                             **({"setting": name} if kind == "run" else {})}
     return out
 

@@ -260,10 +260,8 @@ _FILE_ATTRS = {"Conventions", "title", "references", "comment", "source", "histo
 
 
 def production_record(attrs) -> int:
-    """Index of the production's first per-step record in a raw file: the warm-up's steps,
-    less those whose records a carried checkpoint dropped (``step_records_from``; files
-    written before it have all their records)."""
-    return max(0, int(attrs.get("warmup_steps", 0)) - int(attrs.get("step_records_from", 0)))
+    """Index of the production's first per-step record in a raw file: the warm-up's steps."""
+    return max(0, int(attrs.get("warmup_steps", 0)))
 
 
 def run_attrs(ds: xr.Dataset) -> dict:

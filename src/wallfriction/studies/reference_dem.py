@@ -237,7 +237,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                   warmup_displacement: float, production_displacement: float,
                   sample_displacement: float, kn: float = KN, dt: float = DT, case: str = "",
                   log=print, provenance: dict | None = None, checkpoint=None,
-                  checkpoint_seconds: float = 600.0, threads: int = 1, carry_from=None) -> xr.Dataset:
+                  checkpoint_seconds: float = 600.0, threads: int = 1) -> xr.Dataset:
     """Warm up, then sample the production window; writes the raw records to ``out``.
 
     Every ``sample_displacement`` of the warm-up a light sample (top wall height, sidewall
@@ -263,10 +263,6 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     ``threads``: OpenMP threads of LAMMPS's OPENMP styles (:class:`Cell`); not part of the
     checkpoint's key, since a resume is another realisation anyway. They spin at their barriers,
     so give them cores of their own.
-
-    ``carry_from``: a carried checkpoint (:func:`carried_reference`) of this run, begun on
-    another machine. Where ``checkpoint`` does not exist yet it is unpacked there, and the run
-    resumes from it as from its own; a local checkpoint, which is later, wins.
     """
     from pathlib import Path
 
@@ -281,18 +277,12 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
     n_prod = int(round(production_displacement / sample_displacement))
     # keyed by the settings and by the starting state itself (a new shear-in voids the checkpoint)
     start = start_hash(packing)
-    # the reference's spec as the workflow gives it (ship-study keeps it with a carried checkpoint)
+    # the reference's spec as the workflow gives it (kept in the checkpoint, to say what it holds)
     spec = dict(V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, case=case,
                 warmup_displacement=warmup_displacement, production_displacement=production_displacement,
                 sample_displacement=sample_displacement)
     digest = spec_digest(dict(**spec, start=start, n_grains=len(packing["radii"])))
     ckpt = Path(checkpoint) if checkpoint else None
-    if carry_from is not None:
-        if ckpt is None:
-            raise ValueError(f"{case or 'reference'}: a carried checkpoint ({carry_from}) needs a checkpoint "
-                             "path to go on in")
-        if not ckpt.exists():
-            _unpack_carried(carry_from, ckpt, digest, case or "reference", log)
     held = read_checkpoint(ckpt, digest, case or "reference", log) if ckpt and ckpt.exists() else None
     if held is not None and not (ckpt.parent / str(held["restart"])).exists():
         log(f"reference: ignoring checkpoint {ckpt}: its LAMMPS restart file {held['restart']} is missing")
@@ -393,63 +383,6 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
             f.unlink(missing_ok=True)
     log(f"wrote {out}: {cpu:.0f} CPU s, {ds.attrs['cpu_seconds_per_d']:.1f} CPU s per d")
     return ds
-
-
-def carried_reference(checkpoint, out) -> dict:
-    """A reference's checkpoint made into one file that another machine goes on from
-    (``run_reference(carry_from=...)``): the .npz (samples so far, warm-up, cost, parts) with
-    LAMMPS's restart file inside it, compressed. At N = 10000 the restart holds 3.7 MB (2.1 MB
-    compressed, 2026-12-22) and each production sample 0.4 MB (float32 positions, velocities
-    and moments), so a reference is best carried at the end of its warm-up, which also keeps
-    its production window in one part. LAMMPS reads a restart file with the
-    version that wrote it, which the file records (``lammps_version``). Returns {digest, spec,
-    start, done, total, lammps_version, bytes}."""
-    from pathlib import Path
-
-    checkpoint = Path(checkpoint)
-    with np.load(checkpoint) as f:
-        d = {k: f[k] for k in f.files}
-    if "spec" not in d:
-        raise ValueError(f"{checkpoint} holds no spec: it was written before references could be "
-                         "carried (2026-12-22); resume it here instead")
-    restart = checkpoint.parent / str(d["restart"])
-    if not restart.is_file():
-        raise ValueError(f"{checkpoint}: its LAMMPS restart file {restart} is missing")
-    d["restart_bytes"] = np.frombuffer(restart.read_bytes(), np.uint8)
-    with atomic_path(Path(out)) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **d)
-    return {"digest": str(d["digest"]), "spec": json.loads(str(d["spec"])), "start": str(d["start"]),
-            "done": int(d["done"]), "total": int(d["total"]), "lammps_version": str(d["lammps_version"]),
-            "bytes": Path(out).stat().st_size}
-
-
-def _unpack_carried(carry_from, ckpt, digest: str, name: str, log) -> None:
-    """Write a carried reference's restart file and .npz where the run keeps its checkpoint."""
-    from wallfriction.io.provenance import package_version
-
-    with np.load(carry_from) as f:
-        d = {k: f[k] for k in f.files}
-    if "restart_bytes" not in d:
-        raise ValueError(f"{name}: {carry_from} is not a carried reference "
-                         "(ship-study --reference-checkpoint)")
-    if str(d["digest"]) != digest:
-        raise ValueError(f"{name}: the carried reference {carry_from} ran other settings or from another "
-                         "state than this run")
-    here = package_version("lammps")
-    if str(d["lammps_version"]) != here:
-        raise ValueError(f"{name}: the carried reference {carry_from} was written by LAMMPS "
-                         f"{d['lammps_version']}, and this is {here}: LAMMPS reads a restart file with "
-                         "the version that wrote it")
-    restart = ckpt.with_name(f"{ckpt.name}.{int(d['done'])}.lammps")
-    with atomic_path(restart) as tmp:
-        tmp.write_bytes(d.pop("restart_bytes").tobytes())
-    d["restart"] = np.array(restart.name)  # named after this machine's checkpoint
-    with atomic_path(ckpt) as tmp:  # last: the .npz names the restart file, which is in place
-        with open(tmp, "wb") as f:
-            np.savez(f, **d)
-    log(f"{name}: starting from the carried reference {carry_from} ({int(d['done'])} of "
-        f"{int(d['total'])} samples done)")
 
 
 # the samples of a checkpoint: the per-grain arrays stacked, the sidewall contacts concatenated
