@@ -205,7 +205,7 @@ def test_trend_false_alarms_stay_at_the_stated_rate():
 
 def test_trend_attrs_survive_netcdf(tmp_path):
     """One flagged slice comes back from netCDF as a scalar: the archive's reader takes both."""
-    from wallfriction.io.archive import _trend_text, flagged_z
+    from wallfriction.archive import _trend_text, flagged_z
 
     out = reduce_case(_side_ramp(), n_blocks=10, z_max=6.0)
     out.attrs["vx_trend_flagged_z"] = np.array([5.0])

@@ -13,8 +13,8 @@ import pytest
 import xarray as xr
 import yaml
 
+from wallfriction import archive as archive_io
 from wallfriction import workflow as wf
-from wallfriction.io import archive as archive_io
 from wallfriction.settings import RUN_OPTIONS
 from wallfriction.steadiness import RELEVANT_DRIFT
 

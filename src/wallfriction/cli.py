@@ -11,7 +11,7 @@ import sys
 def _run_scene(args) -> int:
     from wallfriction.engine import Simulation
     from wallfriction.io.atomic import check_writable
-    from wallfriction.io.scene_run import run_scene
+    from wallfriction.scenes.run import run_scene
     from wallfriction.scenes.scenefile import load_scene
 
     scene, settings, run, text = load_scene(args.scene)
@@ -211,6 +211,7 @@ def _combine(args) -> int:
 
     import xarray as xr
 
+    from wallfriction.analysis.run_health import profile_warnings
     from wallfriction.io.atomic import atomic_path
     from wallfriction.io.cf import conform
     from wallfriction.io.provenance import provenance_attrs
@@ -220,7 +221,7 @@ def _combine(args) -> int:
     for path in args.profiles:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             per_case[Path(path).stem] = ds.load()
-    out = combine(per_case)
+    out = combine(per_case, {c: profile_warnings(ds.attrs) for c, ds in per_case.items()})
     out.attrs.update(provenance_attrs(inputs=" ".join(args.profiles)))
     conform(out, title="Profiles along z of every shear-cell case, on (case, z)")
     with atomic_path(args.output) as tmp:
@@ -229,7 +230,7 @@ def _combine(args) -> int:
 
 
 def _archive(args) -> int:
-    from wallfriction.io.archive import write_archive
+    from wallfriction.archive import write_archive
 
     write_archive(args.profiles, args.packing, args.output, log=_log, selection=json.loads(args.fit_spec))
     return 0

@@ -341,7 +341,7 @@ def archive_index(config: dict, basedir) -> dict:
     may differ and are listed. Without it: no cases, no packing, no gaps."""
     from pathlib import Path
 
-    from wallfriction.io.archive import PHYSICAL_KEYS, read_manifest
+    from wallfriction.archive import PHYSICAL_KEYS, read_manifest
 
     if config["archive"] is None:  # validated: the schema's default is filled in
         return {"packing": None, "cases": {}, "differences": {}, "gaps": {}}

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from wallfriction.analysis.run_health import profile_warnings
 
-
-def combine(per_case: dict[str, xr.Dataset]) -> xr.Dataset:
-    """``per_case`` maps case id -> profile dataset (as written by the reduce step).
+def combine(per_case: dict[str, xr.Dataset], run_warnings: dict[str, list[str]] | None = None) -> xr.Dataset:
+    """``per_case`` maps case id -> profile dataset (as written by the reduce step);
+    ``run_warnings``: case id -> what its run's checks flagged (analysis/run_health.py), kept as
+    the variable of that name so that the regimes table and the figures can say it.
 
     Profiles of different heights are aligned on the union of slice centres (NaN where a case
     has no slice); the force-orientation PDFs keep their own dims.
@@ -35,9 +35,10 @@ def combine(per_case: dict[str, xr.Dataset]) -> xr.Dataset:
     for name in ("z", "pdf_height", "angle"):
         out[name].attrs = dict(per_case[names[0]][name].attrs)
         out[name].attrs.pop("bounds", None)
-    # what each run's checks flagged, so that the regimes table and the figures can say it
-    out["run_warnings"] = ("case", np.array(["; ".join(profile_warnings(per_case[c].attrs)) for c in names],
-                                            dtype=object))
+    if run_warnings is None:
+        return out
+    text = ["; ".join(run_warnings.get(c, [])) for c in names]
+    out["run_warnings"] = ("case", np.array(text, dtype=object))
     out["run_warnings"].attrs.update(long_name="what the case's run flagged (analysis/run_health.py); "
                                                "empty: nothing")
     return out

@@ -446,17 +446,3 @@ def _dataset(samples, radii, *, V, M, mu_pw, lx, ly) -> xr.Dataset:
                         {"units": "sqrt(d / g)", "long_name": "time"}),
                "xyz": (("xyz",), ["x", "y", "z"]), "moment": (("moment",), ["xx", "yy", "zz", "xz"])})
     return ds
-
-
-def main(argv=None) -> int:
-    """``python -m wallfriction.studies.reference_dem``: the same as ``python -m wallfriction
-    reference-dem`` (its arguments and exit status; the CLI reads the packing and handles a stop)."""
-    import sys
-
-    from wallfriction.cli import main as cli_main
-
-    return cli_main(["reference-dem", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
