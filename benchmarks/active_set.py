@@ -8,6 +8,11 @@ solve, from one sheared state of the paper's cell.
    CPU seconds per step, and the CPU seconds per d of bottom-wall displacement. With
    ``--rounds R``, only this, R rounds of every setting in turn (the machine's drift falls on
    all of them).
+3. **Anatomy** (``--anatomy``, only this): on one prepared step, the share of contacts the
+   schedule keeps active after each momentum sweep at several ``active_scale`` values, and
+   the median time of a full sweep, of a partial sweep over the compact list the real mask
+   gives after 20 sweeps, of the momentum push and of the list's rebuild: what bounds the
+   schedule's gain.
 
 The state: a simulate checkpoint (``--checkpoint``, with the case's packing ``--packing``) or a
 packing file of a sheared state (``--state``). One thread, slabs 1 unless ``--slabs``.
@@ -59,6 +64,66 @@ def frozen_step(args, every, tight_v=None):
     return out, sim.v.copy()
 
 
+def anatomy(args) -> dict:
+    from wallfriction.engine import momentum, nlgs, solver
+    from wallfriction.engine.kinds import N_KINDS
+    from wallfriction.engine.state import Activity
+
+    sim, spec = build(args, 0)
+    for _ in range(3):
+        sim.step(spec.dt)
+    sim.prepare(spec.dt)
+    C, B = sim.cs.contacts(), sim.bodies()
+    n = C.n
+    start = C.P[:n].copy(), B.v.copy(), B.w.copy()
+
+    def reset():
+        C.P[:n], B.v[:], B.w[:] = start
+
+    idx, bounds = np.empty(n, np.int64), np.zeros((N_KINDS, 3), np.int64)
+
+    def momentum_sweeps(scale, count):
+        """``count`` momentum sweeps from the start, each marking its contacts at ``scale``;
+        the active share after each, and the last mask."""
+        reset()
+        mask, prev, last, thr2, shares = np.ones(n, np.uint8), momentum.new_state(C, B, True), np.inf, 0.0, []
+        for _ in range(count):
+            dv, wp = nlgs.sweep_serial(C, B, None, Activity(mask, thr2, True, idx, bounds))
+            thr2 = (scale * args.tol) ** 2 * wp / n
+            shares.append(float(mask.mean()))
+            quad = nlgs.quad_measure(dv, wp, n)
+            if quad < args.tol:
+                break
+            momentum.extrapolate(quad <= last, args.momentum, C, B, prev)
+            last = quad
+        return shares, mask
+
+    def median_ms(f, repeat=30):
+        times = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            f()
+            times.append(time.perf_counter() - t)
+        return 1e3 * statistics.median(times)
+
+    out = {"contacts": int(n), "active_share": {}}
+    for scale in (0.2, 0.5, 1.0):
+        shares, _ = momentum_sweeps(scale, args.cap)
+        out["active_share"][str(scale)] = {"sweeps": len(shares), **{
+            f"after_{s}": round(shares[min(s, len(shares)) - 1], 3) for s in (1, 10, 20, 40)},
+            "last": round(shares[-1], 3)}
+    _, mask = momentum_sweeps(args.scale, 20)
+    act = Activity(mask.copy(), -1.0, False, idx, bounds)  # threshold < 0: the list stays as built
+    nlgs.compact(act, C.start, solver.NO_SLABS, 1)
+    prev = momentum.new_state(C, B, True)
+    out["ms"] = {"full_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, None, None)),
+                 "partial_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, None, act)),
+                 "partial_share": float(mask.mean()),
+                 "momentum_push": median_ms(lambda: momentum.extrapolate(True, 0.0, C, B, prev)),
+                 "rebuild_list": median_ms(lambda: nlgs.compact(act, C.start, solver.NO_SLABS, 1))}
+    return out
+
+
 def production(args, every):
     sim, spec = build(args, every)
     sim.step(spec.dt)  # compile
@@ -87,6 +152,8 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--every", type=int, nargs="+", default=[2, 3, 4, 6])
     ap.add_argument("--scale", type=float, default=0.2, help="SolverSettings.active_scale")
+    ap.add_argument("--momentum", type=float, default=0.9, help="the anatomy's momentum (config.yaml's)")
+    ap.add_argument("--anatomy", action="store_true", help="only the anatomy of one step (see above)")
     ap.add_argument("--rounds", type=int, default=0,
                     help="production only: this many rounds of every setting, alternating (no frozen step)")
     args = ap.parse_args(argv)
@@ -94,6 +161,10 @@ def main(argv=None):
         ap.error("give --state, or --checkpoint and --packing")
     numba.set_num_threads(1)
     log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
+    if args.anatomy:
+        print(json.dumps({"tol": args.tol, "dps": args.dps, "V": args.V, "active_scale": args.scale,
+                          "anatomy": anatomy(args)}))
+        return
     if args.rounds:
         runs = {}
         for r in range(args.rounds):
