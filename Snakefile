@@ -2,6 +2,11 @@
 # rules/*.smk and call `python -m wallfriction <step>`; nothing heavy is imported here.
 import sys
 
+from snakemake.utils import min_version
+
+# `benchmark:` files, `workflow.source_path` and the `--sdm` option of the README need Snakemake 8
+min_version("8.0")
+
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 from wallfriction.workflow import check_yaml_file  # noqa: E402 (pure Python, no heavy import)
 

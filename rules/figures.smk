@@ -10,6 +10,8 @@ rule fig1:
         png=report("results/figures/fig1.png", caption="report/fig1.rst", category="Figures"),
     log:
         "results/logs/fig1.log",
+    benchmark:
+        "results/benchmarks/fig1.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:
@@ -25,6 +27,8 @@ rule fig2:
         png=report("results/figures/fig2.png", caption="report/fig2.rst", category="Figures"),
     log:
         "results/logs/fig2.log",
+    benchmark:
+        "results/benchmarks/fig2.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:
@@ -39,6 +43,8 @@ rule fig3:
         png=report("results/figures/fig3.png", caption="report/fig3.rst", category="Figures"),
     log:
         "results/logs/fig3.log",
+    benchmark:
+        "results/benchmarks/fig3.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:
@@ -53,6 +59,8 @@ rule fig4:
         png=report("results/figures/fig4.png", caption="report/fig4.rst", category="Figures"),
     log:
         "results/logs/fig4.log",
+    benchmark:
+        "results/benchmarks/fig4.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:
@@ -68,6 +76,8 @@ rule fig5:
         png=report("results/figures/fig5.png", caption="report/fig5.rst", category="Figures"),
     log:
         "results/logs/fig5.log",
+    benchmark:
+        "results/benchmarks/fig5.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:

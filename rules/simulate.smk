@@ -6,6 +6,8 @@ rule compile_kernels:
         "results/.numba_compiled",
     log:
         "results/logs/compile_kernels.log",
+    benchmark:
+        "results/benchmarks/compile_kernels.tsv"
     conda:
         "../envs/wallfriction.yaml"
     threads: 1

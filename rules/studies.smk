@@ -34,6 +34,8 @@ rule accuracy_reduce:
         "results/accuracy/profiles/{run}.nc",
     log:
         "results/logs/accuracy/reduce_{run}.log",
+    benchmark:
+        "results/benchmarks/accuracy/reduce_{run}.tsv"
     conda:
         "../envs/wallfriction.yaml"
     resources:
@@ -55,6 +57,8 @@ rule accuracy:
         plot=report("results/accuracy/pareto.pdf", caption="report/accuracy.rst", category="Studies"),
     log:
         "results/logs/accuracy/accuracy.log",
+    benchmark:
+        "results/benchmarks/accuracy/accuracy.tsv"
     conda:
         "../envs/wallfriction.yaml"
     params:
@@ -76,6 +80,8 @@ rule stability_point:
         "results/stability/points/{point}.json",
     log:
         "results/logs/stability/{point}.log",
+    benchmark:
+        "results/benchmarks/stability/{point}.tsv"
     conda:
         "../envs/wallfriction.yaml"
     threads: 1
@@ -97,6 +103,8 @@ rule stability:
         plot=report("results/stability/stability.pdf", caption="report/stability.rst", category="Studies"),
     log:
         "results/logs/stability/stability.log",
+    benchmark:
+        "results/benchmarks/stability/stability.tsv"
     conda:
         "../envs/wallfriction.yaml"
     shell:
@@ -117,6 +125,8 @@ rule accuracy_paper_shear_in:
         raw=temp("results/accuracy_paper/state/{group}.raw.nc"),
     log:
         "results/logs/accuracy_paper/{group}_shear_in.log",
+    benchmark:
+        "results/benchmarks/accuracy_paper/{group}_shear_in.tsv"
     conda:
         "../envs/wallfriction.yaml"
     threads: held_threads(2)
@@ -139,6 +149,8 @@ rule accuracy_paper_reference:
         protected("results/accuracy_paper/raw/{group}/lammps.nc"),
     log:
         "results/logs/accuracy_paper/{group}_lammps.log",
+    benchmark:
+        "results/benchmarks/accuracy_paper/{group}_lammps.tsv"
     conda:
         "../envs/reference.yaml"
     # OpenMP threads (LAMMPS's OPENMP package): they busy-wait, so they get cores of their own
@@ -162,6 +174,8 @@ rule accuracy_paper_simulate:
         protected("results/accuracy_paper/raw/{group}/{setting}.nc"),
     log:
         "results/logs/accuracy_paper/{group}_{setting}.log",
+    benchmark:
+        "results/benchmarks/accuracy_paper/{group}_{setting}.tsv"
     conda:
         "../envs/wallfriction.yaml"
     threads: 1
@@ -184,6 +198,8 @@ rule accuracy_paper_reduce:
         "results/accuracy_paper/profiles/{group}/{name}.nc",
     log:
         "results/logs/accuracy_paper/reduce_{group}_{name}.log",
+    benchmark:
+        "results/benchmarks/accuracy_paper/reduce_{group}_{name}.tsv"
     conda:
         "../envs/wallfriction.yaml"
     resources:
@@ -204,6 +220,8 @@ rule accuracy_paper:
         plot="results/accuracy_paper/profiles.pdf",
     log:
         "results/logs/accuracy_paper/accuracy_paper.log",
+    benchmark:
+        "results/benchmarks/accuracy_paper/accuracy_paper.tsv"
     conda:
         "../envs/wallfriction.yaml"
     params:

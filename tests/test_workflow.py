@@ -617,6 +617,26 @@ def test_every_job_rule_declares_its_resources():
     assert f"runtime={runtime}" in res.stdout and "mem_mb=4000" in res.stdout
 
 
+def test_every_job_rule_has_a_log_and_a_benchmark_file():
+    """A rule that runs something (shell, script or run) writes its stderr to a log and its
+    time and memory to results/benchmarks/, named like its log (the cost model's constants and
+    a cluster's resource requests are checked against these)."""
+    import re
+
+    rules = {}
+    for smk in [ROOT / "Snakefile", *sorted((ROOT / "rules").glob("*.smk"))]:
+        for block in re.split(r"^(?=rule )", smk.read_text(), flags=re.M)[1:]:
+            name = block.split(":", 1)[0].removeprefix("rule ").strip()
+            rules[name] = block
+    jobs = {n: b for n, b in rules.items() if re.search(r"^    (shell|script|run):", b, re.M)}
+    assert len(jobs) >= 20 and "all" not in jobs
+    for name, block in jobs.items():
+        log = re.search(r'^    log:\n\s+"results/logs/(.+)\.log"', block, re.M)
+        bench = re.search(r'^    benchmark:\n\s+"results/benchmarks/(.+)\.tsv"', block, re.M)
+        assert log and bench, f"rule {name} lacks a log or a benchmark file"
+        assert log.group(1) == bench.group(1), f"rule {name}: benchmark not named like its log"
+
+
 def test_a_yaml_syntax_error_in_config_yaml_names_its_line(tmp_path):
     """Snakemake alone says only 'Config file is not valid JSON or YAML'."""
     import shutil
