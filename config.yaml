@@ -176,7 +176,7 @@ accuracy_paper:
     # the same case sheared in from rest with the position projection (slop 1e-4 d), so that
     # its bed never stores overlaps: 0.51 % of the volume after the plain 300 d, phi 2.5 % above
     # LAMMPS's. Does it stay at LAMMPS's density? One packing (docs/studies.md, "Slow shear in
-    # its steady state, against LAMMPS"). projection_tol 1: at the default 0.1 the projection
+    # its steady state, against LAMMPS"). projection_tol 1 (now the default): at 0.1 the projection
     # took its 50-sweep cap every step, 5.2 times the plain scheme's CPU per d, and at 1.0 it
     # takes 9 sweeps, 1.6 times (benchmarks/projection.py from the 35 d state, 2026-12-22)
     # Its shear-in met the steadiness test at 350 d; its setting and its LAMMPS reference ran

@@ -88,7 +88,7 @@ def anatomy(args) -> dict:
         reset()
         mask, prev, last, thr2, shares = np.ones(n, np.uint8), momentum.new_state(C, B, True), np.inf, 0.0, []
         for _ in range(count):
-            dv, wp = nlgs.sweep_serial(C, B, None, Activity(mask, thr2, True, idx, bounds))
+            dv, wp = nlgs.sweep_serial(C, B, Activity(mask, thr2, True, idx, bounds))
             thr2 = (scale * args.tol) ** 2 * wp / n
             shares.append(float(mask.mean()))
             quad = nlgs.quad_measure(dv, wp, n)
@@ -116,8 +116,8 @@ def anatomy(args) -> dict:
     act = Activity(mask.copy(), -1.0, False, idx, bounds)  # threshold < 0: the list stays as built
     nlgs.compact(act, C.start, solver.NO_SLABS, 1)
     prev = momentum.new_state(C, B, True)
-    out["ms"] = {"full_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, None, None)),
-                 "partial_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, None, act)),
+    out["ms"] = {"full_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, None)),
+                 "partial_sweep": median_ms(lambda: nlgs.sweep_serial(C, B, act)),
                  "partial_share": float(mask.mean()),
                  "momentum_push": median_ms(lambda: momentum.extrapolate(True, 0.0, C, B, prev)),
                  "rebuild_list": median_ms(lambda: nlgs.compact(act, C.start, solver.NO_SLABS, 1))}

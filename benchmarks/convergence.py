@@ -16,12 +16,13 @@ cell is sheared at V~ = 1, M~ = 0.2, mu_pw = 0.3 with the default settings for
 4. when LAMMPS is installed (pip install "lammps[mpi]"), the same cell in soft-sphere DEM
    (benchmarks/lammps_cell.py) in the same run.
 
-Variants, all options of the one solve loop (engine/solver.py): plain NLGS in the serial order;
-over-relaxation (omega = 1.4); Anderson acceleration (engine/anderson.py, depth 5, mixing every 3
-sweeps); heavy-ball momentum (engine/momentum.py, beta 0.9, the default). The variants that lost
-(a two-level correction of the column mode, an active-set CG correction, nonsmooth Newton steps,
-other visiting orders: docs/studies.md, "Solver convergence") are kept at the git tag
-solver-variants-2026-12-16, with this benchmark as it ran them.
+Variants, options of the one solve loop (engine/solver.py): plain NLGS in the serial order and
+heavy-ball momentum (engine/momentum.py, beta 0.9, the default). The variants that lost are
+kept in the history with this benchmark as it ran them: over-relaxation (omega = 1.4) and
+Anderson acceleration (depth 5, mixing every 3 sweeps) at the git tag solver-variants-2026-12-24
+(commit bf9879b); a two-level correction of the column mode, an active-set CG correction,
+nonsmooth Newton steps and other visiting orders (docs/studies.md, "Solver convergence") at
+solver-variants-2026-12-16 (the parent of 78344a8).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.
@@ -92,16 +93,10 @@ def _solver_args(sim):
 
 def variant_table(sim):
     """name -> solve(args, tol, cap, history): the one solve loop with each option."""
-    def run(omega=None, **options):
-        return lambda a, tol, cap, h: solver.solve(*a, solver.schedule(tol, cap, **options), omega,
-                                                   NO_SLABS, h)
+    def run(**options):
+        return lambda a, tol, cap, h: solver.solve(*a, solver.schedule(tol, cap, **options), NO_SLABS, h)
 
-    return {
-        "nlgs_serial": run(),
-        "sor_1.4": run(omega=1.4),
-        "anderson_5_every3": run(anderson_depth=5, anderson_every=3),
-        "momentum_0.9": run(momentum=0.9),
-    }
+    return {"nlgs_serial": run(), "momentum_0.9": run(momentum=0.9)}
 
 
 def frozen_step_study(sim, spec, cap: int) -> dict:

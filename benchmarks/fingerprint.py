@@ -4,7 +4,7 @@ engine's behaviour is bitwise unchanged (issue 19's check for a refactor).
 
 Runs (each from scratch, seeded):
 - the shear cell (N grains prepared quickly, V~ = 1, M~ = 0.2, mu_pw = 0.3, 5e-3 d per step)
-  through every solve path: momentum (the default), plain NLGS, over-relaxation, Anderson,
+  through every solve path: momentum (the default), plain NLGS and
   the active-set schedule, each serial (slabs 1) and slab-parallel (slabs 2 on two threads), and frictionless;
 - every scene example (scenes/examples/*.yaml) at its own settings, ``--scene-steps`` steps.
 
@@ -15,6 +15,10 @@ leaves the Quad measures out: a change in how the measure's sums are grouped (th
 sums each kind, then adds the kinds) rounds the measure differently and nothing else.
 
     python benchmarks/fingerprint.py [--n 400] [--steps 60] [--scene-steps 150] > digests.json
+    python benchmarks/fingerprint.py --record tests/data/fingerprints.json
+
+tests/test_fingerprint.py runs the smaller ``TEST_ARGS`` and compares with the digests that
+``--record`` wrote, on the platform (compiler stack, CPU) they were recorded on.
 
 The last line printed is one JSON object {run: digest}; compare two with `diff`. The engine
 compiles without FMA contraction (engine/jit.py), so a refactor that keeps the arithmetic
@@ -28,6 +32,7 @@ import argparse
 import hashlib
 import json
 import sys
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -36,8 +41,6 @@ STATE = ("x", "v", "w", "wall_disp", "wall_v", "P_gg", "P_gw", "P_gp", "wall_for
 PATHS = {
     "momentum": {},
     "plain": {"momentum": 0.0},
-    "relax": {"momentum": 0.0, "omega": 1.2},
-    "anderson": {"momentum": 0.0, "anderson_depth": 4},
     "active_set": {"active_every": 2},  # opt-in; its own digests, compared like the others
 }
 
@@ -98,14 +101,38 @@ def scene_runs(steps: int, log) -> dict:
     return out
 
 
+def platform() -> dict:
+    """What the bits depend on besides the code: the compiler stack and the CPU it targets."""
+    import llvmlite
+    import llvmlite.binding
+
+    return {"numba": numba.__version__, "llvmlite": llvmlite.__version__, "numpy": np.__version__,
+            "cpu": llvmlite.binding.get_host_cpu_name()}
+
+
+def fingerprints(n: int, steps: int, scene_steps: int, log=lambda s: None) -> dict:
+    return shear_cell_runs(n, steps, log) | scene_runs(scene_steps, log)
+
+
+# tests/test_fingerprint.py's runs: smaller than the default, the same paths and scenes
+TEST_ARGS = {"n": 200, "steps": 20, "scene_steps": 40}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=400)
     ap.add_argument("--steps", type=int, default=60)
     ap.add_argument("--scene-steps", type=int, default=150)
+    ap.add_argument("--record", metavar="JSON",
+                    help="write the test's digests (its sizes, not --n ...) and this platform to JSON "
+                         "(tests/data/fingerprints.json), after a change that alters the bits on purpose")
     args = ap.parse_args(argv)
     log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
-    out = shear_cell_runs(args.n, args.steps, log) | scene_runs(args.scene_steps, log)
+    if args.record:
+        out = {"platform": platform(), "args": TEST_ARGS, "digests": fingerprints(**TEST_ARGS, log=log)}
+        Path(args.record).write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    else:
+        out = fingerprints(args.n, args.steps, args.scene_steps, log)
     print(json.dumps(out, indent=1, sort_keys=True))
 
 

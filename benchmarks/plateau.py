@@ -41,8 +41,7 @@ def contact_velocities(sim):
 
 
 def solve(sim, beta, tol, cap, history):
-    return solver.solve(*_solver_args(sim), solver.schedule(tol, cap, momentum=beta), None, NO_SLABS,
-                        history)
+    return solver.solve(*_solver_args(sim), solver.schedule(tol, cap, momentum=beta), NO_SLABS, history)
 
 
 def study(sim, spec, beta, sweeps):

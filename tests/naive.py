@@ -80,15 +80,13 @@ def skew(n):
     return np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
 
 
-def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads=None):
+def dense_gauss_seidel(sim, sweeps=1, order=None, momentum=0.0, quads=None):
     """Assemble H, M^-1 and W = H M^-1 H^T densely for the simulation's current contacts and
     run ``sweeps`` Gauss-Seidel sweeps from the same warm start, each local problem solved by
     the fixed point. Must be called after ``_prepare_for_reference(sim)``.
 
     Degrees of freedom: per grain (v, w); per wall (v). Returns the impulses (nc, 3), global.
     ``order``: the contacts' visiting order in a sweep (default 0, 1, ..., nc - 1).
-    ``omega``: over-relaxation of the diagonal-W contacts (free-wall contacts are not relaxed):
-    P + omega (P_local - P), then back into the cone (``relaxed_clip``).
     ``momentum``: heavy-ball factor beta: after a sweep (not the last) whose Quad measure
     sqrt(sum_k |W_kk dP_k|^2 / sum_k |W_kk P_k|^2) did not rise, P <- P + beta (P - P_prev),
     with P_prev the previous sweep's output (the warm start before the first); after a rise,
@@ -149,8 +147,6 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads
             q[0] += cs.bias[k]
             mu = cs.mu[k] if sim.rotation else 0.0
             p_loc = coulomb_fixed_point(Wkk, q, mu)
-            if omega != 1.0 and k < static_end:
-                p_loc = relaxed_clip(P[rows] + omega * (p_loc - P[rows]), mu)
             P[rows] = p_loc
         dv2 = wp2 = 0.0
         for k in range(n):
@@ -171,18 +167,6 @@ def dense_gauss_seidel(sim, sweeps=1, order=None, omega=1.0, momentum=0.0, quads
         out[k] = frame(cs.normal[k]).T @ P[3 * k : 3 * k + 3]
     return out
 
-
-
-def relaxed_clip(p, mu):
-    """Back into the cone after over-relaxation, as the kernel does it (not the nearest point):
-    p = 0 if p_n <= 0, else the tangential part scaled down to |p_t| <= mu p_n."""
-    pn, pt = p[0], p[1:]
-    if pn <= 0.0:
-        return np.zeros(3)
-    t = np.linalg.norm(pt)
-    if t > mu * pn:
-        pt = pt * (mu * pn / t)
-    return np.concatenate([[pn], pt])
 
 
 def contact_moments(sim):

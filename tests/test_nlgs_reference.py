@@ -32,9 +32,9 @@ def _cluster_scene(friction=0.4):
 
 @pytest.mark.parametrize("friction", [0.0, 0.4])
 @pytest.mark.parametrize("sweeps", [1, 3])
-@pytest.mark.parametrize("slabs,omega", [(1, 1.0), (2, 1.0), (3, 1.0), (1, 1.4), (2, 1.4)])
-def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
-    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs, omega=omega, momentum=0.0))
+@pytest.mark.parametrize("slabs", [1, 2, 3])
+def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs):
+    sim = Simulation(_cluster_scene(friction), SolverSettings(slabs=slabs, momentum=0.0))
     sim.settings.alert = 0.1
     sim.step(1e-3)  # a first step gives warm-start impulses
     sim.v += np.random.default_rng(5).normal(scale=0.2, size=sim.v.shape)
@@ -47,7 +47,7 @@ def test_sweeps_equal_dense_gauss_seidel(friction, sweeps, slabs, omega):
     if slabs > 1:
         interface = cs.n_gg - sim.slab_bounds[0, slabs]
         assert 0 < interface < cs.n_gg, "the cluster must have slab and interface contacts"
-    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order, omega=omega)
+    ref = naive.dense_gauss_seidel(sim, sweeps=sweeps, order=order)
     sim.solve(tol=0.0, max_sweeps=sweeps)
     got = sim.cs.impulse[: cs.n]
     # same algorithm, same order: equal up to the fixed point's round-off
@@ -90,12 +90,11 @@ def test_momentum_sweeps_equal_dense_heavy_ball(slabs):
 
 @pytest.mark.parametrize("slabs", [1, 2])
 @pytest.mark.parametrize("accelerated", [{"momentum": 0.9},
-                                         {"anderson_depth": 5, "anderson_every": 2, "momentum": 0.0},
                                          {"active_every": 3, "momentum": 0.9},
                                          {"active_every": 2, "momentum": 0.0}],
-                         ids=["momentum", "anderson", "active_set_momentum", "active_set_plain"])
+                         ids=["momentum", "active_set_momentum", "active_set_plain"])
 def test_accelerated_solvers_reach_the_same_solution(slabs, accelerated):
-    """Momentum and Anderson mixing only change the path: on the frictionless cluster (a unique
+    """Momentum and the active-set schedule only change the path: on the frictionless cluster (a unique
     solution: W is positive definite on the loaded contacts) the velocities converged to Quad
     1e-12 agree with plain NLGS's. Tolerance: both are within about tol x velocity scale of the
     solution; 1e-9 leaves a factor 1000 for the conditioning of this small cluster."""
@@ -132,7 +131,7 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     act = Activity(mask, 0.0, False, np.empty(cs.n, np.int64), np.zeros((N_KINDS, 3), np.int64))
     compact(act, C.start, solver.NO_SLABS, 1)
     before = cs.impulse[: cs.n].copy()
-    sweep_serial(C, B, None, act)
+    sweep_serial(C, B, act)
     changed = np.abs(cs.impulse[: cs.n] - before).max(1) > 0
     assert not changed[1::2].any(), "a partial sweep changed a skipped contact"
     assert changed[::2].any()
@@ -142,7 +141,7 @@ def test_active_set_schedule_skips_quiet_contacts_and_tests_on_full_sweeps():
     sim.prepare(1e-3)
     history = np.zeros(400)
     S = solver.schedule(1e-6, 400, active_every=3)
-    sweeps, quad = solver.solve(cs.contacts(), sim.bodies(), S, None, solver.NO_SLABS, history)
+    sweeps, quad = solver.solve(cs.contacts(), sim.bodies(), S, solver.NO_SLABS, history)
     assert quad < 1e-6 and (sweeps - 1) % 3 == 0 and sweeps < 400
     full = history[: sweeps][::3]
     assert np.all(full[:-1] >= 1e-6), "converged at a full sweep before the one that stopped"
@@ -179,14 +178,10 @@ def test_the_compact_list_holds_the_masked_contacts_in_sweep_order(n_dom):
     assert act.bounds[ranges[-1][0], ranges[-1][1] + 1] == mask.sum()
 
 
-@pytest.mark.parametrize("changes, word", [({"momentum": 1.0}, "momentum"), ({"omega": 1.4}, "omega"),
-                                           ({"anderson_depth": 5}, "anderson_depth"),
-                                           ({"active_every": 2, "anderson_depth": 5, "momentum": 0.0},
-                                            "active_every")])
-def test_solver_settings_reject_bad_or_conflicting_options(changes, word):
-    """momentum must be in [0, 1), and it does not mix with over-relaxation or Anderson
-    mixing (the default momentum 0.9 must be set to 0 to use them): a clear error, at once."""
-    with pytest.raises(ValueError, match=word):
+@pytest.mark.parametrize("changes, error", [({"momentum": 1.0}, ValueError), ({"omega": 1.4}, TypeError),
+                                            ({"anderson_depth": 5}, TypeError)])
+def test_solver_settings_reject_bad_or_retired_options(changes, error):
+    """momentum must be in [0, 1); over-relaxation and Anderson mixing are no longer options
+    (settings.RETIRED_OPTIONS): a clear error, at once."""
+    with pytest.raises(error, match=next(iter(changes))):
         SolverSettings(**changes)
-    if word not in ("momentum", "active_every"):
-        SolverSettings(**changes, momentum=0.0)  # accepted with momentum off

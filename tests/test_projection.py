@@ -7,7 +7,7 @@ import pytest
 from wallfriction.engine import AxisMotion, Grains, Plane, RigidWall, Scene, Simulation, SolverSettings, kinds
 
 SLOP = 1e-4
-PROJECTION_TOL = SolverSettings().projection_tol  # the default stopping share of the slop
+PROJECTION_TOL = 0.1  # a tight stopping share of the slop (the default, 1, is config.yaml's)
 H = 1e-3
 
 
@@ -56,7 +56,7 @@ def naive_projection(sim, slop, max_sweeps, tol=PROJECTION_TOL):
 
 
 def test_the_projection_is_the_plain_loop():
-    sim = Simulation(_cluster(), SolverSettings(projection_slop=SLOP, slabs=1))
+    sim = Simulation(_cluster(), SolverSettings(projection_slop=SLOP, projection_tol=PROJECTION_TOL, slabs=1))
     x0 = sim.x.copy()
     rep = sim.step(H)
     assert rep.projection_sweeps > 1  # it had overlaps to push out, more than one sweep's worth
@@ -82,8 +82,8 @@ def test_it_pushes_the_overlaps_back_to_the_slop_and_leaves_the_velocities():
     PROJECTION_TOL slop times its few neighbours' last corrections: so every gap is at least
     -2 slop. Without the projection the overlaps stay, and the velocities of the step are the
     same bits either way."""
-    plain, projected = (Simulation(_cluster(), SolverSettings(projection_slop=s, slabs=1))
-                        for s in (0.0, SLOP))
+    both = [SolverSettings(projection_slop=s, projection_tol=PROJECTION_TOL, slabs=1) for s in (0, SLOP)]
+    plain, projected = (Simulation(_cluster(), st) for st in both)
     assert _gaps(plain).min() < -20 * SLOP
     rp, rq = plain.step(H), projected.step(H)
     assert _gaps(plain).min() < -20 * SLOP and rp.projection_sweeps == 0
@@ -102,7 +102,7 @@ def test_a_lid_pressed_into_a_grain_on_the_floor_is_lifted():
               Plane([0, 0, 0.99], [0, 0, -1], 0.3, "face", wall="lid")]
     scene = Scene(Grains([[0.0, 0.0, 0.5]], 0.5), gravity=[0, 0, 0], planes=planes, walls=[lid],
                   grain_friction=0.3, overlap_tolerance=None)  # the overlap is the point
-    sim = Simulation(scene, SolverSettings(projection_slop=SLOP))
+    sim = Simulation(scene, SolverSettings(projection_slop=SLOP, projection_tol=PROJECTION_TOL))
     rep = sim.step(H)
     lo, hi = sim.cs.kind_range("grain-wall-plane")
     assert hi - lo == 1 and kinds.KINDS[kinds.index("grain-wall-plane")].law is kinds.free_wall

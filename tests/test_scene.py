@@ -107,7 +107,9 @@ def test_cli_reports_bad_scene(tmp_path, capsys):
     (b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", r"bad\.yaml: not a text file"),
     ("- 1\n- 2\n", r"bad\.yaml: a scene file is a YAML mapping"),
     ("grains: {positions: [[0, 0, 1]], radii: 0.5}\nsolver: {omega: 1.5}\n",
-     r"bad\.yaml: solver: solver setting momentum > 0 cannot be combined"),
+     r"bad\.yaml: solver: .*'omega' was unexpected\) \(omega: retired: .* tag solver-variants-2026-12-24"),
+    ("grains: {positions: [[0, 0, 1]], radii: 0.5}\nsolver: {momentum: 1.0}\n",
+     r"bad\.yaml: solver\.momentum: 1\.0 is greater than or equal to the maximum of 1"),
 ])
 def test_scene_file_errors_are_one_line_naming_file_and_item(tmp_path, capsys, content, message):
     """Each error is one line naming the file, the key or index and the value; no traceback."""

@@ -22,23 +22,19 @@ def test_every_configurable_solver_option_flows_from_config_to_engine():
     for k in CASE_SOLVER_KEYS:
         opt = SOLVER_OPTIONS[k]
         changed[k] = opt.default + 1 if opt.type is int else opt.default * 0.5 if opt.default else 0.5
-    changed["momentum"], changed["omega"], changed["theta"] = 0.0, 1.2, 0.75  # a valid combination
-    # the active-set schedule does not combine with Anderson mixing: its value arrives in a
-    # second spec of its own
-    active = {"active_every": changed.pop("active_every")}
+    changed["momentum"], changed["theta"] = 0.0, 0.75  # in range
     spec = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **changed)
     solver = spec.solver_settings()
-    assert {k: getattr(solver, k) for k in changed} == changed and solver.active_every == 0
-    solver = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3, **active).solver_settings()
-    assert solver.active_every == active["active_every"] > 0
+    assert {k: getattr(solver, k) for k in changed} == changed
     # and the config schema knows each of them, with the table's default
     props = workflow.config_schema()["properties"]["solver"]["properties"]
     assert set(props) == set(CASE_SOLVER_KEYS)
     assert all(props[k].get("default", SOLVER_OPTIONS[k].default) == SOLVER_OPTIONS[k].default for k in props)
 
 
-@pytest.mark.parametrize("name, value", [("tol", 0.0), ("theta", 0.4), ("max_sweeps", 0), ("omega", 2.0),
-                                         ("momentum", 1.0), ("slabs", 0), ("max_sweeps", 2.5)])
+@pytest.mark.parametrize("name, value", [("tol", 0.0), ("theta", 0.4), ("max_sweeps", 0),
+                                         ("momentum", 1.0), ("slabs", 0), ("max_sweeps", 2.5),
+                                         ("active_scale", 0.0)])
 def test_out_of_range_settings_are_refused_by_the_engine_the_case_and_the_config(name, value):
     with pytest.raises(ValueError, match=name):
         SolverSettings(**{name: value})
@@ -94,8 +90,8 @@ def test_defaults_are_filled_once_at_validation():
 
 def test_the_studies_take_any_setting_of_the_tables():
     config = _config()
-    config["accuracy_paper"]["settings"]["anderson"] = {"momentum": 0.0, "anderson_depth": 5,
-                                                        "displacement_per_step": 5.0e-3, "dt_max": 5.0e-3}
+    config["accuracy_paper"]["settings"]["active3"] = {"momentum": 0.0, "active_every": 3,
+                                                       "displacement_per_step": 5.0e-3, "dt_max": 5.0e-3}
     workflow.validate_config(config)
     config["accuracy_paper"]["settings"]["typo"] = {"tolerance": 1.0e-3}
     with pytest.raises(ValueError, match="tolerance"):
@@ -130,3 +126,29 @@ def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
     acc["cases"][0]["settings"] = ["tol1e-3_dps5e-3", "tol1e-3_dsp5e-3"]
     with pytest.raises(ValueError, match="cases.0.settings: tol1e-3_dsp5e-3 is not one of"):
         workflow.validate_config(config)
+
+
+def test_a_retired_solver_option_is_refused_with_where_it_went():
+    """omega and anderson_depth left the engine (settings.RETIRED_OPTIONS): a config that sets
+    one is refused before any work, naming the key and the git tag that keeps the code."""
+    config = _config()
+    config["solver"]["omega"] = 1.2
+    with pytest.raises(ValueError, match=r"solver: .*'omega' was unexpected.*tag solver-variants-2026-12-24"):
+        workflow.validate_config(config)
+
+
+def test_a_record_of_a_retired_option_at_its_no_op_value_is_the_same_case():
+    """Archived and checkpointed specs hold omega 1, anderson_depth 0, anderson_every 3 (every
+    spec before 2026-12-24), and projection_tol 0.1 where the projection was off: the engine
+    ran what it runs now, so they are the same case; a value that acted is not."""
+    spec = CaseSpec(case="c", V=1.0, M=0.2, mu_pw=0.3).__dict__
+    old = {**{k: v for k, v in spec.items() if k != "projection_tol"}, "omega": 1.0, "anderson_depth": 0,
+           "anderson_every": 3, "projection_tol": 0.1}
+    assert spec["projection_slop"] == 0.0 and settings.same_case(old, spec)
+    assert not settings.same_case({**old, "omega": 1.2}, spec)
+    assert not settings.same_case({**old, "anderson_depth": 4}, spec)
+    assert not settings.same_case({**old, "projection_slop": 1e-4}, {**spec, "projection_slop": 1e-4})
+    assert settings.same_case({**old, "projection_slop": 1e-4, "projection_tol": 1.0},
+                              {**spec, "projection_slop": 1e-4})
+    assert not settings.same_case({**old, "active_every": 2}, spec)
+    assert settings.same_case({**old, "active_scale": 0.5}, spec)  # no active set: inert

@@ -61,16 +61,9 @@ SOLVER_OPTIONS: dict[str, Option] = {
     "max_sweeps": Option(int, 1000, "cap on NLGS sweeps per step; a step at the cap is counted as "
                          "not converged", {"minimum": 1}),
     "theta": Option(float, 0.5, "theta of the Moreau-Jean scheme", {"minimum": 0.5, "maximum": 1.0}),
-    "omega": Option(float, 1.0, "relaxation of each local solve, P + omega (P_local - P) projected on "
-                    "the cone (1: plain NLGS; over-relaxation keeps the fixed point)",
-                    {"exclusiveMinimum": 0.0, "exclusiveMaximum": 2.0}),
-    "anderson_depth": Option(int, 0, "depth of Anderson mixing of the sweep map (0: off; "
-                             "engine/anderson.py: no gain in the 48 d cell)",
-                             {"minimum": 0, "maximum": 50}),
-    "anderson_every": Option(int, 3, "sweeps between Anderson mixing steps", {"minimum": 1}),
     "momentum": Option(float, 0.9, "heavy-ball factor after each sweep whose Quad fell, restarted when "
-                       "it rises (engine/momentum.py; 0: plain NLGS); not with omega != 1 or "
-                       "anderson_depth > 0", {"minimum": 0.0, "exclusiveMaximum": 1.0}),
+                       "it rises (engine/momentum.py; 0: plain NLGS)",
+                       {"minimum": 0.0, "exclusiveMaximum": 1.0}),
     "active_every": Option(int, 0, "active-set schedule: one sweep in this many visits every contact "
                            "and tests convergence, the others only the contacts that changed by "
                            "more than active_scale tol times the rms |W P| when last visited "
@@ -90,9 +83,11 @@ SOLVER_OPTIONS: dict[str, Option] = {
                               "'Slow shear in its steady state, against LAMMPS')", {"minimum": 0.0}),
     "projection_sweeps": Option(int, 50, "cap on the Gauss-Seidel sweeps of the position projection",
                                 {"minimum": 1}),
-    "projection_tol": Option(float, 0.1, "the projection's sweeps stop once none finds a contact "
+    "projection_tol": Option(float, 1.0, "the projection's sweeps stop once none finds a contact "
                              "deeper than the slop by more than this share of it (engine/"
-                             "projection.py); overlaps then stay within about (1 + this) slop",
+                             "projection.py); overlaps then stay within about (1 + this) slop. "
+                             "At V~ = 0.1, 0.1 took the sweep cap and 208 CPU s per d against "
+                             "1's 66, for the same overlap store (docs/studies.md)",
                              {"exclusiveMinimum": 0.0}),
     "warm_start": Option(bool, True, "start each solve from the previous step's impulses, matched "
                          "by pair", config=False),
@@ -170,13 +165,6 @@ def _fields(table: dict, keys) -> list:
 class _SolverChecks:
     def __post_init__(self):
         _check_all(self, SOLVER_OPTIONS)
-        if self.momentum > 0.0 and (self.anderson_depth > 0 or self.omega != 1.0):
-            raise ValueError("solver setting momentum > 0 cannot be combined with anderson_depth > 0 "
-                             "or omega != 1 (measured: the combination with omega diverges); "
-                             "set momentum to 0 to use them")
-        if self.active_every > 0 and self.anderson_depth > 0:
-            raise ValueError("solver setting active_every > 0 cannot be combined with anderson_depth > 0 "
-                             "(Anderson mixing assumes every sweep visits every contact)")
 
 
 SolverSettings = dataclasses.make_dataclass(
@@ -209,12 +197,38 @@ def case_defaults() -> dict:
             if f.default is not dataclasses.MISSING}
 
 
+# Options taken out of the engine, each with the value at which it did nothing: a recorded spec
+# holding one at that value ran what the engine runs now. Over-relaxation and Anderson mixing,
+# 2026-12-24 (the last commit with them, bf9879b, is tagged solver-variants-2026-12-24);
+# anderson_every did nothing without anderson_depth.
+RETIRED_OPTIONS = {"omega": 1.0, "anderson_depth": 0}
+RETIRED_NOTE = ("retired: over-relaxation and Anderson mixing lost to momentum (docs/engine.md, "
+                "'Accelerators that lost'); the last code with them is the git tag "
+                "solver-variants-2026-12-24")
+# options that act only when another is on: (the option, the switch, the switch's off value)
+INERT_UNLESS = (("anderson_every", "anderson_depth", 0), ("projection_sweeps", "projection_slop", 0.0),
+                ("projection_tol", "projection_slop", 0.0), ("active_scale", "active_every", 0))
+
+
+def effective(spec: dict) -> dict:
+    """A case spec as the engine runs it: every option, those it lacks at their defaults (an
+    option is added with the default that keeps the old behaviour, so a run of a version
+    without it ran that), and none that cannot act in it (a retired option at its no-op value;
+    an option whose switch is off, e.g. projection_tol without the projection)."""
+    out = {**case_defaults(), **spec}
+    for name, switch, off in INERT_UNLESS:
+        if out.get(switch, off) == off:
+            out.pop(name, None)
+    for name, noop in RETIRED_OPTIONS.items():
+        if out.get(name, noop) == noop:
+            out.pop(name, None)
+    return out
+
+
 def same_case(ran: dict, wanted: dict) -> bool:
     """Whether a recorded spec (a checkpoint's, a shipped state's or profile's) is the spec
-    ``wanted``. An option that one of them lacks counts at its default: an option is added with
-    the default that keeps the old behaviour, so a run of a version without it ran that."""
-    defaults = case_defaults()
-    return {**defaults, **ran} == {**defaults, **wanted}
+    ``wanted``: the same once both are read as the engine runs them (:func:`effective`)."""
+    return effective(ran) == effective(wanted)
 
 
 def is_recorded_case(held: str, stored: dict | None, wanted: dict) -> bool:

@@ -15,7 +15,14 @@ def first_schema_error(schema: dict, data) -> str | None:
     # alternative that fits best (for a list of radii, the item that is not > 0)
     err = jsonschema.exceptions.best_match([errors[0]])
     path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-    return f"{path}: {err.message}"
+    message = f"{path}: {err.message}"
+    if err.validator == "additionalProperties":
+        from wallfriction.settings import RETIRED_NOTE, RETIRED_OPTIONS
+
+        retired = [k for k in [*RETIRED_OPTIONS, "anderson_every"] if f"'{k}'" in err.message]
+        if retired:
+            message += f" ({', '.join(retired)}: {RETIRED_NOTE})"
+    return message
 
 
 def yaml_error(path, err) -> str:

@@ -13,10 +13,12 @@ from importlib import resources
 from wallfriction.settings import (
     CASE_OPTIONS,
     CASE_SOLVER_KEYS,
+    RETIRED_OPTIONS,
     SIMULATE_KEYS,
     SOLVER_OPTIONS,
     CaseSpec,
     case_defaults,
+    effective,
     run_steps,
 )
 
@@ -371,11 +373,11 @@ def archive_index(config: dict, basedir) -> dict:
                              + ", ".join(f"{k} = {ran[k]}" for k in off) + ", this config has "
                              + ", ".join(f"{k} = {spec[k]}" for k in off))
         found[cid] = str(folder / entry["file"])
-        # an option the archived run's version did not have ran at its default (an option is
-        # added with the default that keeps the old behaviour); run options are not settings
-        ran = {**defaults, **ran}
-        changed = {k: (ran[k], v) for k, v in spec.items()
-                   if k in defaults and ran[k] != v}
+        # as the engine runs them (settings.effective: an option the archived run's version did
+        # not have ran at its default, an inert one is left out); run options are not settings
+        ran, wanted_spec = effective(ran), effective({k: v for k, v in spec.items() if k in defaults})
+        changed = {k: (ran.get(k), wanted_spec.get(k)) for k in set(ran) | set(wanted_spec)
+                   if (k in defaults or k in RETIRED_OPTIONS) and ran.get(k) != wanted_spec.get(k)}
         if changed:
             differences[cid] = changed
     # what a figure built "from the archive" would still simulate

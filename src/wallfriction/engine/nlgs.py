@@ -62,7 +62,7 @@ def _class_bounds(act, bounds):
 
 
 @kernel
-def sweep_serial(C, B, omega, act):
+def sweep_serial(C, B, act):
     """One sweep in the contact order, kind by kind. Returns the sums of the Quad measure.
     ``act``: None (every contact), or an Activity (engine/state.py): a full sweep visits
     every contact, a partial one the compact list of those whose mask was set when it was
@@ -73,7 +73,7 @@ def sweep_serial(C, B, omega, act):
     q = 0
     for kind_sweep in literal_unroll(SWEEP):
         lo, hi = _kind_range(act, C.start, q)
-        a, b = kind_sweep(lo, hi, C, B, omega, act)
+        a, b = kind_sweep(lo, hi, C, B, act)
         sum_dv += a
         sum_wp += b
         q += 1
@@ -128,7 +128,7 @@ def stop_test(history, sweeps, quad, tol):
 
 
 @kernel
-def _sweep_class(c, C, B, omega, bounds, act, splits):
+def _sweep_class(c, C, B, bounds, act, splits):
     """Class c of every kind whose split is in ``splits`` (kinds/__init__.py), kind by kind."""
     bounds = _class_bounds(act, bounds)
     sum_dv = 0.0
@@ -136,7 +136,7 @@ def _sweep_class(c, C, B, omega, bounds, act, splits):
     q = 0
     for kind_sweep in literal_unroll(SWEEP):
         if SPLIT[q] in splits:
-            a, b = kind_sweep(bounds[q, c], bounds[q, c + 1], C, B, omega, act)
+            a, b = kind_sweep(bounds[q, c], bounds[q, c + 1], C, B, act)
             sum_dv += a
             sum_wp += b
         q += 1
@@ -144,7 +144,7 @@ def _sweep_class(c, C, B, omega, bounds, act, splits):
 
 
 @parallel_kernel
-def sweep_slabs(C, B, omega, bounds, n_dom, sums, act):
+def sweep_slabs(C, B, bounds, n_dom, sums, act):
     """One sweep split into slabs along x (see contacts.partition_domains).
 
     It visits (1) every slab's contacts of the PAIR and ONE kinds (grain-grain, plane,
@@ -155,11 +155,11 @@ def sweep_slabs(C, B, omega, bounds, n_dom, sums, act):
     order. ``sums`` is (2 n_dom, 2) scratch. Returns the sums of the Quad measure.
     """
     for d in prange(n_dom):
-        sums[d, 0], sums[d, 1] = _sweep_class(d, C, B, omega, bounds, act, (PAIR, ONE))
+        sums[d, 0], sums[d, 1] = _sweep_class(d, C, B, bounds, act, (PAIR, ONE))
     for d in prange(n_dom):
         c = n_dom + d
-        sums[c, 0], sums[c, 1] = _sweep_class(c, C, B, omega, bounds, act, (PAIR, PAIR))
-    sum_dv, sum_wp = _sweep_class(0, C, B, omega, bounds, act, (SERIAL, SERIAL))
+        sums[c, 0], sums[c, 1] = _sweep_class(c, C, B, bounds, act, (PAIR, PAIR))
+    sum_dv, sum_wp = _sweep_class(0, C, B, bounds, act, (SERIAL, SERIAL))
     for c in range(2 * n_dom):  # fixed order: the sum does not depend on the threads
         sum_dv += sums[c, 0]
         sum_wp += sums[c, 1]

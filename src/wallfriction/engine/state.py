@@ -20,8 +20,8 @@ arrays), built anew for each solve: a kernel writes through them.
   (contacts.gather, contacts.partition_domains).
 - ``Schedule``: how the solve iterates (engine/solver.py): ``tol``, ``max_sweeps``, ``n_dom``
   (slabs swept in parallel; 1: serial), ``momentum`` (heavy-ball beta; 0: off),
-  ``anderson_depth`` (0: off), ``anderson_restart``, ``anderson_every``, ``active_every``
-  (sweeps per full sweep of the active-set schedule; 0: off) and ``active_scale``.
+  ``active_every`` (sweeps per full sweep of the active-set schedule; 0: off) and
+  ``active_scale``.
 """
 
 from collections import namedtuple
@@ -30,8 +30,7 @@ Contacts = namedtuple("Contacts", ["start", "n", "ci", "cj", "normal", "bias", "
                                    "inv_wt", "mu", "P", "frame", "W", "Winv"])
 Bodies = namedtuple("Bodies", ["v", "w", "radius", "inv_m", "rot", "static_v", "wall_v", "wall_invm",
                                "rotation"])
-Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "anderson_depth",
-                                   "anderson_restart", "anderson_every", "active_every", "active_scale"])
+Schedule = namedtuple("Schedule", ["tol", "max_sweeps", "n_dom", "momentum", "active_every", "active_scale"])
 # the active-set schedule of a sweep (engine/solver.py): which contacts changed by more than
 # sqrt(thr2) in velocity when last visited (mask, uint8 per contact), whether this sweep
 # visits every contact (full) or only those, and their compact list (idx, with its ranges

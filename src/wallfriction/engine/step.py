@@ -352,10 +352,9 @@ class Simulation:
             C, B = cs.contacts(rank[cs.ci[:n]], cj), self.bodies(perm)
         else:
             C, B = cs.contacts(), self.bodies()
-        S = solver.schedule(tol, max_sweeps, st.slabs if slabbed else 1, st.momentum, st.anderson_depth,
-                            2.0, st.anderson_every, st.active_every, st.active_scale)
-        omega = None if st.omega == 1.0 else float(st.omega)  # None compiles the plain sweep
-        out = solver.solve(C, B, S, omega, self.slab_bounds, np.zeros(0) if history is None else history)
+        S = solver.schedule(tol, max_sweeps, st.slabs if slabbed else 1, st.momentum, st.active_every,
+                            st.active_scale)
+        out = solver.solve(C, B, S, self.slab_bounds, np.zeros(0) if history is None else history)
         if slabbed:
             self.v[perm] = B.v
             self.w[perm] = B.w

@@ -2,9 +2,8 @@
 
 A tiny scene with every contact kind (grain-grain, a plane, a prescribed wall, a free wall) is
 stepped with every solver path of Simulation.solve: heavy-ball momentum (the default), plain
-NLGS in slabs and in the serial order, over-relaxed, Anderson mixing, and the active-set
-schedule; each with friction
-and without (no angular velocities). Parallel jobs then only read numba's cache, and never
+NLGS in slabs and in the serial order, and the active-set schedule; each with friction and
+without (no angular velocities). Parallel jobs then only read numba's cache, and never
 compile the same kernel at the same time (jit.compile_once).
 """
 
@@ -15,10 +14,6 @@ SOLVER_PATHS = (
     {},  # the default: momentum 0.9, two slabs
     {"momentum": 0.0},
     {"momentum": 0.0, "slabs": 1},
-    {"momentum": 0.0, "omega": 1.4},
-    {"momentum": 0.0, "omega": 1.4, "slabs": 1},
-    {"momentum": 0.0, "anderson_depth": 3},
-    {"momentum": 0.0, "anderson_depth": 3, "omega": 1.4},
     {"active_every": 2},  # the active-set schedule (opt-in), with momentum, in slabs
     {"active_every": 2, "momentum": 0.0, "slabs": 1},
 )

@@ -25,7 +25,7 @@ import json
 import shutil
 from pathlib import Path
 
-from wallfriction.settings import case_defaults, same_case
+from wallfriction.settings import effective, same_case
 
 MANIFEST = "manifest.json"
 
@@ -196,7 +196,6 @@ def usable(folder, manifest: dict, group: str, shear_in: dict, runs: dict) -> di
 
 def spec_differences(shipped: dict, wanted: dict) -> str:
     """'k = shipped value (config: configured value), ...' for the keys where two specs differ."""
-    defaults = case_defaults()  # an option one of them lacks ran at its default (same_case)
-    shipped, wanted = {**defaults, **shipped}, {**defaults, **wanted}
+    shipped, wanted = effective(shipped), effective(wanted)  # as the engine runs them (same_case)
     keys = sorted(k for k in set(shipped) | set(wanted) if shipped.get(k) != wanted.get(k))
     return ", ".join(f"{k} = {shipped.get(k)} (config: {wanted.get(k)})" for k in keys)

@@ -1,5 +1,5 @@
-"""What the contact kinds share: the diagonal local solve, over-relaxation, the active-set list
-and mark, and the writing of one gathered contact.
+"""What the contact kinds share: the diagonal local solve, the active-set list and mark, and
+the writing of one gathered contact.
 
 A kind whose local Delassus block is diagonal in (n, t1, t2) (a grain against a grain or
 against a body of prescribed motion) solves with :func:`update_diag`; a kind with a full 3x3
@@ -34,15 +34,9 @@ def mark(act, k, dv2):
 
 
 @kernel
-def update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega):
-    """Local solve of a diagonal-W contact in global components; writes P[k].
-
-    ``omega`` is None (plain Gauss-Seidel) or a float: the new impulse is then
-    P + omega (P_local - P), put back into the Coulomb cone (over-relaxation; a fixed point is
-    unchanged, since P_local = P there). None is a type of its own for numba, so the plain
-    kernel is compiled without the relaxation: a runtime test here made every sweep 40 %
-    slower. Returns the impulse change and this contact's terms of the Quad measure.
-    """
+def update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation):
+    """Local solve of a diagonal-W contact in global components; writes P[k]. Returns the
+    impulse change and this contact's terms of the Quad measure."""
     bias, wn, wt, inv_wn, inv_wt, mu, P = C.bias, C.wn, C.wt, C.inv_wn, C.inv_wt, C.mu, C.P
     px, py, pz = P[k, 0], P[k, 1], P[k, 2]
     pn = px * nx + py * ny + pz * nz
@@ -69,9 +63,6 @@ def update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega):
     nPx = an * nx + bx
     nPy = an * ny + by
     nPz = an * nz + bz
-    if omega is not None:
-        nPx, nPy, nPz, an, bx, by, bz = relax(px, py, pz, nPx, nPy, nPz, nx, ny, nz,
-                                              mu[k] if rotation else 0.0, omega)
     dx = nPx - px
     dy = nPy - py
     dz = nPz - pz
@@ -83,29 +74,6 @@ def update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega):
     dv2 = wnk * wnk * dn * dn + wtk * wtk * dt2
     wp2 = wnk * wnk * an * an + wtk * wtk * (bx * bx + by * by + bz * bz)
     return dx, dy, dz, dv2, wp2
-
-
-@kernel
-def relax(px, py, pz, qx, qy, qz, nx, ny, nz, mu, omega):
-    """P + omega (Q - P), back into the cone (:func:`clip_to_cone`). Returns (P, P_n, P_t)."""
-    return clip_to_cone(px + omega * (qx - px), py + omega * (qy - py), pz + omega * (qz - pz),
-                        nx, ny, nz, mu)
-
-
-@kernel
-def clip_to_cone(rx, ry, rz, nx, ny, nz, mu):
-    """An impulse put back into its Coulomb cone after an extrapolation: 0 if p_n <= 0, else
-    p_t scaled down to |p_t| <= mu p_n (not the nearest point). Returns (P, P_n, P_t)."""
-    rn = rx * nx + ry * ny + rz * nz
-    if rn <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    tx, ty, tz = rx - rn * nx, ry - rn * ny, rz - rn * nz
-    tt = math.sqrt(tx * tx + ty * ty + tz * tz)
-    lim = mu * rn
-    if tt > lim:
-        sc = lim / tt if tt > 0.0 else 0.0
-        tx, ty, tz = sc * tx, sc * ty, sc * tz
-    return rn * nx + tx, rn * ny + ty, rn * nz + tz, rn, tx, ty, tz
 
 
 @kernel

@@ -67,9 +67,9 @@ def _inverse3(M, out):
 
 
 @kernel
-def sweep(lo, hi, C, B, omega, act):
-    """Local solves of contacts [lo, hi) in order, full 3x3 W, exact general solve (no
-    over-relaxation: ``omega`` is not used). Returns the sums of the Quad measure."""
+def sweep(lo, hi, C, B, act):
+    """Local solves of contacts [lo, hi) in order, full 3x3 W, exact general solve. Returns
+    the sums of the Quad measure."""
     ci, cj, normal, bias, mu, P = C.ci, C.cj, C.normal, C.bias, C.mu, C.P
     frame, W, Winv = C.frame, C.W, C.Winv
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation

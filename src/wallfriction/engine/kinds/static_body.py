@@ -32,7 +32,7 @@ def delassus(lo, hi, C, B, grain_mu, static_mu):
 
 
 @kernel
-def sweep(lo, hi, C, B, omega, act):
+def sweep(lo, hi, C, B, act):
     """Local solves of contacts [lo, hi) in order. Returns the sums of the Quad measure."""
     ci, cj, normal = C.ci, C.cj, C.normal
     v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
@@ -55,7 +55,7 @@ def sweep(lo, hi, C, B, omega, act):
             ux += ny * oz - nz * oy
             uy += nz * ox - nx * oz
             uz += nx * oy - ny * ox
-        dx, dy, dz, dv2, wp2 = update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation, omega)
+        dx, dy, dz, dv2, wp2 = update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation)
         sum_dv += dv2
         sum_wp += wp2
         mark(act, k, dv2)
