@@ -12,7 +12,7 @@ without the contact model's difference). What a folder already holds (raw files,
 reused, so the runs can be started separately, two at a time on two cores, with ``--only-run``.
 
     python benchmarks/step_accuracy.py --state STATE.nc --base-spec SPEC.json --out DIR \\
-        --dps 5e-3 1e-2 2e-2 [--only-run lammps|DPS]
+        --dps 5e-3 1e-2 2e-2 [--variant NAME:DPS:JSON ...] [--only-run lammps|DPS|NAME]
 
 The last line printed is one JSON object.
 """
@@ -35,16 +35,25 @@ def run(cmd: list[str], log: Path) -> None:
         subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT)
 
 
-def project_run(args, dps: str, out: Path) -> Path:
-    raw = out / "raw" / f"dps{dps}.nc"
+def project_run(args, dps: str, out: Path, variant: tuple | None = None) -> Path:
+    """The case at ``dps`` (raw/dps{dps}.nc), or a variant of it: (name, extra settings)."""
+    name = variant[0] if variant else f"dps{dps}"
+    raw = out / "raw" / f"{name}.nc"
     if not raw.exists():
-        spec = dict(json.loads(Path(args.base_spec).read_text()), case=f"{args.name}_dps{dps}",
+        spec = dict(json.loads(Path(args.base_spec).read_text()), case=f"{args.name}_{name}",
                     displacement_per_step=float(dps), warmup_displacement=args.warmup, steady_window=0.0,
-                    production_displacement=args.production, sample_displacement=args.sample)
+                    production_displacement=args.production, sample_displacement=args.sample,
+                    **(variant[1] if variant else {}))
         run([sys.executable, "-m", "wallfriction", "--threads", "1", "simulate", "--spec", json.dumps(spec),
-             "--packing", args.state, "--checkpoint", str(out / "ckpt" / f"dps{dps}.npz"), "-o", str(raw)],
-            out / f"dps{dps}.log")
+             "--packing", args.state, "--checkpoint", str(out / "ckpt" / f"{name}.npz"), "-o", str(raw)],
+            out / f"{name}.log")
     return raw
+
+
+def parse_variant(text: str) -> tuple[str, str, dict]:
+    """'NAME:DPS:JSON' -> (name, dps, settings)."""
+    name, dps, settings = text.split(":", 2)
+    return name, dps, json.loads(settings)
 
 
 def lammps_run(args, out: Path) -> Path:
@@ -103,14 +112,26 @@ def main(argv=None):
     ap.add_argument("--production", type=float, default=60.0)
     ap.add_argument("--sample", type=float, default=1.0)
     ap.add_argument("--name", default="step")
-    ap.add_argument("--only-run", help="run only this one (lammps or one --dps value), then stop")
+    ap.add_argument("--variant", action="append", default=[], metavar="NAME:DPS:JSON",
+                    help="also run the case at step DPS with these settings (e.g. "
+                         "'active2:2e-2:{\"active_every\": 2}'), compared with LAMMPS and with the "
+                         "plain run at DPS")
+    ap.add_argument("--only-run", help="run only this one (lammps, one --dps value or a variant's "
+                                       "name), then stop")
     ap.add_argument("--config", default=str(ROOT / "config.yaml"), help="for its reduce settings")
     args = ap.parse_args(argv)
     out = Path(args.out)
     for sub in ("raw", "ckpt", "profiles"):
         (out / sub).mkdir(parents=True, exist_ok=True)
+    variants = {v[0]: v for v in map(parse_variant, args.variant)}
     if args.only_run:
-        lammps_run(args, out) if args.only_run == "lammps" else project_run(args, args.only_run, out)
+        if args.only_run == "lammps":
+            lammps_run(args, out)
+        elif args.only_run in variants:
+            name, dps, extra = variants[args.only_run]
+            project_run(args, dps, out, (name, extra))
+        else:
+            project_run(args, args.only_run, out)
         return
     from wallfriction import workflow as wf
 
@@ -137,6 +158,20 @@ def main(argv=None):
               f"v_x {c['vx_max_diff']:.3f} (bulk {c['vx_bulk_max_diff']:.3f}), "
               f"mu_w {c['mu_w_max_diff']:.3f}, phi {c['phi_max_diff']:.4f} "
               f"(bed {c['phi_bed_max_diff']:.4f}), "
+              f"regime {c['regime_run']}/{c['regime_ref']}, meets target: {c['meets_target']}",
+              file=sys.stderr)
+    for name, dps, extra in variants.values():
+        raw = project_run(args, dps, out, (name, extra))
+        prof = profiles(raw, reduce_spec)
+        plain = profiles(project_run(args, dps, out), reduce_spec)
+        row = {"dps": dps, "settings": extra, **summary(raw, V),
+               "against_lammps": comparison(prof, ref, V, mu_pw),
+               f"against_dps{dps}": comparison(prof, plain, V, mu_pw)}
+        result.setdefault("variants", {})[name] = row
+        c = row["against_lammps"]
+        print(f"{name} (dps {dps}, {extra}): {row['cpu_s_per_d']:.1f} CPU s per d; against LAMMPS: "
+              f"v_x {c['vx_max_diff']:.3f} (bulk {c['vx_bulk_max_diff']:.3f}), "
+              f"mu_w {c['mu_w_max_diff']:.3f}, phi {c['phi_max_diff']:.4f}, "
               f"regime {c['regime_run']}/{c['regime_ref']}, meets target: {c['meets_target']}",
               file=sys.stderr)
     print(json.dumps(result))
