@@ -502,8 +502,11 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
         assert _job_counts(res.stdout) == {f"fig{k}": 1, "total": 1}
     res = _snakemake("-j1", *use, "--", *(f"results/figures/fig{k}.pdf" for k in (1, 2, 3)))
     assert res.returncode == 0, res.stderr[-2000:]
-    assert sorted(p.name for p in (tree / "results").iterdir()) == ["figures", "logs"]
+    # nothing simulated or reduced: only the figure jobs' outputs, logs and benchmark files
+    assert sorted(p.name for p in (tree / "results").iterdir()) == ["benchmarks", "figures", "logs"]
     assert sorted(p.name for p in (tree / "results/logs").iterdir()) == ["fig1.log", "fig2.log", "fig3.log"]
+    assert sorted(p.name for p in (tree / "results/benchmarks").iterdir()) == ["fig1.tsv", "fig2.tsv",
+                                                                              "fig3.tsv"]
     for k in (1, 2, 3):
         for ext in ("pdf", "png"):
             made = (tree / f"results/figures/fig{k}.{ext}").read_bytes()
