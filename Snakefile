@@ -30,7 +30,16 @@ include: "rules/simulate.smk"
 include: "rules/reduce.smk"
 include: "rules/analysis.smk"
 include: "rules/figures.smk"
-include: "rules/studies.smk"
+
+
+# the numerical studies (not part of `all`), only with `--config studies=true`
+if STUDIES:
+
+    include: "rules/studies.smk"
+
+else:
+
+    include: "rules/studies_off.smk"
 
 
 # Light rules (seconds, little memory) run where Snakemake runs, not as cluster jobs. The

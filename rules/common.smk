@@ -22,9 +22,11 @@ CASES = wf.cases(config)
 # `--config archive=archive/paper`: the cases shipped there are read from it, not simulated
 ARCHIVE = wf.archive_index(config, workflow.basedir)
 PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
-ACCURACY_RUNS = wf.accuracy_runs(config)
-STABILITY_POINTS = wf.stability_points(config)
-PAPER_RUNS = wf.accuracy_paper_runs(config, workflow.basedir)
+# the numerical studies are planned only when asked for (`--config studies=true`)
+STUDIES = config["studies"]
+ACCURACY_RUNS = wf.accuracy_runs(config) if STUDIES else {}
+STABILITY_POINTS = wf.stability_points(config) if STUDIES else {}
+PAPER_RUNS = wf.accuracy_paper_runs(config, workflow.basedir) if STUDIES else {}
 PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
 PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set
@@ -119,3 +121,11 @@ def paper_run(key):
     for note in PAPER_RUNS[key].get("archive_notes", []):
         note_once(note)
     return PAPER_RUNS[key]
+
+
+# a study's target while the studies are off (rules/studies_off.smk): says how to turn them on
+def studies_off(target):
+    def refuse(wildcards):
+        raise ValueError(f"the studies are off: snakemake --config studies=true -- {target}")
+
+    return refuse

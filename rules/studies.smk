@@ -1,6 +1,7 @@
-# Numerical studies (not part of `all`): `snakemake accuracy` (run time against error) and
-# `snakemake stability` (the stability map). Both read the `accuracy:` and `stability:` config
-# sections; every run is its own job, so the studies spread over a cluster like the cases.
+# Numerical studies (not part of `all`, included with `--config studies=true`): `snakemake
+# accuracy` (run time against error) and `snakemake stability` (the stability map). Both read
+# the `accuracy:` and `stability:` config sections; every run is its own job, so the studies
+# spread over a cluster like the cases.
 
 
 rule accuracy_simulate:

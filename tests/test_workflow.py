@@ -626,12 +626,11 @@ def test_every_job_rule_has_a_log_and_a_benchmark_file():
     a cluster's resource requests are checked against these)."""
     import re
 
-    rules = {}
+    rules = []  # (name, block); studies_off.smk's stand-ins share the studies' names
     for smk in [ROOT / "Snakefile", *sorted((ROOT / "rules").glob("*.smk"))]:
         for block in re.split(r"^(?=rule )", smk.read_text(), flags=re.M)[1:]:
-            name = block.split(":", 1)[0].removeprefix("rule ").strip()
-            rules[name] = block
-    jobs = {n: b for n, b in rules.items() if re.search(r"^    (shell|script|run):", b, re.M)}
+            rules.append((block.split(":", 1)[0].removeprefix("rule ").strip(), block))
+    jobs = {n: b for n, b in rules if re.search(r"^    (shell|script|run):", b, re.M)}
     assert len(jobs) >= 20 and "all" not in jobs
     for name, block in jobs.items():
         log = re.search(r'^    log:\n\s+"results/logs/(.+)\.log"', block, re.M)
@@ -747,7 +746,8 @@ def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
             s, named = r["spec"], acc["settings"][r["setting"]]
             assert all(s[k] == v for k, v in named.items()), key
             assert s["warmup_displacement"] == acc["warmup_displacement"] and s["steady_window"] == 0
-    snake = subprocess.run(["snakemake", "-n", "accuracy_paper"], capture_output=True, text=True)
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--config", "studies=true"],
+                           capture_output=True, text=True)
     assert snake.returncode == 0, snake.stderr
     # a run whose profile is shipped in the archive is not scheduled
     to_run = sum(r["kind"] == "run" and not r["shipped"] for r in runs.values())
@@ -760,7 +760,7 @@ def test_multi_thread_jobs_never_ask_for_more_than_the_cores(options, threads):
     # With --cores and --jobs both given, Snakemake 9 runs locally without counting cores
     # (rules/common.smk, held_threads): the study's 2-thread shear-ins and LAMMPS references
     # then get cores // jobs threads each, so two of them cannot share two cores.
-    res = _snakemake("-n", "--forceall", *options, "accuracy_paper")
+    res = _snakemake("-n", "--forceall", *options, "accuracy_paper", "--config", "studies=true")
     assert res.returncode == 0, res.stderr
     shown = [line.split()[1] for line in res.stdout.splitlines() if line.strip().startswith("threads:")]
     # the dry run prints a job's threads only when there are more than one
@@ -805,6 +805,20 @@ def test_a_one_figure_run_hears_only_of_the_cases_it_needs():
     held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
     missing = len([c for c in wf.cases(_config()) if c not in held])
     assert five.stderr.count(f"archive: fig5 also needs {missing} case(s)") == 1
+
+
+def test_the_paper_pipeline_plans_and_reads_nothing_of_the_studies_unless_asked():
+    """Without `--config studies=true` a dry run of the full config neither plans the studies'
+    jobs nor opens their archive (its md5 checks and notes used to open every run); a study's
+    target then says how to turn them on. With it, the accuracy_paper study plans as before."""
+    plain = _snakemake("-n", "--forceall")
+    assert plain.returncode == 0, plain.stderr[-2000:]
+    assert "accuracy_paper" not in plain.stdout + plain.stderr and "accuracy_simulate" not in plain.stdout
+    off = _snakemake("-c1", "accuracy_paper")
+    assert off.returncode != 0 and "the studies are off: snakemake --config studies=true" in off.stderr
+    on = _snakemake("-n", "--forceall", "--config", "studies=true", "--", "accuracy_paper")
+    assert on.returncode == 0, on.stderr[-2000:]
+    assert "accuracy_paper_simulate" in on.stdout
 
 
 def test_inputs_beyond_the_tested_ranges_are_refused_unless_allowed():

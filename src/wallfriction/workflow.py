@@ -230,6 +230,10 @@ def validate_config(config: dict) -> None:
     from wallfriction.validation import first_nonfinite, first_schema_error
 
     schema = config_schema()
+    # `--config studies=true` arrives as the string 'true' (Snakemake reads only True as a bool)
+    for key, prop in schema["properties"].items():
+        if prop.get("type") == "boolean" and str(config.get(key)).lower() in ("true", "false"):
+            config[key] = str(config[key]).lower() == "true"
     message = first_schema_error(schema, config) or first_nonfinite(config)
     if message:
         raise ValueError(f"config: {message}")

@@ -40,6 +40,7 @@ fit:
   wall_margin: 1.0
   min_contacts: 2.0
 # The studies at toy sizes: `snakemake accuracy stability` runs in CI in about a minute.
+studies: true
 accuracy:
   n_grains: 150
   seeds: [1, 2]

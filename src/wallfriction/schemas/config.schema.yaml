@@ -30,6 +30,14 @@ properties:
       run cases whose V~, M~ or mu_pw, or a grain friction, lie outside the ranges the engine
       has been tested over (workflow.TESTED_RANGES: V~ 0.01-30, M~ 0.2-20, mu_pw and grain
       friction 0-1, the stability map's); by default such a config is refused
+  studies:
+    type: boolean
+    default: false
+    description: >
+      plan the numerical studies too (rules/studies.smk: `accuracy`, `stability`,
+      `accuracy_paper`; `snakemake --config studies=true -j2 accuracy`). Off, the paper's
+      pipeline neither plans nor reads them (the accuracy_paper archive is not opened); their
+      sections are still checked against the schema
   archive:
     type: [string, "null"]
     default: null
