@@ -1,6 +1,11 @@
 """Every figure at its printed size (one PRL column, 8.6 cm, or two, 17.8 cm): no two texts
-overlap and none sticks out of the figure. Fed synthetic profiles of the paper's ranges: this
-checks the layout, not the physics (the end-to-end test draws them from real runs)."""
+overlap, none sticks out of the figure, and, drawn from the archived paper-scale profiles
+(archive/paper), no legend, inset or label hides data and every labelled axis shows values.
+The synthetic profiles of the paper's ranges check the layout of all sixteen cases; the
+archived ones check it on the data the figures show (a made-up profile cannot see a legend
+over real points)."""
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -88,3 +93,71 @@ def test_a_fit_at_its_bound_says_so():
     label = figs.fit_label({"A": 1000.0, "B": 1.6, "A_ci95": [3.0, 1000.0], "B_ci95": [1.2, 2.0]})
     assert "1000" not in label and "bound" in label
     assert "[3.00, bound]" in label and "$B=1.60$ [1.20, 2.00]" in label
+
+
+ARCHIVE = Path(__file__).resolve().parents[1] / "archive" / "paper"
+
+
+def _archived(number):
+    """Figure ``number`` from archive/paper's profiles, as the workflow builds it from the
+    archive (fig4 and fig5 from the cases shipped there, fig5 with their own fit)."""
+    from wallfriction.analysis import scaling_fit
+
+    prof = {p.stem: xr.load_dataset(p) for p in sorted((ARCHIVE / "profiles").glob("*.nc"))}
+    v10 = [prof[f"V10_M0.2_mu{mu}"] for mu in ("0.05", "0.1", "0.2", "0.3")]
+    if number == 1:
+        with xr.open_dataset(ARCHIVE / "prepared" / "N10000_seed1.nc") as p:
+            packing = {k: p[k].values for k in p.data_vars}
+        return figs.fig1(v10, packing, None)
+    if number == 2:
+        return figs.fig2(v10, None)
+    if number == 3:
+        return figs.fig3([prof["V1_M0.2_mu0.1"], prof["V1_M0.2_mu0.3"]], None)
+    combined = combine(prof)
+    if number == 4:
+        return figs.fig4(combined, None)
+    sel = scaling_fit.SELECTION
+    points = [scaling_fit.case_points(combined.sel(case=c), sel) for c in combined["case"].values]
+    x = np.concatenate([p[0][p[2]] for p in points])
+    y = np.concatenate([p[1][p[2]] for p in points])
+    A, B, _ = scaling_fit.fit(x, y)
+    return figs.fig5(combined, {"A": A, "B": B, "selection": sel}, None)
+
+
+@pytest.mark.parametrize("number", [1, 2, 3, 4, 5])
+def test_a_figure_of_the_archived_runs_hides_no_data(number, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    shown = []
+    monkeypatch.setattr(style, "save", lambda fig, out, notes="": shown.append(fig))
+    _archived(number)
+    fig = shown[0]
+    try:
+        assert style.text_overlaps(fig) == []
+        assert style.outside_figure(fig) == []
+        assert style.data_under_text(fig) == []
+        assert style.unlabelled_axes(fig) == []
+    finally:
+        plt.close(fig)
+
+
+def test_the_data_check_sees_a_legend_over_points_and_a_curve_through_a_label():
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    x = np.linspace(0, 1, 50)
+    ax.plot(x, x, "o-", label="a curve with its markers")
+    ax.legend(loc="center")
+    ax.text(0.1, 0.1, "on the curve")
+    ax.set_xlabel("x")
+    found = dict(style.data_under_text(fig))
+    assert any(k.startswith("legend") for k in found) and found.get("on the curve", 0) > 0
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([2.0, 5.0], [1.0, 2.0])
+    ax.set_xscale("log")  # less than a decade: minor ticks only, none labelled by default
+    ax.set_xlim(2.0, 5.0)
+    ax.xaxis.set_minor_formatter(__import__("matplotlib").ticker.NullFormatter())
+    ax.set_xlabel("x")
+    assert any(s.startswith("x (x axis") for s in style.unlabelled_axes(fig))
+    plt.close(fig)

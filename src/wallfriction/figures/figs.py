@@ -31,14 +31,23 @@ def _by_mu(cases):
     return sorted(cases, key=lambda d: d.attrs["mu_pw"])
 
 
+def _group(cases) -> str:
+    """The (M~, V~) of the cases a panel shows, as the paper's captions state it."""
+    groups = {(float(d.attrs["M"]), float(d.attrs["V"])) for d in cases}
+    return ", ".join(style.group_label(M, V) for M, V in sorted(groups))
+
+
 def fig1(cases, packing, out):
     """(a) the cell: a 3D view of the prepared packing, walls, arrows for V, g and M;
-    (b) sidewall v_x(z) / V; (c) T_x(z), inset T_z / T_x. Two columns wide."""
+    (b) sidewall v_x(z) / V; (c) T_x(z); (d) T_z / T_x. Two columns wide. The paper has (d) as
+    an inset of (c): at paper scale T_x's curves fill every corner of (c) (the plug's run up
+    its right edge under the top wall), so an inset hid data wherever it sat."""
     import matplotlib.pyplot as plt
 
     style.setup()
     fig = plt.figure(figsize=(style.DOUBLE, 2.6), constrained_layout=True)
-    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    grid = fig.add_gridspec(1, 4, width_ratios=[1.1, 1.1, 1.1, 0.7])
+    ax = fig.add_subplot(grid[0], projection="3d")
     pos = packing["positions"]
     ax.scatter(pos[:, 0], pos[:, 1], pos[:, 2], s=2, c=pos[:, 2], cmap="copper", depthshade=False,
                linewidths=0)
@@ -57,18 +66,20 @@ def fig1(cases, packing, out):
     ax.set_box_aspect((20, 10, max(top, 10)))
     ax.set_title("(a)")
     cases = _by_mu(cases)
-    ax = fig.add_subplot(1, 3, 2)
+    ax = fig.add_subplot(grid[1])
     panels.profiles(ax, cases, "vx", r"$v_x/V$", scale=lambda d: d.attrs["V"])
-    ax.legend(frameon=False)
-    ax.set_title("(b)")
-    ax = fig.add_subplot(1, 3, 3)
+    ax.legend(frameon=False, loc="best", title=_group(cases))  # where it hides the fewest points
+    ax.set_title("(b) sidewall")
+    ax = fig.add_subplot(grid[2], sharey=ax)
     panels.profiles(ax, cases, "Tx", r"$T_x/(g d)$")
     ax.set_xscale("log")
-    ax.set_title("(c)")
-    inset = ax.inset_axes([0.62, 0.6, 0.35, 0.36])
+    ax.set_ylabel("")
+    ax.set_title("(c) sidewall")
+    ax = fig.add_subplot(grid[3], sharey=ax)
     for d in cases:
-        inset.plot(d["Tz"] / d["Tx"], d["z"], color=style.colour(d.attrs["mu_pw"]), lw=0.8)
-    panels.small_axes(inset, r"$T_z/T_x$", None)
+        ax.plot(d["Tz"] / d["Tx"], d["z"], color=style.colour(d.attrs["mu_pw"]), lw=0.8)
+    ax.set_xlabel(r"$T_z/T_x$")
+    ax.set_title("(d) sidewall")
     return style.save(fig, out, run_notes(cases))
 
 
@@ -79,9 +90,9 @@ def fig2(cases, out):
     panels.profiles(axes[0], cases, "mu_w", r"$\mu_w$")
     panels.profiles(axes[1], cases, "mu_w", r"$\mu_w/\mu_{pw}$", scale=lambda d: d.attrs["mu_pw"])
     panels.profiles(axes[2], cases, "mu_xz", r"$\mu_{xz}=\sigma_{xz}/p$")
-    axes[0].legend(frameon=False)
-    for ax, t in zip(axes, "abc", strict=True):
-        ax.set_title(f"({t})")
+    axes[0].legend(frameon=False, loc="best", title=_group(cases))
+    for ax, t in zip(axes, ("(a) sidewall", "(b) sidewall", "(c) bulk"), strict=True):
+        ax.set_title(t)
     return style.save(fig, out, run_notes(cases))
 
 
@@ -96,7 +107,8 @@ def fig3(cases, out):
     for k, d in enumerate(cases):
         ax = fig.add_subplot(1, len(cases), k + 1, projection="polar")
         regime = classify(d["z"].values, d["vx"].values / d.attrs["V"])[0]
-        panels.orientation_pdf(ax, d, f"({'abcd'[k]}) {style.mu_label(d.attrs['mu_pw'])}, regime {regime}")
+        title = f"({'abcd'[k]}) {style.mu_label(d.attrs['mu_pw'])}, regime {regime}\n{_group([d])}, sidewall"
+        panels.orientation_pdf(ax, d, title)
         ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     return style.save(fig, out, run_notes(cases))
 

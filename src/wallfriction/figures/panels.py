@@ -36,13 +36,29 @@ def orientation_pdf(ax, ds, title):
 
     ax.set_title(title)
     ax.set_theta_zero_location("E")
-    # three radial ticks along the 157.5 degree ray (clear of the angle labels and the
-    # legend), and the radial quantity named in the free lower left corner
+    # three radial ticks along the ray where the PDFs stay lowest (so no curve runs through
+    # them), between the angle labels (mid-octant rays), and the radial quantity named in the
+    # free lower left corner
     ax.yaxis.set_major_locator(MaxNLocator(3))
-    ax.set_rlabel_position(157.5)
+    ax.set_rlabel_position(_quietest_ray(theta, ds["force_angle_pdf"].values))
     ax.tick_params(axis="y", labelsize=5, pad=0)
     ax.tick_params(axis="x", labelsize=6, pad=0)
     ax.text(0.0, 0.0, "radius: PDF (1/rad)", fontsize=6, ha="left", va="bottom", transform=ax.transAxes)
+
+
+def _quietest_ray(theta, pdfs) -> float:
+    """Of the mid-octant rays (22.5, 67.5, ... degrees: between the angle labels), the one
+    where the largest of the PDFs, within 10 degrees of it, is smallest (degrees). The first
+    listed wins a tie: 157.5, then the others round the circle."""
+    rays = [157.5, 112.5, 202.5, 247.5, 292.5, 337.5, 22.5, 67.5]
+    deg = np.degrees(np.mod(theta, 2 * np.pi))
+
+    def height(ray):
+        near = np.abs((deg - ray + 180.0) % 360.0 - 180.0) <= 10.0
+        vals = pdfs[:, near]
+        return float(np.nanmax(vals)) if near.any() and np.isfinite(vals).any() else 0.0
+
+    return min(rays, key=height)
 
 
 def scatter_groups(ax, ds, x, y, xerr=None, yerr=None, used=None):

@@ -128,3 +128,129 @@ def outside_figure(fig) -> list[str]:
         if bb.x0 < -1 or bb.y0 < -1 or bb.x1 > W + 1 or bb.y1 > H + 1:
             out.append(t.get_text())
     return out
+
+
+def _data_points(ax, renderer, step_px: float = 2.0):
+    """Where ``ax`` draws data, in display pixels: every marker, and every line sampled every
+    ``step_px`` along its segments (a curve crosses a label between its vertices too); only
+    what lies inside the axes' own box."""
+    import numpy as np
+
+    pts = []
+    for line in ax.get_lines():
+        if not line.get_visible() or len(line.get_xydata()) == 0:
+            continue
+        xy = line.get_transform().transform(np.asarray(line.get_xydata(), float))
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if line.get_marker() not in (None, "None", "", " "):
+            pts.append(xy)
+        if line.get_linestyle() not in ("None", "", " ") and len(xy) > 1:
+            for a, b in zip(xy[:-1], xy[1:], strict=True):
+                n = max(2, int(np.hypot(*(b - a)) / step_px) + 1)
+                pts.append(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+    for coll in ax.collections:
+        if coll.get_visible() and hasattr(coll, "get_offsets") and len(coll.get_offsets()):
+            xy = coll.get_offset_transform().transform(np.asarray(coll.get_offsets(), float))
+            pts.append(xy[np.all(np.isfinite(xy), axis=1)])
+    if not pts:
+        return np.zeros((0, 2))
+    xy = np.concatenate(pts)
+    bb = ax.get_window_extent(renderer)
+    inside = (xy[:, 0] >= bb.x0) & (xy[:, 0] <= bb.x1) & (xy[:, 1] >= bb.y0) & (xy[:, 1] <= bb.y1)
+    return xy[inside]
+
+
+def data_under_text(fig, pad: float = 0.5) -> list[tuple[str, int]]:
+    """What hides data: (the text, legend or inset, the number of data points under it) for
+    every legend, text, tick label drawn inside an axes, and inset axes of ``fig`` whose box
+    holds points or curves of the axes it sits in (markers, and lines sampled along their
+    length: :func:`_data_points`). A legend over real points, or a tick label a curve runs
+    through, is found here; text against text is :func:`text_overlaps`."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    px = pad * fig.dpi / 72.0
+    # the axes each tick label belongs to (a polar axes' tick labels have no .axes of their own)
+    owner = {}
+    for ax in fig.findobj(matplotlib.axes.Axes):
+        for axis in ax._axis_map.values():
+            for tick in axis.majorTicks + axis.minorTicks:
+                owner[id(tick.label1)] = owner[id(tick.label2)] = ax
+    drawn = drawn_texts(fig)
+    out = []
+    for ax in fig.findobj(matplotlib.axes.Axes):
+        if not ax.get_visible() or ax.name == "3d":
+            continue
+        xy = _data_points(ax, renderer)
+        if not len(xy):
+            continue
+        abb = ax.get_window_extent(renderer)
+        covers = []
+        legend = ax.get_legend()
+        if legend is not None and legend.get_visible():
+            covers += [(f"legend: {t.get_text()}", t.get_window_extent(renderer)) for t in legend.get_texts()]
+            covers += [(f"legend handle {k}", h.get_window_extent(renderer))
+                       for k, h in enumerate(legend.legend_handles) if h is not None]
+        # its texts and its insets' (their labels and tick labels) drawn inside the plot: polar
+        # radial labels, an inset's axis label over the main curves
+        owners = (ax, *ax.child_axes)
+        titles = (ax.title, ax._left_title, ax._right_title)
+        texts = [t for t in drawn if owner.get(id(t), t.axes) in owners and t not in titles]
+        for t in texts:
+            bb = t.get_window_extent(renderer)
+            if bb.x0 >= abb.x0 and bb.x1 <= abb.x1 and bb.y0 >= abb.y0 and bb.y1 <= abb.y1:
+                covers.append((t.get_text(), bb))
+        covers += [(f"inset of {ax.get_title() or 'axes'}", child.get_window_extent(renderer))
+                   for child in ax.child_axes if child.get_visible()]
+        for name, bb in covers:
+            if bb.width <= 0 or bb.height <= 0:
+                continue
+            n = int(((xy[:, 0] > bb.x0 + px) & (xy[:, 0] < bb.x1 - px)
+                     & (xy[:, 1] > bb.y0 + px) & (xy[:, 1] < bb.y1 - px)).sum())
+            if n:
+                out.append((name, n))
+    return out
+
+
+def unlabelled_axes(fig) -> list[str]:
+    """Axes (insets too) with a labelled x or y axis but no tick label drawn on it: a log axis
+    spanning less than a decade shows only unlabelled minor ticks, and a reader cannot read
+    its values."""
+    fig.canvas.draw()
+    shown = {id(t) for t in drawn_texts(fig)}
+    out = []
+    for ax in fig.findobj(matplotlib.axes.Axes):
+        if not ax.get_visible() or not ax.axison or ax.name != "rectilinear":
+            continue
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            if not axis.label.get_text() or not axis.get_visible():
+                continue
+            labels = [t.label1 for t in axis.majorTicks + axis.minorTicks] + \
+                     [t.label2 for t in axis.majorTicks + axis.minorTicks]
+            if not any(id(lab) in shown for lab in labels):
+                out.append(f"{axis.label.get_text()} ({name} axis of {ax.get_title() or 'an axes'})")
+    return out
+
+
+def emptiest_box(ax, width: float, height: float, margin: float = 0.03) -> list[float]:
+    """[x0, y0, width, height] in axes fraction: of the four corners of ``ax`` (``margin`` in),
+    the one over the fewest of its data points and curves (:func:`_data_points`), for an inset
+    or a legend to sit where it hides the least. Ties go to the first of upper right, lower
+    right, upper left, lower left."""
+    import numpy as np
+
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    pts = _data_points(ax, renderer)
+    xy = ax.transAxes.inverted().transform(pts) if len(pts) else np.zeros((0, 2))
+    lo_x, hi_x = margin, 1.0 - margin - width
+    lo_y, hi_y = margin, 1.0 - margin - height
+    corners = [(hi_x, hi_y), (hi_x, lo_y), (lo_x, hi_y), (lo_x, lo_y)]
+
+    def under(c):
+        x0, y0 = c
+        inside = (xy[:, 0] > x0) & (xy[:, 0] < x0 + width) & (xy[:, 1] > y0) & (xy[:, 1] < y0 + height)
+        return int(inside.sum())
+
+    best = min(corners, key=under)
+    return [best[0], best[1], width, height]
