@@ -159,28 +159,6 @@ def push_grain(k, C, px, py, pz, B):
 
 
 @kernel
-def one_grain_velocity(k, C, B, body_v):
-    """Relative velocity at contact k in global components: grain i's velocity at the contact
-    point less the body's translation ``body_v[j]`` (a wall or plane: its spheres do not turn)."""
-    ci, cj, normal = C.ci, C.cj, C.normal
-    v, w, radius, rotation = B.v, B.w, B.radius, B.rotation
-    i = ci[k]
-    j = cj[k]
-    nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
-    ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
-    ri = radius[i]
-    ox, oy, oz = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
-    ux -= body_v[j, 0]
-    uy -= body_v[j, 1]
-    uz -= body_v[j, 2]
-    if rotation:
-        ux += ny * oz - nz * oy
-        uy += nz * ox - nx * oz
-        uz += nx * oy - ny * ox
-    return ux, uy, uz
-
-
-@kernel
 def projection_excess(k, ux, uy, uz, C, gap0, w_nn, slop, P):
     """Position projection (engine/projection.py) at contact k, with (ux, uy, uz) the relative
     displacement since the contact was gathered and ``w_nn`` its normal Delassus term: the

@@ -6,14 +6,8 @@ serially after the slabs (kinds/__init__.py, SERIAL).
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import (
-    mark,
-    one_grain_velocity,
-    projection_excess,
-    push_grain,
-    static_force,
-    visit,
-)
+from wallfriction.engine.kinds.common import mark, projection_excess, push_grain, static_force, visit
+from wallfriction.engine.kinds.static_body import one_grain_velocity
 from wallfriction.engine.local_coulomb import coulomb_general, tangent_frame
 
 
@@ -76,15 +70,29 @@ def _inverse3(M, out):
 def sweep(lo, hi, C, B, act):
     """Local solves of contacts [lo, hi) in order, full 3x3 W, exact general solve. Returns
     the sums of the Quad measure."""
-    bias, mu, P = C.bias, C.mu, C.P
+    ci, cj, normal, bias, mu, P = C.ci, C.cj, C.normal, C.bias, C.mu, C.P
     frame, W, Winv = C.frame, C.W, C.Winv
-    rotation = B.rotation
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
+    wall_v, wall_invm = B.wall_v, B.wall_invm
     sum_dv = 0.0
     sum_wp = 0.0
     for t in range(lo, hi):
         k = visit(act, t)
+        i = ci[k]
+        j = cj[k]
         f = frame[k]
-        ux, uy, uz = velocity(k, C, B)
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - wall_v[j, 0]
+        uy = v[i, 1] - wall_v[j, 1]
+        uz = v[i, 2] - wall_v[j, 2]
+        if rotation:
+            ri = radius[i]
+            ox = ri * w[i, 0]
+            oy = ri * w[i, 1]
+            oz = ri * w[i, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
         Wk = W[k]
         # local components of u and P
         u0 = f[0, 0] * ux + f[0, 1] * uy + f[0, 2] * uz
@@ -116,30 +124,36 @@ def sweep(lo, hi, C, B, act):
         P[k, 0] = px + dx
         P[k, 1] = py + dy
         P[k, 2] = pz + dz
-        push(k, C, dx, dy, dz, B)
+        mi = inv_m[i]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        wall_v[j, 0] -= dx * wall_invm[j, 0]
+        wall_v[j, 1] -= dy * wall_invm[j, 1]
+        wall_v[j, 2] -= dz * wall_invm[j, 2]
+        if rotation:
+            si = rot[i]
+            w[i, 0] -= si * (ny * dz - nz * dy)
+            w[i, 1] -= si * (nz * dx - nx * dz)
+            w[i, 2] -= si * (nx * dy - ny * dx)
     return sum_dv, sum_wp
-
-
-@kernel
-def push(k, C, px, py, pz, B):
-    """The velocity changes of impulse (px, py, pz) at contact k: +P on the grain, -P on the
-    wall's free axes (a prescribed axis has inverse mass 0)."""
-    j = C.cj[k]
-    wall_v, wall_invm = B.wall_v, B.wall_invm
-    push_grain(k, C, px, py, pz, B)
-    wall_v[j, 0] -= px * wall_invm[j, 0]
-    wall_v[j, 1] -= py * wall_invm[j, 1]
-    wall_v[j, 2] -= pz * wall_invm[j, 2]
 
 
 @kernel
 def apply(lo, hi, C, P, B):
     """Add the velocity changes of the impulses P[k] of contacts [lo, hi) to the grain and to
     the wall's free axes."""
+    cj = C.cj
+    wall_v, wall_invm = B.wall_v, B.wall_invm
     for k in range(lo, hi):
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
-        if px != 0.0 or py != 0.0 or pz != 0.0:
-            push(k, C, px, py, pz, B)
+        if px == 0.0 and py == 0.0 and pz == 0.0:
+            continue
+        push_grain(k, C, px, py, pz, B)
+        j = cj[k]
+        wall_v[j, 0] -= px * wall_invm[j, 0]
+        wall_v[j, 1] -= py * wall_invm[j, 1]
+        wall_v[j, 2] -= pz * wall_invm[j, 2]
 
 
 @kernel

@@ -58,45 +58,73 @@ def delassus(lo, hi, C, B, grain_mu, static_mu):
 @kernel
 def sweep(lo, hi, C, B, act):
     """Local solves of contacts [lo, hi) in order. Returns the sums of the Quad measure."""
-    normal, rotation = C.normal, B.rotation
+    ci, cj, normal = C.ci, C.cj, C.normal
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
     sum_dv = 0.0
     sum_wp = 0.0
     for t in range(lo, hi):
         k = visit(act, t)
-        ux, uy, uz = velocity(k, C, B)
-        dx, dy, dz, dv2, wp2 = update_diag(k, normal[k, 0], normal[k, 1], normal[k, 2], ux, uy, uz, C,
-                                           rotation)
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - v[j, 0]
+        uy = v[i, 1] - v[j, 1]
+        uz = v[i, 2] - v[j, 2]
+        if rotation:
+            ri = radius[i]
+            rj = radius[j]
+            ox = ri * w[i, 0] + rj * w[j, 0]
+            oy = ri * w[i, 1] + rj * w[j, 1]
+            oz = ri * w[i, 2] + rj * w[j, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        dx, dy, dz, dv2, wp2 = update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation)
         sum_dv += dv2
         sum_wp += wp2
         mark(act, k, dv2)
-        push(k, C, dx, dy, dz, B)
+        mi = inv_m[i]
+        mj = inv_m[j]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        v[j, 0] -= dx * mj
+        v[j, 1] -= dy * mj
+        v[j, 2] -= dz * mj
+        if rotation:
+            # n x dP: both grains turn the same way, dw = -(r / I) n x dP
+            cx = ny * dz - nz * dy
+            cy = nz * dx - nx * dz
+            cz = nx * dy - ny * dx
+            si = rot[i]
+            sj = rot[j]
+            w[i, 0] -= si * cx
+            w[i, 1] -= si * cy
+            w[i, 2] -= si * cz
+            w[j, 0] -= sj * cx
+            w[j, 1] -= sj * cy
+            w[j, 2] -= sj * cz
     return sum_dv, sum_wp
-
-
-@kernel
-def push(k, C, px, py, pz, B):
-    """The velocity changes of impulse (px, py, pz) at contact k: +P on grain i, -P on grain j;
-    both turn the same way, dw = -(r / I) n x P."""
-    cj = C.cj
-    v, w, inv_m, rot = B.v, B.w, B.inv_m, B.rot
-    cx, cy, cz = push_grain(k, C, px, py, pz, B)
-    j = cj[k]
-    v[j, 0] -= px * inv_m[j]
-    v[j, 1] -= py * inv_m[j]
-    v[j, 2] -= pz * inv_m[j]
-    if B.rotation:
-        w[j, 0] -= rot[j] * cx
-        w[j, 1] -= rot[j] * cy
-        w[j, 2] -= rot[j] * cz
 
 
 @kernel
 def apply(lo, hi, C, P, B):
     """Add the velocity changes of the impulses P[k] of contacts [lo, hi) to both grains."""
+    cj = C.cj
+    v, w, inv_m, rot, rotation = B.v, B.w, B.inv_m, B.rot, B.rotation
     for k in range(lo, hi):
         px, py, pz = P[k, 0], P[k, 1], P[k, 2]
-        if px != 0.0 or py != 0.0 or pz != 0.0:
-            push(k, C, px, py, pz, B)
+        if px == 0.0 and py == 0.0 and pz == 0.0:
+            continue
+        cx, cy, cz = push_grain(k, C, px, py, pz, B)
+        j = cj[k]
+        v[j, 0] -= px * inv_m[j]
+        v[j, 1] -= py * inv_m[j]
+        v[j, 2] -= pz * inv_m[j]
+        if rotation:
+            w[j, 0] -= rot[j] * cx
+            w[j, 1] -= rot[j] * cy
+            w[j, 2] -= rot[j] * cz
 
 
 @kernel

@@ -7,7 +7,6 @@ one. Shared by the grain-plane and grain-wall kinds, which differ only in their 
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.kinds.common import (
     mark,
-    one_grain_velocity,
     projection_excess,
     push_grain,
     static_force,
@@ -35,18 +34,40 @@ def delassus(lo, hi, C, B, grain_mu, static_mu):
 @kernel
 def sweep(lo, hi, C, B, act):
     """Local solves of contacts [lo, hi) in order. Returns the sums of the Quad measure."""
-    normal, rotation = C.normal, B.rotation
+    ci, cj, normal = C.ci, C.cj, C.normal
+    v, w, radius, inv_m, rot, rotation = B.v, B.w, B.radius, B.inv_m, B.rot, B.rotation
+    static_v = B.static_v
     sum_dv = 0.0
     sum_wp = 0.0
     for t in range(lo, hi):
         k = visit(act, t)
-        ux, uy, uz = velocity(k, C, B)
-        dx, dy, dz, dv2, wp2 = update_diag(k, normal[k, 0], normal[k, 1], normal[k, 2], ux, uy, uz, C,
-                                           rotation)
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = v[i, 0] - static_v[j, 0]
+        uy = v[i, 1] - static_v[j, 1]
+        uz = v[i, 2] - static_v[j, 2]
+        if rotation:
+            ri = radius[i]
+            ox = ri * w[i, 0]
+            oy = ri * w[i, 1]
+            oz = ri * w[i, 2]
+            ux += ny * oz - nz * oy
+            uy += nz * ox - nx * oz
+            uz += nx * oy - ny * ox
+        dx, dy, dz, dv2, wp2 = update_diag(k, nx, ny, nz, ux, uy, uz, C, rotation)
         sum_dv += dv2
         sum_wp += wp2
         mark(act, k, dv2)
-        push_grain(k, C, dx, dy, dz, B)  # the body's motion is prescribed
+        mi = inv_m[i]
+        v[i, 0] += dx * mi
+        v[i, 1] += dy * mi
+        v[i, 2] += dz * mi
+        if rotation:
+            si = rot[i]
+            w[i, 0] -= si * (ny * dz - nz * dy)
+            w[i, 1] -= si * (nz * dx - nx * dz)
+            w[i, 2] -= si * (nx * dy - ny * dx)
     return sum_dv, sum_wp
 
 
@@ -64,6 +85,27 @@ def apply(lo, hi, C, P, B):
 def velocity(k, C, B):
     """Relative velocity at contact k in global components (as the sweep builds it)."""
     return one_grain_velocity(k, C, B, B.static_v)
+
+
+@kernel
+def one_grain_velocity(k, C, B, body_v):
+    """The grain's velocity at the contact point less the body's translation ``body_v[j]``."""
+    ci, cj, normal = C.ci, C.cj, C.normal
+    v, w, radius, rotation = B.v, B.w, B.radius, B.rotation
+    i = ci[k]
+    j = cj[k]
+    nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+    ux, uy, uz = v[i, 0], v[i, 1], v[i, 2]
+    ri = radius[i]
+    ox, oy, oz = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
+    ux -= body_v[j, 0]
+    uy -= body_v[j, 1]
+    uz -= body_v[j, 2]
+    if rotation:
+        ux += ny * oz - nz * oy
+        uy += nz * ox - nx * oz
+        uz += nx * oy - ny * ox
+    return ux, uy, uz
 
 
 force = static_force
