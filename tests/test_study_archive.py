@@ -86,8 +86,9 @@ def test_a_shipped_state_of_other_settings_is_not_used_and_the_workflow_says_why
     notes = "\n".join(entry["archive_notes"])
     assert "tol = 0.001 (config: 0.0003)" in notes and "sheared in anew" in notes
     assert "lammps did not start from a state used here" in notes
-    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--configfile", "config.yaml",
-                            str(_extra(tmp_path, {"archive": str(folder), "shear_in": {"tol": 3.0e-4}}))],
+    extra = _extra(tmp_path, {"archive": str(folder), "shear_in": {"tol": 3.0e-4}})
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--config", "studies=true", "--configfile",
+                            "config.yaml", str(extra)],
                            capture_output=True, text=True)
     assert snake.returncode == 0 and "tol = 0.001 (config: 0.0003)" in snake.stderr
 
@@ -156,7 +157,8 @@ def test_the_workflow_skips_what_is_shipped(tmp_path):
         elif not r["shipped"]:
             rule = "accuracy_paper_reference" if r["kind"] == "reference" else "accuracy_paper_simulate"
             counts[rule] = counts.get(rule, 0) + 1
-    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--configfile", "config.yaml", str(extra)],
+    snake = subprocess.run(["snakemake", "-n", "accuracy_paper", "--config", "studies=true", "--configfile",
+                            "config.yaml", str(extra)],
                            capture_output=True, text=True)
     assert snake.returncode == 0, snake.stderr
     table = dict(line.split() for line in snake.stdout.splitlines()

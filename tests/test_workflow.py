@@ -49,6 +49,8 @@ def test_case_ids_are_readable():
      r"figures\.velocity_group: V = 3, M = 0\.2 matches no configured case"),
     (lambda c: c["figures"]["pdf_cases"].append({"V": 1, "M": 5, "mu_pw": 0.1}),
      r"figures\.pdf_cases\.2: V1_M5_mu0\.1 is not a configured case"),
+    # found by tests/test_fuzz.py: an empty list left figure 3 with nothing to show
+    (lambda c: c["figures"].__setitem__("pdf_cases", []), r"figures\.pdf_cases: \[\] should be non-empty"),
     (lambda c: c.update(n_grains=1000), r"n_grains: 1000 grains make a bed of about 4\.4 d"),
     (lambda c: c["cases"].append({"V": 1.0000001, "M": 0.2, "mu_pw": 0.3}),
      r"cases\.16: case V1_M0\.2_mu0\.3 is configured twice: case ids keep 6 significant digits"),

@@ -182,6 +182,7 @@ properties:
         properties: {V: {type: number}, M: {type: number}}
       pdf_cases:
         type: array
+        minItems: 1
         description: "figure 3: the cases of the force-orientation PDFs (paper: V~ = 1, M~ = 0.2, mu_pw = 0.1 and 0.3)"
         default: [{V: 1, M: 0.2, mu_pw: 0.1}, {V: 1, M: 0.2, mu_pw: 0.3}]
         items:
