@@ -96,15 +96,16 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     # the second part began after 2 samples (the warm-up's and the first production sample)
     assert ds.attrs["run_part_starts"] == "0 2" and whole.attrs["run_part_starts"] == "0"
     # the sample after it: the resumed run parts from the uninterrupted one (the restart does
-    # not keep every pair contact's spring: test below), by about 2e-3 d over these 0.5 time
-    # units (5000 steps). 0.05 d, 25 times that, still catches a lost bottom-wall origin (it
-    # would shift the floor and its grains by 0.5 V t = 0.25 d) or a lost top wall
+    # not keep every pair contact's spring: test below), by 2e-3 d over these 0.5 time units
+    # (5000 steps) with an earlier LAMMPS and by 0.039 d with lammps 2025.7.22.4.0 on a Zen 5
+    # machine: a resume is another realisation. The bounds are set by what they must catch,
+    # not by that divergence: a lost bottom-wall origin shifts the floor and its grains by
+    # 0.5 V t = 0.25 d, and a lost top wall undoes its motion between these samples (from
+    # -0.074 to +0.078 d, 0.15 d); 0.05 d is a fifth and a third of those
     moved = ds["position"][1].values - whole["position"][1].values
     moved[:, 0] -= 20.0 * np.round(moved[:, 0] / 20.0)
     assert 0 < np.abs(moved).max() < 0.05
-    # the top wall: 0.01 d is 5 times the grains' divergence above, and a fifteenth of how far
-    # the wall moved between these samples (from -0.074 to +0.078 d), which a lost rigid body would upset
-    assert float(ds["top_z"][1]) == pytest.approx(float(whole["top_z"][1]), abs=0.01)
+    assert float(ds["top_z"][1]) == pytest.approx(float(whole["top_z"][1]), abs=0.05)
 
 
 def test_what_a_lammps_restart_keeps(packing, tmp_path):
