@@ -96,9 +96,9 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     # the second part began after 2 samples (the warm-up's and the first production sample)
     assert ds.attrs["run_part_starts"] == "0 2" and whole.attrs["run_part_starts"] == "0"
     # the sample after it: the resumed run parts from the uninterrupted one (the restart does
-    # not keep every pair contact's spring: test below), by 2e-3 d over these 0.5 time units
-    # (5000 steps) with an earlier LAMMPS and by 0.039 d with lammps 2025.7.22.4.0 on a Zen 5
-    # machine: a resume is another realisation. The bounds are set by what they must catch,
+    # not keep every pair contact's spring: test below), over these 0.5 time units (5000
+    # steps) by 2e-3 d when this test was written and by 0.039 d on a later machine (lammps
+    # 2025.7.22.4.0, Zen 5): a resume is another realisation. The bounds are set by what they must catch,
     # not by that divergence: a lost bottom-wall origin shifts the floor and its grains by
     # 0.5 V t = 0.25 d, and a lost top wall undoes its motion between these samples (from
     # -0.074 to +0.078 d, 0.15 d); 0.05 d is a fifth and a third of those
