@@ -116,12 +116,7 @@ def _archived(number):
     combined = combine(prof)
     if number == 4:
         return figs.fig4(combined, None)
-    sel = scaling_fit.SELECTION
-    points = [scaling_fit.case_points(combined.sel(case=c), sel) for c in combined["case"].values]
-    x = np.concatenate([p[0][p[2]] for p in points])
-    y = np.concatenate([p[1][p[2]] for p in points])
-    A, B, _ = scaling_fit.fit(x, y)
-    return figs.fig5(combined, {"A": A, "B": B, "selection": sel}, None)
+    return figs.fig5(combined, scaling_fit.fit_profiles(combined), None)
 
 
 @pytest.mark.parametrize("number", [1, 2, 3, 4, 5])
@@ -161,3 +156,35 @@ def test_the_data_check_sees_a_legend_over_points_and_a_curve_through_a_label():
     ax.set_xlabel("x")
     assert any(s.startswith("x (x axis") for s in style.unlabelled_axes(fig))
     plt.close(fig)
+
+
+def test_the_regimes_fit_and_figure_jobs_import_neither_the_engine_nor_numba(tmp_path):
+    """The light jobs (regimes, fit, figures 4 and 5: local rules) run on the combined profiles
+    of archive/paper in a fresh process, which must not load numba or the engine (seconds of
+    import, and a compile where the cache is cold)."""
+    import json
+    import subprocess
+    import sys
+
+    prof = {p.stem: xr.load_dataset(p) for p in sorted((ARCHIVE / "profiles").glob("*.nc"))}
+    combined = tmp_path / "profiles.nc"
+    combine(prof).to_netcdf(combined)
+    code = (
+        "import sys, json\n"
+        "from wallfriction.cli import main\n"
+        f"p, out = {str(combined)!r}, {str(tmp_path)!r}\n"
+        "assert main(['regimes', p, '-o', out + '/regimes.csv']) == 0\n"
+        "assert main(['fit', p, '-o', out + '/fit.json']) == 0\n"
+        "for k in (4, 5):\n"
+        "    args = ['--profiles', p, '--fit', out + '/fit.json', '-o', out + f'/fig{k}.pdf']\n"
+        "    assert main(['figure', str(k), *args]) == 0\n"
+        "heavy = ('numba', 'wallfriction.engine')\n"
+        "heavy = sorted(m for m in sys.modules if m.split('.')[0] == 'numba' or m.startswith(heavy[1]))\n"
+        "print(json.dumps(heavy))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert json.loads(res.stdout.strip().splitlines()[-1]) == []
+    fit = json.loads((tmp_path / "fit.json").read_text())
+    assert fit["n_cases"] == len(prof) and "A" in fit and "A_ci95" in fit
+    assert (tmp_path / "regimes.csv").read_text().count("\n") == len(prof) + 2  # comment, header, rows

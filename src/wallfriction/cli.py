@@ -237,65 +237,24 @@ def _archive(args) -> int:
 
 
 def _regimes(args) -> int:
-    import csv
-
     import xarray as xr
 
-    from wallfriction.analysis.regimes import THRESHOLDS, classify
-    from wallfriction.io.atomic import atomic_path
+    from wallfriction.analysis import regimes
 
     with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
-        rows = []
-        for cid in ds["case"].values:
-            c = ds.sel(case=cid)
-            label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
-            rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]),
-                         "mu_pw": float(c["mu_pw"]), "regime": label,
-                         **{k: round(v, 4) for k, v in info.items()},
-                         "run_warnings": str(c["run_warnings"].values) if "run_warnings" in c else ""})
-    keys = ["case", "V", "M", "mu_pw", "regime", "u_bottom", "u_top", "z_lo", "z_hi", "height",
-            "plug_length", "plug_level", "run_warnings"]
-    with atomic_path(args.output) as tmp:
-        with open(tmp, "w", newline="") as f:
-            f.write(f"# thresholds: {json.dumps(THRESHOLDS)}\n")
-            w = csv.DictWriter(f, fieldnames=keys, restval="")
-            w.writeheader()
-            w.writerows(rows)
+        rows = regimes.table(ds)
+    regimes.write_table(rows, args.output)
     return 0
 
 
 def _fit(args) -> int:
-    import numpy as np
     import xarray as xr
 
-    from wallfriction.analysis import scaling_fit as sf
+    from wallfriction.analysis import scaling_fit
     from wallfriction.io.atomic import atomic_path
-    from wallfriction.io.provenance import versions
 
-    selection = dict(sf.SELECTION, **json.loads(args.spec))
-    groups, rejected = [], 0
     with xr.open_dataset(args.profiles, engine="netcdf4") as ds:
-        for cid in ds["case"].values:
-            x, y, ok, out_of_range = sf.case_points(ds.sel(case=cid), selection)
-            rejected += int(out_of_range.sum())
-            if ok.any():
-                groups.append((x[ok], y[ok]))
-    x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
-    y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
-    result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
-              "selection": selection, "n_points": int(len(x)), "n_cases": len(groups),
-              "n_rejected_out_of_range": rejected, "paper": {"A": 1.2, "B": 1.7},
-              "versions": versions()}
-    if len(x) >= 3:
-        A, B, rms = sf.fit(x, y)
-        result.update(A=A, B=B, rms_residual=rms)
-        if len(groups) >= 2:
-            result.update(sf.bootstrap(groups))
-        lx, ly = sf.linearised(x, y)
-        slope, intercept = np.polyfit(lx, ly, 1)
-        result["linearised"] = {"slope_B": float(slope), "A_from_intercept": float(np.exp(-intercept))}
-    else:
-        result["note"] = "fewer than 3 selected points: no fit"
+        result = scaling_fit.fit_profiles(ds, json.loads(args.spec))
     with atomic_path(args.output) as tmp:
         tmp.write_text(json.dumps(result, indent=2) + "\n")
     return 0
@@ -668,7 +627,7 @@ def main(argv=None) -> int:
         os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
     if args.numba_cache is not None:
         os.environ["NUMBA_CACHE_DIR"] = args.numba_cache
-    from wallfriction.engine import SceneError, SimulationError
+    from wallfriction.errors import SceneError, SimulationError  # not via the engine: no numba for light jobs
 
     if args.func in (_compile, _run_scene, _prepare, _simulate, _stability_point):
         from wallfriction.engine.jit import compile_once

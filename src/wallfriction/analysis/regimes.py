@@ -54,3 +54,36 @@ def classify(z, u, thresholds=None) -> tuple[str, dict]:
     if length >= th["plug_fraction"] * H and 0.1 < level < 0.9 and i > 0 and j < len(D) - 1:
         return "C", info
     return "ambiguous", info
+
+
+TABLE_KEYS = ["case", "V", "M", "mu_pw", "regime", "u_bottom", "u_top", "z_lo", "z_hi", "height",
+              "plug_length", "plug_level", "run_warnings"]
+
+
+def table(ds) -> list[dict]:
+    """One row per case of the combined (case, z) dataset ``ds``: its label and the numbers
+    the label came from (:func:`classify`), and the run's warnings."""
+    rows = []
+    for cid in ds["case"].values:
+        c = ds.sel(case=cid)
+        label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
+        rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"]),
+                     "regime": label, **{k: round(v, 4) for k, v in info.items()},
+                     "run_warnings": str(c["run_warnings"].values) if "run_warnings" in c else ""})
+    return rows
+
+
+def write_table(rows: list[dict], path) -> None:
+    """The regimes CSV (results/regimes.csv): the thresholds on a comment line, then the rows;
+    written whole or not at all."""
+    import csv
+    import json
+
+    from wallfriction.io.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as f:
+            f.write(f"# thresholds: {json.dumps(THRESHOLDS)}\n")
+            w = csv.DictWriter(f, fieldnames=TABLE_KEYS, restval="")
+            w.writeheader()
+            w.writerows(rows)

@@ -91,3 +91,36 @@ def bootstrap(groups, n_boot=500, seed=0, p0=(1.0, 1.5)):
 def linearised(x, y):
     """(log x, log(y / (1 - y))): slope B and intercept -log A for the inset of figure 5."""
     return np.log(x), np.log(y / (1.0 - y))
+
+
+def fit_profiles(ds, selection: dict | None = None) -> dict:
+    """The scaling fit of every case of the combined (case, z) dataset ``ds`` (results/
+    scaling_fit.json): the slices that ``selection`` keeps (:func:`case_points`), A, B and the
+    rms residual, their bootstrap intervals over cases, the linearised fit, and the paper's
+    values beside them; a note instead of a fit below 3 points."""
+    from wallfriction.io.provenance import versions
+
+    selection = dict(SELECTION, **(selection or {}))
+    groups, rejected = [], 0
+    for cid in ds["case"].values:
+        x, y, ok, out_of_range = case_points(ds.sel(case=cid), selection)
+        rejected += int(out_of_range.sum())
+        if ok.any():
+            groups.append((x[ok], y[ok]))
+    x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
+    y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
+    result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
+              "selection": selection, "n_points": int(len(x)), "n_cases": len(groups),
+              "n_rejected_out_of_range": rejected, "paper": {"A": 1.2, "B": 1.7},
+              "versions": versions()}
+    if len(x) < 3:
+        result["note"] = "fewer than 3 selected points: no fit"
+        return result
+    A, B, rms = fit(x, y)
+    result.update(A=A, B=B, rms_residual=rms)
+    if len(groups) >= 2:
+        result.update(bootstrap(groups))
+    lx, ly = linearised(x, y)
+    slope, intercept = np.polyfit(lx, ly, 1)
+    result["linearised"] = {"slope_B": float(slope), "A_from_intercept": float(np.exp(-intercept))}
+    return result

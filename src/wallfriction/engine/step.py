@@ -32,11 +32,8 @@ from wallfriction.engine.jit import kernel, start_thread_pool
 from wallfriction.engine.scene import AxisMotion, Scene
 from wallfriction.engine.state import Bodies, Obstacles, Pairs
 from wallfriction.engine.threads import ThreadChoice
+from wallfriction.errors import SimulationError  # re-exported by wallfriction.engine
 from wallfriction.settings import SolverSettings  # the table of options: settings.SOLVER_OPTIONS
-
-
-class SimulationError(RuntimeError):
-    """The run cannot go on (NaN, or a state the scheme cannot handle)."""
 
 
 @dataclass
