@@ -451,3 +451,100 @@ def test_warmup_progress_reads_a_running_cases_checkpoint(packing, tmp_path, cap
         log = d["steady_window_log"]
     assert np.isnan(log[:2]).all() and np.isfinite(log[2, :3]).all()
     assert text[3].split()[:4] == ["3", "0.75", f"{log[2, 0]:.3g}", f"{log[2, 1]:.3g}"]
+
+
+def test_each_windows_profile_is_the_mean_and_mean_square_of_what_it_was_fed():
+    """window_profiles against a naive per-slice mean of the looks fed to each window, and a
+    resume from the arrays (a checkpoint) goes on with the same profiles; a checkpoint of a
+    version before the profiles gives NaN for its closed windows and for the open window's
+    v_x^2, whose sums began at the resume."""
+    rng = np.random.default_rng(11)
+    kw = dict(V=2.0, z_max=20.0, velocity_tol=0.03, top_tol=0.05, min_samples=20)
+    a = SteadinessTest(**kw)
+    fed = []
+    for w in range(3):
+        z = rng.uniform(0.0, 20.0, (50, 40))
+        v = 0.1 * w + z / 10.0 + rng.standard_normal((50, 40))
+        z[:, :3] = 19.9  # the top slice: 150 looks, and the slice below it fewer than 20
+        z[:, 3] = rng.choice([17.0, 19.9], 50, p=[0.2, 0.8])
+        for k in range(50):
+            a.add_sample(z[k], v[k])
+            a.add_step(0.0)
+        a.end_window()
+        fed.append((z.ravel(), v.ravel()))
+    assert a.window_profiles.shape == (3, 3, 10)
+    for w, (z, v) in enumerate(fed):
+        k = np.minimum((z / 2.0).astype(int), 9)
+        for s in range(10):
+            got = a.window_profiles[w, :, s]
+            n = (k == s).sum()
+            assert got[2] == n
+            if n >= 20:
+                np.testing.assert_allclose(got[:2], [v[k == s].mean(), (v[k == s] ** 2).mean()], rtol=1e-12)
+            else:
+                assert np.isnan(got[:2]).all()
+    b = SteadinessTest(**kw)
+    b.load_arrays(a.to_arrays())
+    old = SteadinessTest(**kw)
+    old.load_arrays({k: v for k, v in a.to_arrays().items() if k not in ("steady_window_profiles",
+                                                                          "steady_acc_v2")})
+    z, v = rng.uniform(0.0, 20.0, (50, 40)), rng.standard_normal((50, 40))
+    for t in (a, b, old):
+        for k in range(50):
+            t.add_sample(z[k], v[k])
+            t.add_step(0.0)
+        t.end_window()
+    np.testing.assert_array_equal(a.window_profiles, b.window_profiles)
+    assert np.isnan(old.window_profiles[:3]).all()
+    np.testing.assert_array_equal(old.window_profiles[3, 0], a.window_profiles[3, 0])
+    assert np.isnan(old.window_profiles[3, 1]).all()
+
+
+def test_a_warm_up_records_the_profiles_its_window_test_compared(trend_run):
+    """End to end through simulate's sampling: the raw records hold one profile per warm-up
+    window, and the largest change between consecutive recorded profiles over the slices both
+    saw is the window test's own logged change (the same sums, so to rounding)."""
+    from wallfriction.studies.walls import approach
+
+    ds = trend_run
+    vx = ds["warmup_profile_vx"].values
+    windows = int(ds.attrs["warmup_windows"])
+    assert vx.shape[0] == windows >= 2
+    assert ds["warmup_profile_looks"].values.sum(1).min() > 0
+    np.testing.assert_allclose(ds["warmup_window_end"].values, 0.25 * np.arange(1, windows + 1))
+    logged = np.atleast_1d(ds.attrs["warmup_window_velocity_change"])
+    for k in range(1, windows):
+        both = np.isfinite(vx[k]) & np.isfinite(vx[k - 1])
+        assert both.any()
+        change = np.abs(vx[k][both] - vx[k - 1][both]).max() / float(ds["V"])
+        assert change == pytest.approx(logged[k], rel=1e-9, abs=1e-15)
+    tx = ds["warmup_profile_vx2"].values - vx ** 2
+    assert np.nanmin(tx) >= -1e-12
+    rows = approach(ds, 0.25)
+    assert [r["source"] for r in rows[:windows]] == ["warm-up"] * windows
+    assert [r["d_end"] for r in rows[:windows]] == pytest.approx(0.25 * np.arange(1, windows + 1))
+    first = np.flatnonzero(np.isfinite(vx[0]))[0]
+    assert rows[0]["floor"] == pytest.approx(vx[0, first] / float(ds["V"]))
+    assert rows[0]["floor_sqrt_tx"] == pytest.approx(np.sqrt(max(tx[0, first], 0.0)) / float(ds["V"]))
+
+
+def test_the_approach_reads_a_running_cases_checkpoint(packing, tmp_path):
+    """A real run stopped in its warm-up: its checkpoint gives one approach row per closed
+    window, the same as the finished run's records give for those windows."""
+    from wallfriction.io.packing import write_packing
+    from wallfriction.simulate import run_case
+    from wallfriction.studies.walls import approach, open_run
+
+    spec = _spec(steady_velocity_tol=1e-12, steady_top_tol=1e-12)
+    write_packing(packing, tmp_path / "packing.nc")
+    ckpt = tmp_path / "case.npz"
+    assert run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=lambda *_: None,
+                    stop_after_steps=130) is None
+    running = approach(open_run(ckpt, tmp_path / "packing.nc"), 0.25)
+    assert [r["d_end"] for r in running] == pytest.approx([0.25, 0.5])
+    out = run_case(spec, packing, tmp_path / "out.nc", checkpoint=ckpt, log=lambda *_: None)
+    done = approach(out, 0.25)
+    for a, b in zip(running, done[:2], strict=True):
+        assert (a["source"], a["regime"]) == (b["source"], b["regime"]) == ("warm-up", b["regime"])
+        for key in ("d_end", "plug", "floor", "floor_sqrt_tx"):
+            assert a[key] == pytest.approx(b[key], rel=1e-12, nan_ok=True)

@@ -46,7 +46,7 @@ from wallfriction.reduce.profiles import production_record
 from wallfriction.scenes import shear_cell
 from wallfriction.scenes import walls as wall_constructions
 from wallfriction.settings import CaseSpec, is_recorded_case
-from wallfriction.steadiness import WINDOW_LOG_COLUMNS, SteadinessTest, trend_rule
+from wallfriction.steadiness import WINDOW_LOG_COLUMNS, WINDOW_PROFILE_ROWS, SteadinessTest, trend_rule
 
 
 def build_case(spec: CaseSpec, packing) -> Simulation:
@@ -233,6 +233,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     ds = records_dataset(sim, rec, V=spec.V, M=spec.M, mu_pw=spec.mu_pw, dt=spec.dt,
                          warmup_steps=rec.warmup_steps, sample_every=every)
     ds.attrs.update(_warmup_attrs(spec, rec))
+    ds = ds.assign(_warmup_profiles(spec, rec))
     if ds.attrs["warmup_steady"] == 0:
         log(f"{spec.case}: WARNING the warm-up ended at its cap of {spec.max_warmup_displacement:g} d "
             "without meeting the steadiness test (attribute warmup_steady = 0)")
@@ -466,6 +467,33 @@ def _warmup_attrs(spec: CaseSpec, rec: Records) -> dict:
         columns = WINDOW_LOG_COLUMNS if rec.steadiness.trend_windows > 0 else WINDOW_LOG_COLUMNS[:2]
         for k, name in enumerate(columns):
             out[f"warmup_window_{name}"] = log[:, k]
+    return out
+
+
+def _warmup_profiles(spec: CaseSpec, rec: Records) -> dict:
+    """The warm-up's sidewall profile of every window (SteadinessTest.window_profiles) as
+    variables over (warmup_window, warmup_slice); none for a fixed warm-up."""
+    test = rec.steadiness
+    if test is None:
+        return {}
+    p = test.window_profiles
+    z = (np.arange(p.shape[2]) + 0.5) * test.slice_width
+    end = spec.warmup_bounds()[2] * spec.dt * spec.V * np.arange(1, len(p) + 1)
+    coords = {"warmup_window_end": ("warmup_window", end, {"units": "d", "long_name":
+                                    "bottom-wall travel at the window's end"}),
+              "warmup_slice_z": ("warmup_slice", z, {"units": "d", "long_name":
+                                 "height of the slice's centre above z = 0 (grain centres)"})}
+    what = {"vx": ("mean v_x of the grains with a sidewall contact, NaN where looked at fewer "
+                   f"than {test.min_samples} times (NaN rows: not recorded, by a version before "
+                   "2026-12-24)", "sqrt(g d)"),
+            "vx2": ("mean v_x^2 of the same grains (T_x = vx2 - vx^2)", "g d"),
+            "looks": ("grains counted in the slice over the window's looks", "1")}
+    out = {}
+    for k, name in enumerate(WINDOW_PROFILE_ROWS):
+        long_name, units = what[name]
+        out[f"warmup_profile_{name}"] = xr.DataArray(
+            p[:, k], dims=("warmup_window", "warmup_slice"), coords=coords,
+            attrs={"long_name": long_name, "units": units})
     return out
 
 

@@ -40,6 +40,10 @@ RELEVANT_DRIFT_V = 1e-3
 TREND_ALARM = 0.05
 # SteadinessTest.window_log's columns, as the output's warmup_window_<name> attributes
 WINDOW_LOG_COLUMNS = ("velocity_change", "top_change", "trend_flagged", "trend_relative")
+# SteadinessTest.window_profiles' rows per window: the sidewall grains' mean v_x and mean v_x^2
+# per slice, and the grains counted in it over the window's looks (the output's
+# warmup_profile_<name>)
+WINDOW_PROFILE_ROWS = ("vx", "vx2", "looks")
 
 
 def trend_rule(windows: int, relevant_drift: float = RELEVANT_DRIFT) -> str:
@@ -120,10 +124,15 @@ class SteadinessTest:
     # flagged (-1: off, or not enough windows yet) and their largest relative trend, so the
     # output keeps the whole approach to steadiness (a resumed job's log starts afresh)
     window_log: np.ndarray = field(default=None, repr=False)
+    # and each closed window's sidewall profile ((windows, WINDOW_PROFILE_ROWS, slices); NaN
+    # where not recorded), so the approach to steady state can be seen after the run
+    # (studies/walls.py); acc_v2 sums v_x^2 over the current window
+    window_profiles: np.ndarray = field(default=None, repr=False)
+    acc_v2: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         n = max(1, int(np.ceil(self.z_max / self.slice_width)))
-        for name in ("acc_v", "acc_n", "prev_v", "prev_n"):
+        for name in ("acc_v", "acc_n", "prev_v", "prev_n", "acc_v2"):
             if getattr(self, name) is None:
                 setattr(self, name, np.zeros(n))
         self.prev_v = np.asarray(self.prev_v, float)
@@ -131,6 +140,8 @@ class SteadinessTest:
             raise ValueError(f"the trend test needs at least {self.blocks_per_window} steps per window")
         if self.window_log is None:
             self.window_log = np.zeros((0, len(WINDOW_LOG_COLUMNS)))
+        if self.window_profiles is None:
+            self.window_profiles = np.zeros((0, len(WINDOW_PROFILE_ROWS), n))
         b = self.blocks_per_window
         for name, rows in (("blk_v", b), ("blk_n", b), ("hist_v", b * self.trend_windows),
                            ("hist_n", b * self.trend_windows)):
@@ -147,6 +158,7 @@ class SteadinessTest:
         v = np.bincount(k, weights=vx, minlength=len(self.acc_v))
         c = np.bincount(k, minlength=len(self.acc_n))
         self.acc_v += v
+        self.acc_v2 += np.bincount(k, weights=np.square(vx), minlength=len(self.acc_v))
         self.acc_n += c
         if self.trend_windows > 0:  # the block of the window this step falls in
             b = min(self.blocks_per_window - 1,
@@ -232,8 +244,14 @@ class SteadinessTest:
             self.last_top_change = float(abs(top - self.prev_top))
             steady = bool(both.any() and self.last_velocity_change <= self.velocity_tol
                           and self.last_top_change <= self.top_tol and trend_holds)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            seen = self.acc_n >= self.min_samples
+            profile = np.stack([np.where(seen, mean_v, np.nan),
+                                np.where(seen, self.acc_v2 / self.acc_n, np.nan), self.acc_n])
+        self.window_profiles = np.concatenate([self.window_profiles, profile[None]])
         self.prev_v, self.prev_n, self.prev_top = mean_v, self.acc_n.copy(), top
         self.acc_v = np.zeros_like(self.acc_v)
+        self.acc_v2 = np.zeros_like(self.acc_v2)
         self.acc_n = np.zeros_like(self.acc_n)
         self.acc_top, self.acc_steps = 0.0, 0
         self.windows += 1
@@ -255,6 +273,8 @@ class SteadinessTest:
     def to_arrays(self, prefix: str = "steady_") -> dict:
         out = {prefix + k: np.asarray(getattr(self, k)) for k in self._keys()}
         out[prefix + "window_log"] = self.window_log
+        out[prefix + "window_profiles"] = self.window_profiles
+        out[prefix + "acc_v2"] = self.acc_v2
         return out
 
     def load_arrays(self, d, prefix: str = "steady_") -> None:
@@ -265,3 +285,13 @@ class SteadinessTest:
         log = d[prefix + "window_log"] if prefix + "window_log" in d else None
         self.window_log = (np.full((self.windows, len(WINDOW_LOG_COLUMNS)), np.nan) if log is None
                            else np.array(log, float).reshape(-1, len(WINDOW_LOG_COLUMNS)))
+        # and before the window profiles (2026-12-24): the windows so far are NaN, and so is the
+        # open window's v_x^2 (its v_x sums are whole, its v_x^2 sums began at the resume)
+        n = len(self.acc_v)
+        if prefix + "window_profiles" in d:
+            self.window_profiles = np.array(d[prefix + "window_profiles"], float).reshape(
+                -1, len(WINDOW_PROFILE_ROWS), n)
+            self.acc_v2 = np.array(d[prefix + "acc_v2"], float)
+        else:
+            self.window_profiles = np.full((self.windows, len(WINDOW_PROFILE_ROWS), n), np.nan)
+            self.acc_v2 = np.full(n, np.nan)

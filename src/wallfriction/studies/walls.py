@@ -12,6 +12,12 @@ with its classifier (analysis/regimes.classify). Per window:
 - ``top_z``: the top wall's displacement at the window's end;
 - ``regime``: the label of the window's profile.
 
+A project run warmed up until steady (config.yaml's cases) has no samples in its warm-up; its
+steadiness test keeps each warm-up window's sidewall profile instead (the grains with a
+sidewall contact, looked at 50 times a window: ``warmup_profile_*`` in the raw records,
+``steady_window_profiles`` in a running case's checkpoint). Those windows give the same four
+numbers (``source`` "warm-up"), the production's samples the rest (``source`` "samples").
+
 ``python -m wallfriction.studies.walls approach RAW... -o CSV --plot PDF`` writes the table and
 one plot of the four against d travelled, a line per run; ``rewall`` lays another construction
 around a packing, ``order`` prints the order near the walls (docs/paper/README.md, "The walls").
@@ -54,6 +60,7 @@ def profile_row(path) -> dict:
     a = prof.attrs
     spec = json.loads(a["run_case_spec"])
     return {"d_end": float(a["run_warmup_done_displacement"]) + float(spec["production_displacement"]),
+            "source": "steady profile",
             **profile_numbers(prof, float(a["V"]))}
 
 
@@ -74,11 +81,52 @@ def profile_numbers(prof: xr.Dataset, V: float) -> dict:
             "floor_sqrt_tx": float(np.sqrt(tx[first])) / V, "regime": label}
 
 
+def warmup_rows(ds: xr.Dataset) -> list[dict]:
+    """The approach numbers of each warm-up window a project run logged (``warmup_profile_*``;
+    none for a run without them), from its mean v_x and v_x^2 per slice. Windows not recorded
+    (by a version before the profiles) are left out."""
+    if "warmup_profile_vx" not in ds:
+        return []
+    V = float(ds["V"])
+    z = ds["warmup_slice_z"].values
+    rows = []
+    for k, end in enumerate(ds["warmup_window_end"].values):
+        vx, vx2 = ds["warmup_profile_vx"].values[k], ds["warmup_profile_vx2"].values[k]
+        if not np.isfinite(vx).any():
+            continue
+        prof = xr.Dataset({"vx": ("z", vx), "Tx": ("z", np.maximum(vx2 - vx ** 2, 0.0))}, coords={"z": z})
+        rows.append({"d_end": float(end), "source": "warm-up", **profile_numbers(prof, V)})
+    return rows
+
+
+def _project_checkpoint(held: dict, packing) -> xr.Dataset:
+    """A running project case's checkpoint as a dataset of its warm-up profiles so far."""
+    from wallfriction.io.packing import read_packing
+    from wallfriction.steadiness import SteadinessTest
+
+    spec = json.loads(str(held["spec"]))
+    if "steady_window_profiles" not in held:
+        raise ValueError("the checkpoint holds no warm-up profiles (a fixed warm-up, or a version "
+                         "before 2026-12-24)")
+    p = np.asarray(held["steady_window_profiles"], float)
+    window = float(spec["steady_window"])
+    z = (np.arange(p.shape[2]) + 0.5) * SteadinessTest.slice_width
+    dims = ("warmup_window", "warmup_slice")
+    ds = xr.Dataset({f"warmup_profile_{name}": (dims, p[:, k]) for k, name in enumerate(("vx", "vx2"))}
+                    | {"V": float(spec["V"])},
+                    coords={"warmup_window_end": ("warmup_window", window * np.arange(1, len(p) + 1)),
+                            "warmup_slice_z": ("warmup_slice", z)})
+    walls = "" if packing is None else str(read_packing(packing).get("wall_construction", ""))
+    ds.attrs.update(case=spec["case"], mu_pw=spec["mu_pw"], partial=1, wall_construction=walls)
+    return ds
+
+
 def open_run(path, packing=None) -> xr.Dataset:
     """A run's raw records, loaded: a raw file, or the samples so far of a running LAMMPS
     reference (its checkpoint .npz, written every 10 min; ``packing``, the file it started
-    from, gives the radii and the box), which can so be looked at before the run ends. A
-    checkpoint's dataset has the reference spec's case and mu_pw, and ``partial`` = 1."""
+    from, gives the radii and the box), which can so be looked at before the run ends, or the
+    warm-up profiles so far of a running project case (its checkpoint). A checkpoint's dataset
+    has the spec's case and mu_pw, and ``partial`` = 1."""
     from wallfriction.io.packing import box_of, read_packing
     from wallfriction.studies.reference_dem import _dataset, _samples_from_arrays
 
@@ -87,6 +135,8 @@ def open_run(path, packing=None) -> xr.Dataset:
             raise ValueError(f"{path}: a reference's checkpoint needs the packing it started from")
         with np.load(path) as d:
             held = {k: d[k] for k in d.files}
+        if "state_x" in held:  # the project's own checkpoint
+            return _project_checkpoint(held, packing)
         spec = json.loads(str(held["spec"]))
         p = read_packing(packing)
         lx, ly = box_of(p)
@@ -103,14 +153,16 @@ def approach(raw, window: float, width: float = 2.0) -> list[dict]:
     """Rows of :func:`window_row`, one per whole window of ``window`` d, for one run (a path
     for :func:`open_run`, or its dataset)."""
     ds = raw if isinstance(raw, xr.Dataset) else open_run(raw)
+    rows = warmup_rows(ds)
+    if "time" not in ds:  # a running case's warm-up
+        return rows
     V = float(ds["V"])
     travel = ds["time"].values * V
     spacing = float(np.median(np.diff(travel))) if len(travel) > 1 else window
     per = max(1, int(round(window / spacing)))
-    rows = []
     for start in range(0, len(travel) - per + 1, per):
         w = sample_window(ds, start, start + per)
-        row = {"d_end": float(travel[start + per - 1]), **window_row(w, width)}
+        row = {"d_end": float(travel[start + per - 1]), "source": "samples", **window_row(w, width)}
         if "top_z" in ds and ds["top_z"].dims == ("step",) and ds.sizes["step"] == len(travel):
             row["top_z"] = float(ds["top_z"].values[start + per - 1])  # LAMMPS: one per sample
         rows.append(row)
@@ -203,7 +255,7 @@ def main(argv=None) -> int:
     r.add_argument("-o", "--output", required=True)
     a = sub.add_parser("approach", help="the runs' approach to steady state by windows (CSV, plot)")
     a.add_argument("raw", nargs="+", help="raw records of the runs (simulate or reference-dem), or a "
-                   "running reference's checkpoint (.npz, with --packing)")
+                   "running reference's or case's checkpoint (.npz, with --packing)")
     a.add_argument("--packing", help="the packing a reference's checkpoint started from")
     a.add_argument("--window", type=float, default=50.0, help="window of bottom-wall travel (d)")
     a.add_argument("-o", "--output", required=True, help="CSV, one row per run and window")
@@ -246,8 +298,8 @@ def main(argv=None) -> int:
         info = run_label(xr.Dataset(attrs=attrs))
         table.append({"run": f"{info['case']} ({info['code']}, {info['walls']} walls, steady profile)",
                       **info, **profile_row(path)})
-    keys = ["run", "code", "walls", "case", "partial", "d_end", "plug", "floor", "floor_sqrt_tx", "regime",
-            "top_z"]
+    keys = ["run", "code", "walls", "case", "partial", "source", "d_end", "plug", "floor", "floor_sqrt_tx",
+            "regime", "top_z"]
     with atomic_path(args.output) as tmp, open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, keys, extrasaction="ignore")
         w.writeheader()
