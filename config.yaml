@@ -29,7 +29,7 @@ cases:
   # the plug case warms up for at least 1600 d, then until steady: in LAMMPS its plug formed
   # after about 1600 d, and here at 903 d the block above 15 d still sped up by 10 % of its
   # speed per 200 d (0.07 V, 30 sigma), just at the trend test's relevance threshold, with the
-  # block at 0.68 V and the floor at 0.9 V (docs/notes/2026-12-17-paper-scale.md, "2026-12-17, 17:26 UTC")
+  # block at 0.68 V and the floor at 0.9 V (docs/notes/2026-12-17-paper-scale.md at commit 2276497, "2026-12-17, 17:26 UTC")
   # It met the test at 1700 d, the plug at 0.83 V (archive/paper; docs/paper/README.md)
   - {V: 10, M: 0.2, mu_pw: 0.05, settings: {warmup_displacement: 1600.0}}
   - {V: 10, M: 0.2, mu_pw: 0.1}
@@ -48,11 +48,11 @@ preparation:
   # and the V~ = 1 step. It was dt 2e-3 at tol 1.666e-4 (the old production settings): at
   # N = 10000 that took 231 s per time unit on two threads with the bed far from rest (the top
   # wall sinking 7e-3 d per time unit after one), so up to hours for rest_max_time
-  # (docs/notes/2026-12-16-paper-runs.md)
+  # (docs/notes/2026-12-16-paper-runs.md at commit 2276497)
   fine_dt: 5.0e-3
   fine_tol: 1.0e-3
   fine_max_sweeps: 1000
-  # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, docs/notes/2026-12-15.md)
+  # the final stage goes on until the bed is at rest (N = 1000: about 22 time units, docs/notes/2026-12-15.md at commit 2276497)
   rest_sink_rate: 1.0e-4
   rest_mean_speed: 1.0e-4
   rest_max_time: 100.0
@@ -82,16 +82,16 @@ simulate:
   # also no trend of the sidewall v_x profile over the last this many windows (steadiness.py;
   # 0 = off). The window test above cannot see a creeping region change by tens of per cent of
   # its own speed; 4 (200 d) would have kept the figure-3 mu_pw = 0.3 case warming up (its band's
-  # upper edge widened by 69 % in production) and passed mu_pw = 0.1 (docs/notes/
-  # 2026-12-17-paper-scale.md, "2026-12-17, 07:27 UTC"). It makes a warm-up at least 200 d, and longer
-  # where the flow still changes. On since 2026-12-17; the two archived V~ = 1
+  # upper edge widened by 69 % in production) and passed mu_pw = 0.1
+  # (docs/notes/2026-12-17-paper-scale.md at commit 2276497, "2026-12-17, 07:27 UTC"). It makes
+  # a warm-up at least 200 d, and longer where the flow still changes. On since 2026-12-17; the two archived V~ = 1
   # cases ran before the option existed (their run_case_spec has no such key).
   steady_trend_windows: 4
   # a trend counts beyond 3 % of a slice's own speed over those 200 d (was 10 %, the code's
   # default): about the accuracy target (v_x within 0.03 V). At 10 % the V~ = 10, mu_pw = 0.05
   # warm-up passed at 1100 d with its plug still speeding up by 4.5 % (0.033 V) per 200 d
   # (17 slices flagged at 3 %); the two V~ = 10 shear-band cases' warm-ups and productions get
-  # the same verdicts at 10, 5, 3 and 2 % (docs/notes/2026-12-17-paper-scale.md, "2026-12-17, 20:24 UTC")
+  # the same verdicts at 10, 5, 3 and 2 % (docs/notes/2026-12-17-paper-scale.md at commit 2276497, "2026-12-17, 20:24 UTC")
   steady_relevant_drift: 0.03
   max_warmup_displacement: 3000.0
   production_displacement: 200.0

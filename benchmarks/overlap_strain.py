@@ -7,7 +7,7 @@ reduction's exact sphere-slice volumes); with ``--profiles RUN REF`` also each p
 and the relative differences RUN / REF - 1 and STATE / REF - 1, to set the stored strain
 beside them. A snapshot of a creeping bed stands in for a profile only roughly: the plain
 V~ = 0.1 state at 300 d differs from its own next 70 d average by up to 0.9 % in a slice
-(docs/notes/2026-12-22-proj-shear-in-steady.md). The last line is one JSON object:
+(docs/notes/2026-12-22-proj-shear-in-steady.md at commit 2276497). The last line is one JSON object:
 ``overlapping_pairs``, ``mean_overlap``, ``max_overlap``, ``bed_strain`` (sum of delta l
 over the bed's volume, floor to top wall), ``peak_strain`` with its slice ``peak_z``, and
 ``phi_bed_state`` (the state's mean phi over the bed's slices, BED_MARGIN in from each wall,

@@ -10,13 +10,27 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-# the reference pages; docs/notes/ holds dated records of what was there on their day
-PAGES = [ROOT / "README.md", *sorted(p for p in (ROOT / "docs").glob("**/*.md") if "notes" not in p.parts)]
+# the reference pages (all of docs/: the dated records that were in docs/notes/ are cited at
+# the commit that last held them)
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("**/*.md"))]
 TOP = "src|tests|benchmarks|docs|rules|archive|envs|scenes|\\.ci|profiles"
 PATH = re.compile(rf"(?<![\w./-])((?:{TOP})/[\w./-]*\w)")
 # a path kept only at a git tag is cited as "<path> at tag <name>" (or "... at the git tag")
 AT_TAG = re.compile(r"^[^\n]{0,40}?\bat (?:the git )?tag\b")
+# and one kept only in git history as "<path> at commit <hash>"
+AT_COMMIT = re.compile(r"^ at commit ([0-9a-f]{7,40})\b")
 COMMAND = re.compile(r"python -m wallfriction(?: --threads \S+)? ([a-z][a-z-]+)")
+
+
+def _git(*args) -> subprocess.CompletedProcess:
+    return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
+
+
+def _at_commit(path: str, commit: str) -> bool:
+    """Whether ``path`` is in the history at ``commit`` (True in a shallow clone that lacks it)."""
+    if _git("cat-file", "-e", f"{commit}:{path}").returncode == 0:
+        return True
+    return _git("rev-parse", "--is-shallow-repository").stdout.strip() == "true"
 
 
 def _ignored(path: str) -> bool:
@@ -33,6 +47,11 @@ def test_every_path_a_page_names_exists(page):
         path = m.group(1)
         if any(c in path for c in "{<*") or AT_TAG.match(text[m.end():]):
             continue
+        at = AT_COMMIT.match(text[m.end():])
+        if at:
+            if not _at_commit(path, at.group(1)):
+                missing.append(f"{path} at commit {at.group(1)}")
+            continue
         here = [ROOT / path, ROOT / "src" / "wallfriction" / path, page.parent / path]
         if not any(p.exists() for p in here) and not _ignored(path):
             missing.append(path)
@@ -48,3 +67,32 @@ def test_every_command_the_docs_show_is_one_of_the_cli():
     shown = {(p.relative_to(ROOT), c) for p in PAGES for c in COMMAND.findall(p.read_text())}
     unknown = sorted((str(p), c) for p, c in shown if c not in known)
     assert not unknown, f"commands the docs show that the CLI does not have: {unknown}"
+
+
+HISTORY_CITE = re.compile(rf"(?<![\w./-])((?:{TOP})/[\w./-]*\w) at commit ([0-9a-f]{{7,40}})\b")
+
+
+def test_every_record_cited_from_history_is_there_and_docs_notes_is_cited_only_so():
+    """Code, config and pages cite the dated records that left docs/notes/ as "<path> at commit
+    <hash>": each must be in git at that commit, and no tracked file may name docs/notes/ as if
+    it were still in the tree."""
+    files = _git("ls-files").stdout.split()
+    bad, loose = [], []
+    for name in files:
+        path = ROOT / name
+        if (path.suffix not in (".md", ".py", ".yaml", ".smk", ".txt") and path.name != "Snakefile"
+                or path == Path(__file__)):
+            continue
+        text = path.read_text(errors="ignore")
+        for m in HISTORY_CITE.finditer(text):
+            if not _at_commit(m.group(1), m.group(2)):
+                bad.append(f"{name}: {m.group(1)} at commit {m.group(2)}")
+        for m in PATH.finditer(text):
+            if m.group(1).startswith("docs/notes/") and not AT_COMMIT.match(text[m.end():]):
+                loose.append(f"{name}: {m.group(1)}")
+    assert not bad, f"records cited at a commit that does not hold them: {bad}"
+    assert not loose, f"docs/notes/ named as if in the tree: {loose}"
+    assert (ROOT / "docs" / "notes").exists() is False
+    # the check can fail: a path that never was at that commit
+    if _git("rev-parse", "--is-shallow-repository").stdout.strip() != "true":
+        assert not _at_commit("docs/notes/no-such-record.md", "2276497")

@@ -130,7 +130,7 @@ def test_what_a_lammps_restart_keeps(packing, tmp_path):
     np.testing.assert_array_equal(b._by_id("side", "fix"), side_before)
     # the lost springs: a force change beyond 1 m g (a grain's weight). Recomputing the forces
     # twice in one process, with every spring kept, changes them by 3e-5; resetting the springs
-    # changed them by up to 11.5 (docs/notes/2026-12-18-second-seed.md)
+    # changed them by up to 11.5 (docs/notes/2026-12-18-second-seed.md at commit 2276497)
     grains = slice(0, a.n)
     assert np.abs(b._by_id("f")[grains] - before["f"][grains]).max() > 1.0
     b.close()

@@ -589,8 +589,8 @@ MEASURED_TOL = 1.666e-4
 TWO_THREAD_SPEEDUP = 1.72
 # Slow shear needs fewer sweeps per step: at N = 10000, tol 1e-3, a median of 22 at V~ = 0.1
 # with config.yaml's dt there (1e-2; 36 at dt 5e-3) against 75 at V~ = 1 with dt 5e-3
-# (docs/notes/2026-12-16-slow-shear.md); between the two the factor is interpolated in log V,
-# and taken as 1 above V~ = 1 (V~ = 10: not measured)
+# (docs/notes/2026-12-16-slow-shear.md at commit 2276497); between the two the factor is
+# interpolated in log V, and taken as 1 above V~ = 1 (V~ = 10: not measured)
 SWEEP_FACTOR_BY_V = {0.1: 22.0 / 75.0, 1.0: 1.0}
 
 
@@ -626,8 +626,8 @@ def projection_factor(projection_slop: float, projection_tol: float) -> float:
 def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL, V: float = 1.0) -> float:
     """Median sweeps per step. The warm sheared cell's Quad falls about as 1 / sweeps
     (benchmarks/convergence.png), so the sweeps scale as MEASURED_TOL / tol: at tol 1e-3 the
-    N = 10000 cell took a median of 61-92 sweeps (docs/notes/2026-12-15.md) where the rule
-    gives 75; times ``sweep_factor(V)`` for slow shear."""
+    N = 10000 cell took a median of 61-92 sweeps (docs/notes/2026-12-15.md at commit 2276497)
+    where the rule gives 75; times ``sweep_factor(V)`` for slow shear."""
     base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
     return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol * sweep_factor(V), float(max_sweeps))
 
@@ -714,7 +714,7 @@ def prepare_runtime_minutes(config: dict, n: int, safety: float = 2.0) -> int:
     the bed compacts (measured at N = 1000: 36 ms against 14), times ``safety``. The rest stage
     is checkpointed, so a job killed at its limit resumes when retried. (At tol 1e-3, dt 5e-3
     this overestimates: N = 10000 was at rest after 8 time units, 152 CPU s in all,
-    docs/notes/2026-12-16-paper-runs.md.)"""
+    docs/notes/2026-12-16-paper-runs.md at commit 2276497.)"""
     prep = config["preparation"]
     step = sweeps_per_step(n, 0.2, prep["fine_max_sweeps"], tol=prep["fine_tol"]) * n \
         * SWEEP_SECONDS_PER_GRAIN * 2.5

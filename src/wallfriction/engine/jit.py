@@ -14,8 +14,8 @@ a fresh cache, and nodes of different CPU types never share one.
 No ``contract`` (a * b + c fused into one FMA): with it, LLVM's choice of which product of
 ``a * b - c * d`` to fuse follows the control flow around the expression, so the same source
 rounded differently (1) when a kind's code moved into a module of its own (the contact-kind
-table, docs/notes/2026-12-17-kinds-table.md) and (2) between a process that compiled the
-kernels and one that loaded them from the cache: a run resumed from its checkpoint in a new
+table, docs/notes/2026-12-17-kinds-table.md at commit 2276497) and (2) between a process that
+compiled the kernels and one that loaded them from the cache: a run resumed from its checkpoint in a new
 process then left the uninterrupted one (tests/test_workflow.py's SIGTERM tests). Without it
 the arithmetic is the source's, operation by operation, in every process, and a refactor that
 keeps the arithmetic keeps the bits (benchmarks/fingerprint.py). The cost was not measurable:
