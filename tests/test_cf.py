@@ -67,7 +67,7 @@ def test_a_profile_file_keeps_its_runs_provenance(files):
             xr.open_dataset(files["profile"], engine="netcdf4") as prof:
         a = prof.attrs
         for key in ("case_spec", "n_grains", "dt", "warmup_steady", "warmup_done_displacement",
-                    "drift_top_height", "balance_power", "cpu_seconds_total", "run_parts",
+                    "drift_top_height", "balance_power", "cpu_seconds_total", "run_parts", "run_part_commits",
                     "version_wallfriction_commit"):
             assert a[f"run_{key}"] == raw.attrs[key], key
         assert json.loads(a["run_case_spec"])["tol"] == json.loads(raw.attrs["case_spec"])["tol"]

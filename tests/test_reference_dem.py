@@ -95,6 +95,8 @@ def test_a_stopped_reference_resumes_from_its_checkpoint(reference, tmp_path):
     assert ds.attrs["run_parts"] == 2 and whole.attrs["run_parts"] == 1
     # the second part began after 2 samples (the warm-up's and the first production sample)
     assert ds.attrs["run_part_starts"] == "0 2" and whole.attrs["run_part_starts"] == "0"
+    from wallfriction.io.provenance import source_commit
+    assert ds.attrs["run_part_commits"] == f"{source_commit()}, {source_commit()}"
     # the sample after it: the resumed run parts from the uninterrupted one (the restart does
     # not keep every pair contact's spring: test below), over these 0.5 time units (5000
     # steps) by 2e-3 d when this test was written and by 0.039 d on a later machine (lammps

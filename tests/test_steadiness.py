@@ -548,3 +548,16 @@ def test_the_approach_reads_a_running_cases_checkpoint(packing, tmp_path):
         assert (a["source"], a["regime"]) == (b["source"], b["regime"]) == ("warm-up", b["regime"])
         for key in ("d_end", "plug", "floor", "floor_sqrt_tx"):
             assert a[key] == pytest.approx(b[key], rel=1e-12, nan_ok=True)
+
+
+def test_a_checkpoint_without_part_commits_names_its_earlier_parts_unknown():
+    """Records of a checkpoint written before the part commits (2026-12-24): its parts so far
+    are "unknown", and a checkpoint that holds them gives them back in order."""
+    from wallfriction.simulate import Records
+
+    arrays = Records().to_arrays()
+    arrays.update(cpu_seconds_before=np.array(5.0), wall_seconds_before=np.array(6.0),
+                  parts_before=np.array(2))
+    assert Records.from_arrays(arrays).part_commits_before == ["unknown", "unknown"]
+    arrays.update(parts_before=np.array(3), part_commits=np.array(["abc", "def"]))
+    assert Records.from_arrays(arrays).part_commits_before == ["unknown", "abc", "def"]

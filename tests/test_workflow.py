@@ -154,6 +154,10 @@ def test_killed_and_resumed_run_equals_uninterrupted(packing, tmp_path):
         # the cost of the whole run is stated, both parts counted: this process timed only
         # the 170 steps after resuming, the total adds the 130 before the stop
         assert a.attrs["run_parts"] == 1 and b.attrs["run_parts"] == 2
+        # and the code of each part, taken when that process began
+        from wallfriction.io.provenance import source_commit
+        assert b.attrs["run_part_commits"].split(", ") == [source_commit()] * 2
+        assert a.attrs["run_part_commits"] == b.attrs["version_wallfriction_commit"] == source_commit()
         assert a.attrs["cpu_seconds_total"] == a.attrs["cpu_seconds"]
         assert b.attrs["steps_timed"] == 170
         assert b.attrs["cpu_seconds_total"] > b.attrs["cpu_seconds"] > 0

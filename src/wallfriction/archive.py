@@ -45,6 +45,8 @@ def _summary(prof_attrs: dict, label: str, folder_file: str) -> dict:
         "cpu_hours": float(prof_attrs["run_cpu_seconds_total"]) / 3600.0,
         "run_parts": int(prof_attrs["run_run_parts"]),
         "commit": str(prof_attrs["run_version_wallfriction_commit"]),
+        # every process's commit (absent before 2026-12-24: the last one's alone is known)
+        "part_commits": str(prof_attrs.get("run_run_part_commits", "")),
         # profiles reduced before the option have no attribute: their walls were the random layer
         "walls": json.loads(str(prof_attrs.get("run_wall_construction", as_attr(None)))),
         "solver_sweeps_median": float(prof_attrs["solver_sweeps_median"]),

@@ -40,7 +40,7 @@ from wallfriction.io.atomic import atomic_path, check_writable
 from wallfriction.io.cf import conform
 from wallfriction.io.checkpoint import read_checkpoint
 from wallfriction.io.packing import write_packing
-from wallfriction.io.provenance import provenance_attrs
+from wallfriction.io.provenance import provenance_attrs, source_commit
 from wallfriction.io.stopping import StopRequested, stop_requests
 from wallfriction.reduce.profiles import production_record
 from wallfriction.scenes import shear_cell
@@ -74,6 +74,9 @@ class Records:
         self.cpu_seconds_before = 0.0
         self.wall_seconds_before = 0.0
         self.parts_before = 0
+        # the source commit of each process before this one, oldest first ("unknown" for a part
+        # run by a version before 2026-12-24): a run resumed across commits states every one
+        self.part_commits_before: list[str] = []
 
     def add_step(self, sim: Simulation, rep) -> None:
         """The per-step record of the step just taken (``rep`` its StepReport)."""
@@ -140,6 +143,8 @@ class Records:
             r.cpu_seconds_before = float(d["cpu_seconds_before"])
             r.wall_seconds_before = float(d["wall_seconds_before"])
             r.parts_before = int(d["parts_before"])
+        held = [str(c) for c in np.atleast_1d(d["part_commits"])] if "part_commits" in d else []
+        r.part_commits_before = ["unknown"] * (r.parts_before - len(held)) + held
         return r
 
 
@@ -187,6 +192,9 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     last_log = last_ckpt = t_start
     steps_at_start = sim.steps_done
     before = (rec.cpu_seconds_before, rec.wall_seconds_before, rec.parts_before)
+    # this process's commit, taken now: the output states the code that ran, not what the
+    # checkout holds when the run ends hours later (provenance_attrs reads the cached value)
+    rec.part_commits_before = rec.part_commits_before + [source_commit()]
 
     def cost_so_far():  # (CPU s, wall s, processes) of the whole run, this process included
         return (before[0] + time.process_time() - cpu_start,
@@ -242,7 +250,8 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
     cpu_total, wall_total, parts = cost_so_far()
     ds.attrs.update(cpu_seconds=cpu_total - before[0], wall_seconds=wall_total - before[1],
                     steps_timed=sim.steps_done - steps_at_start, cpu_seconds_total=cpu_total,
-                    wall_seconds_total=wall_total, run_parts=parts)
+                    wall_seconds_total=wall_total, run_parts=parts,
+                    run_part_commits=", ".join(rec.part_commits_before))
     ds.attrs.update(provenance_attrs(case=spec.case, case_spec=json.dumps(spec.__dict__),
                                      **(provenance or {})))
     ds.attrs.update(wall_constructions.packing_wall_attrs(packing))
@@ -280,7 +289,7 @@ def run_case(spec: CaseSpec, packing, out, checkpoint=None, progress_seconds: fl
                                  displacement=sim.steps_done * spec.dt * spec.V,
                                  steps_done=sim.steps_done, **(provenance or {}))
         attrs.update({k: v for k, v in ds.attrs.items() if k.startswith("warmup_")
-                      or k in ("cpu_seconds_total", "wall_seconds_total", "run_parts")})
+                      or k in ("cpu_seconds_total", "wall_seconds_total", "run_parts", "run_part_commits")})
         write_packing(shear_cell.packing_from_state(sim, packing), final_state, attrs)
     with atomic_path(out) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=_encoding(ds))
@@ -541,7 +550,7 @@ def _write_checkpoint(path: Path, spec: CaseSpec, sim: Simulation, rec: Records,
         arrays["error"] = np.array(error)
     arrays.update(rec.to_arrays())
     arrays.update(cpu_seconds_before=np.array(cost[0]), wall_seconds_before=np.array(cost[1]),
-                  parts_before=np.array(cost[2]))
+                  parts_before=np.array(cost[2]), part_commits=np.array(rec.part_commits_before))
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
             np.savez(f, digest=np.array(spec.digest()), spec=np.array(json.dumps(spec.__dict__)),

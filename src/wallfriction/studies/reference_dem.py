@@ -34,7 +34,7 @@ import xarray as xr
 from wallfriction import units
 from wallfriction.io.atomic import atomic_path
 from wallfriction.io.packing import box_of
-from wallfriction.io.provenance import provenance_attrs
+from wallfriction.io.provenance import provenance_attrs, source_commit
 
 KN = 2.0e5        # m g / d: stiffness number 2e5 / 60 = 3.3e3 at the bottom of the N = 10000 bed
 DT = 1.0e-4       # sqrt(d / g): about 1/50 of the collision time at KN
@@ -296,6 +296,9 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         # any later one at a sample not recorded (-1)
         part_starts = [int(k) for k in held.get("part_starts", [0] + [-1] * (parts_before - 1))]
         part_starts.append(done)
+        # and before 2026-12-24 no part commits: those parts are "unknown"
+        held_commits = [str(c) for c in np.atleast_1d(held["part_commits"])] if "part_commits" in held else []
+        part_commits = ["unknown"] * (parts_before - len(held_commits)) + held_commits + [source_commit()]
         warm_t, warm_top = list(held["warm_t"]), list(held["warm_top"])
         samples = _samples_from_arrays(held)
         log(f"reference: resumed from {ckpt} after {done} of {n_warm + n_prod} samples")
@@ -303,6 +306,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         cell = Cell(packing, V=V, M=M, mu_pw=mu_pw, mu=mu, kn=kn, dt=dt, threads=threads)
         done, cpu_before, parts_before, warm_t, warm_top, samples = 0, 0.0, 0, [], [], []
         part_starts = [0]
+        part_commits = [source_commit()]  # taken now, not when the run ends hours later
 
     def cpu_so_far():  # this run's CPU seconds, every earlier part included
         return cpu_before + time.process_time() - t0
@@ -317,6 +321,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
                          total=n_warm + n_prod, spec=np.array(json.dumps(spec)), start=np.array(start),
                          lammps_version=np.array(package_version("lammps")),
                          parts=parts_before + 1, part_starts=np.asarray(part_starts, np.int64),
+                         part_commits=np.array(part_commits),
                          time=cell.time, top_z0=cell.top_z0,
                          cpu_seconds=cpu_so_far(),
                          warm_t=np.asarray(warm_t, float), warm_top=np.asarray(warm_top, float),
@@ -370,6 +375,7 @@ def run_reference(packing, out, *, V: float, M: float, mu_pw: float, mu: float =
         sample_displacement=sample_displacement, cpu_seconds=cpu,
         cpu_seconds_per_d=cpu / (warmup_displacement + production_displacement),
         warmup_steps=0, run_parts=parts_before + 1, run_part_starts=" ".join(str(k) for k in part_starts),
+        run_part_commits=", ".join(part_commits),
         n_grains=len(radii), box_lx=cell.lx, box_ly=cell.ly,
         box=f"{cell.lx:g} x {cell.ly:g}, periodic x", threads=cell.threads)
     from wallfriction.io.cf import conform
