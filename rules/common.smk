@@ -22,13 +22,9 @@ CASES = wf.cases(config)
 # `--config archive=archive/paper`: the cases shipped there are read from it, not simulated
 ARCHIVE = wf.archive_index(config, workflow.basedir)
 PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
-# the numerical studies are planned only when asked for (`--config studies=true`)
+# the numerical studies are planned only when asked for (`--config studies=true`), by
+# rules/studies.smk
 STUDIES = config["studies"]
-ACCURACY_RUNS = wf.accuracy_runs(config) if STUDIES else {}
-STABILITY_POINTS = wf.stability_points(config) if STUDIES else {}
-PAPER_RUNS = wf.accuracy_paper_runs(config, workflow.basedir) if STUDIES else {}
-PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
-PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
 # Every rule that runs kernels passes `--threads {threads}` (Snakemake does not set
 # NUMBA_NUM_THREADS).
 
@@ -63,11 +59,6 @@ wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
     n=r"\d+",
     seed=r"\d+",
-    run="|".join(re.escape(r) for r in ACCURACY_RUNS) or "no-accuracy-runs",
-    point="|".join(re.escape(p) for p in STABILITY_POINTS) or "no-stability-points",
-    group="|".join(re.escape(g) for g in PAPER_GROUPS) or "no-paper-groups",
-    setting="|".join(re.escape(s) for s in PAPER_SETTINGS) or "no-paper-settings",
-    name="|".join(["lammps"] + [re.escape(s) for s in PAPER_SETTINGS]),
 
 
 def profile_path(case):
@@ -114,13 +105,6 @@ def figure_inputs(number, inputs=None):
         return [case_profile(case) for case in wf.figure_cases(config, number)]
 
     return function
-
-
-def paper_run(key):
-    """The accuracy_paper study's run ``key``, saying its archive notes (why it runs anew)."""
-    for note in PAPER_RUNS[key].get("archive_notes", []):
-        note_once(note)
-    return PAPER_RUNS[key]
 
 
 # a study's target while the studies are off (rules/studies_off.smk): says how to turn them on

@@ -1,3 +1,30 @@
+# The studies' plan (studies/plan.py): parsed and checked only here, so that the paper
+# pipeline reads nothing of it.
+from wallfriction.studies import plan  # noqa: E402
+
+plan.check_paper_settings(config)
+ACCURACY_RUNS = plan.accuracy_runs(config)
+STABILITY_POINTS = plan.stability_points(config)
+PAPER_RUNS = plan.accuracy_paper_runs(config, workflow.basedir)
+PAPER_GROUPS = sorted({r["group"] for r in PAPER_RUNS.values()})
+PAPER_SETTINGS = sorted({r["setting"] for r in PAPER_RUNS.values() if r["kind"] == "run"})
+
+
+wildcard_constraints:
+    run="|".join(re.escape(r) for r in ACCURACY_RUNS) or "no-accuracy-runs",
+    point="|".join(re.escape(p) for p in STABILITY_POINTS) or "no-stability-points",
+    group="|".join(re.escape(g) for g in PAPER_GROUPS) or "no-paper-groups",
+    setting="|".join(re.escape(s) for s in PAPER_SETTINGS) or "no-paper-settings",
+    name="|".join(["lammps"] + [re.escape(s) for s in PAPER_SETTINGS]),
+
+
+def paper_run(key):
+    """The accuracy_paper study's run ``key``, saying its archive notes (why it runs anew)."""
+    for note in PAPER_RUNS[key].get("archive_notes", []):
+        note_once(note)
+    return PAPER_RUNS[key]
+
+
 # Numerical studies (not part of `all`, included with `--config studies=true`): `snakemake
 # accuracy` (run time against error) and `snakemake stability` (the stability map). Both read
 # the `accuracy:` and `stability:` config sections; every run is its own job, so the studies
@@ -63,7 +90,7 @@ rule accuracy:
     conda:
         "../envs/wallfriction.yaml"
     params:
-        # the config slice that defines the runs (workflow.accuracy_runs)
+        # the config slice that defines the runs (studies/plan.accuracy_runs)
         config=wf.as_json({k: config[k] for k in ("accuracy", "simulate", "solver", "grain_friction")}),
     shell:
         "python -m wallfriction accuracy --config {params.config:q} --raw-dir results/accuracy/raw"
@@ -90,7 +117,7 @@ rule stability_point:
         runtime=60,  # 300 steps of a 300-grain packing: minutes, longer at large steps
         mem_mb=1000,
     params:
-        spec=lambda w: wf.as_json(wf.stability_spec(config, w.point)),
+        spec=lambda w: wf.as_json(plan.stability_spec(config, w.point)),
     shell:
         "python -m wallfriction --threads {threads} stability-point"
         " --spec {params.spec:q} --packing {input.packing} -o {output} 2> {log}"
@@ -132,7 +159,7 @@ rule accuracy_paper_shear_in:
         "../envs/wallfriction.yaml"
     threads: held_threads(2)
     resources:
-        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/shear_in"),
+        runtime=lambda w: plan.paper_run_minutes(config, f"{w.group}/shear_in"),
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/shear_in"]["spec"]),
@@ -157,7 +184,7 @@ rule accuracy_paper_reference:
     # OpenMP threads (LAMMPS's OPENMP package): they busy-wait, so they get cores of their own
     threads: held_threads(config.get("accuracy_paper", {}).get("reference_threads", 1))
     resources:
-        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/lammps"),
+        runtime=lambda w: plan.paper_run_minutes(config, f"{w.group}/lammps"),
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/lammps"]["spec"]),
@@ -181,7 +208,7 @@ rule accuracy_paper_simulate:
         "../envs/wallfriction.yaml"
     threads: 1
     resources:
-        runtime=lambda w: wf.paper_run_minutes(config, f"{w.group}/{w.setting}"),
+        runtime=lambda w: plan.paper_run_minutes(config, f"{w.group}/{w.setting}"),
         mem_mb=4000,
     params:
         spec=lambda w: wf.as_json(PAPER_RUNS[f"{w.group}/{w.setting}"]["spec"]),

@@ -5,6 +5,7 @@ import pytest
 import xarray as xr
 
 from wallfriction.studies import accuracy_paper as ap
+from wallfriction.studies import plan
 
 
 def _profile(shift_vx=0.0, err=0.002, scale_phi=1.0):
@@ -131,7 +132,7 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
 
     wf.validate_config(config)
     again = tmp_path / "again.csv"
-    assert main(["accuracy-paper", "--runs", wf.as_json(wf.accuracy_paper_runs(config)),
+    assert main(["accuracy-paper", "--runs", wf.as_json(plan.accuracy_paper_runs(config)),
                  "--profile-dir", str(tmp_path / "prof"), "-o", str(again), "--plot", str(tmp_path / "q.pdf"),
                  "--also", f"{group}/paper_production={tmp_path / 'paper.nc'}"]) == 0
     assert again.read_text() == out.read_text()

@@ -9,6 +9,7 @@ import yaml
 
 from wallfriction import settings, workflow
 from wallfriction.settings import CASE_SOLVER_KEYS, RUN_OPTIONS, SOLVER_OPTIONS, CaseSpec, SolverSettings
+from wallfriction.studies import plan
 
 
 def _config():
@@ -101,8 +102,9 @@ def test_the_studies_take_any_setting_of_the_tables():
 def test_the_settings_run_from_every_seed_must_be_named_settings():
     config = _config()
     config["accuracy_paper"]["every_seed"] = ["tol1e-3_dps5e-3_dt1e-2", "tol1e-3_dsp5e-3"]
+    workflow.validate_config(config)  # the paper pipeline does not read the study's plan
     with pytest.raises(ValueError, match="every_seed: tol1e-3_dsp5e-3 is not one of"):
-        workflow.validate_config(config)
+        plan.check_paper_settings(config)
 
 
 def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
@@ -115,17 +117,17 @@ def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
                      "settings": ["tol1e-3_dps5e-3", "tol1e-3_dps5e-3_dt1e-2"]}]
     with pytest.raises(ValueError, match="cases.0: settings tol1e-3_dps5e-3 and tol1e-3_dps5e-3_dt1e-2 give "
                                          "the same run at V~ = 1"):
-        workflow.validate_config(copy.deepcopy(config))
+        plan.check_paper_settings(copy.deepcopy(config))
     acc["cases"][0]["V"] = 0.1
     valid = copy.deepcopy(config)
     workflow.validate_config(valid)
     valid["accuracy_paper"]["archive"] = None
-    runs = workflow.accuracy_paper_runs(valid)
+    runs = plan.accuracy_paper_runs(valid)
     assert sorted(r["setting"] for r in runs.values() if r["kind"] == "run" and r["seed"] == 1) == [
         "tol1e-3_dps5e-3", "tol1e-3_dps5e-3_dt1e-2"]
     acc["cases"][0]["settings"] = ["tol1e-3_dps5e-3", "tol1e-3_dsp5e-3"]
     with pytest.raises(ValueError, match="cases.0.settings: tol1e-3_dsp5e-3 is not one of"):
-        workflow.validate_config(config)
+        plan.check_paper_settings(config)
 
 
 def test_a_retired_solver_option_is_refused_with_where_it_went():

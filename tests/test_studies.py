@@ -9,6 +9,7 @@ import xarray as xr
 import yaml
 
 from wallfriction import workflow as wf
+from wallfriction.studies import plan
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -19,7 +20,7 @@ def _config():
 
 def test_accuracy_runs_change_one_factor_each():
     cfg = _config()
-    runs = wf.accuracy_runs(cfg)
+    runs = plan.accuracy_runs(cfg)
     acc = cfg["accuracy"]
     n_var = sum(len(v) for v in acc["vary"].values())
     assert len(runs) == len(acc["cases"]) * (3 + n_var)
@@ -38,7 +39,7 @@ def test_accuracy_runs_change_one_factor_each():
             assert not differ
         else:
             assert differ == {r["factor"]}, key
-            assert key.split("/")[1] == wf.ACCURACY_FACTORS[r["factor"]] + wf.fmt(r["value"])
+            assert key.split("/")[1] == plan.ACCURACY_FACTORS[r["factor"]] + wf.fmt(r["value"])
         # dt = displacement per step / V, never capped below it
         assert r["spec"]["dt_max"] >= r["spec"]["displacement_per_step"] / r["spec"]["V"]
     assert runs["V1_M0.2_mu0.3/reference_seed2"]["packing"].endswith(f"N{acc['n_grains']}_seed2.nc")
@@ -46,15 +47,15 @@ def test_accuracy_runs_change_one_factor_each():
 
 def test_stability_points_and_time_steps():
     cfg = _config()
-    pts = wf.stability_points(cfg)
+    pts = plan.stability_points(cfg)
     st = cfg["stability"]
     n_vary = sum(len(v) for v in st["vary"].values())
     assert len(pts) == 1 + n_vary + len(st["vary"]["displacement_per_step"]) * len(st["cross_M"])
     slow = [p for p, s in pts.items() if s["changed"] == "V" and s["V"] == 0.01][0]
-    assert wf.stability_spec(cfg, slow)["spec"]["dt_max"] == cfg["simulate"]["dt_max"]
+    assert plan.stability_spec(cfg, slow)["spec"]["dt_max"] == cfg["simulate"]["dt_max"]
     big = [p for p, s in pts.items() if s["changed"] == "displacement_per_step"
            and s["displacement_per_step"] == 0.1][0]
-    assert wf.stability_spec(cfg, big)["spec"]["dt_max"] == pytest.approx(0.1)
+    assert plan.stability_spec(cfg, big)["spec"]["dt_max"] == pytest.approx(0.1)
 
 
 def _profile(z, vx, Tx, mu_w, mu_xz):
@@ -167,3 +168,11 @@ def test_overall_choice_is_the_closest_when_none_is_within():
     rows[0]["worst_error_over_noise"] = 0.9
     best = recommend_overall(rows)
     assert best["variant"] == "default" and best["within_noise"] is True
+
+
+def test_the_schema_lets_the_accuracy_study_vary_exactly_its_factors():
+    """The config schema names the factors the accuracy study can vary (the paper pipeline does
+    not import the study's plan to learn them): the same as plan.ACCURACY_FACTORS."""
+    vary = wf.config_schema()["properties"]["accuracy"]["properties"]["vary"]["properties"]
+    assert set(vary) == set(plan.ACCURACY_FACTORS)
+    assert all(v["type"] == "array" and v["items"] for v in vary.values())

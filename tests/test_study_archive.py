@@ -1,4 +1,4 @@
-"""Shipped states and profiles of the paper-scale study (io/study_archive.py): used in place of
+"""Shipped states and profiles of the paper-scale study (studies/study_archive.py): used in place of
 their runs only where they are what the config asks for; otherwise run anew, and the workflow
 says why."""
 
@@ -10,8 +10,8 @@ import pytest
 import xarray as xr
 
 from wallfriction import workflow as wf
-from wallfriction.io import study_archive
 from wallfriction.settings import CaseSpec
+from wallfriction.studies import plan, study_archive
 
 GROUP = "V1_M0.2_mu0.3_seed1"
 
@@ -48,7 +48,7 @@ def _extra(tmp_path, accuracy_paper: dict):
 def _shipped(tmp_path):
     """An archive with GROUP's state, sheared in with config.yaml's settings, and the profiles
     of its reference and default setting, both started from that state."""
-    runs = wf.accuracy_paper_runs(_config())
+    runs = plan.accuracy_paper_runs(_config())
     state = _state(tmp_path / "state.nc", CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__)
     default = "tol1e-3_dps5e-3_dt1e-2"
     ref = _profile(tmp_path / "ref.nc", state, runs[f"{GROUP}/lammps"]["spec"], reference=True)
@@ -62,7 +62,7 @@ def _shipped(tmp_path):
 
 def test_a_shipped_state_and_profiles_replace_their_runs(tmp_path):
     folder, default = _shipped(tmp_path)
-    runs = wf.accuracy_paper_runs(_config(folder))
+    runs = plan.accuracy_paper_runs(_config(folder))
     assert runs[f"{GROUP}/shear_in"]["shipped"]
     for key, r in runs.items():
         shipped_group = r["group"] == GROUP
@@ -79,7 +79,7 @@ def test_a_shipped_state_of_other_settings_is_not_used_and_the_workflow_says_why
     folder, _ = _shipped(tmp_path)
     config = _config(folder)
     config["solver"]["tol"] = 3.0e-4  # the shear-in would now run another solve
-    runs = wf.accuracy_paper_runs(config)
+    runs = plan.accuracy_paper_runs(config)
     entry = runs[f"{GROUP}/shear_in"]
     assert not entry["shipped"] and entry["state"] == f"results/accuracy_paper/state/{GROUP}.nc"
     assert not any(r["shipped"] for r in runs.values())  # its profiles started from that state
@@ -98,7 +98,7 @@ def test_pieces_shipped_by_a_version_without_a_new_option_are_used_at_its_defaul
     the projection ones, added 2026-12-22; the archive's V~ = 0.1 pieces are such) ran it at
     its default: used while the config leaves it there, not once the config sets it, and the
     note says which option and value."""
-    runs = wf.accuracy_paper_runs(_config())
+    runs = plan.accuracy_paper_runs(_config())
     older = lambda spec: {k: v for k, v in spec.items() if not k.startswith("projection_")}  # noqa: E731
     shear = CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__
     assert "projection_slop" in shear  # the test drops something this version has
@@ -108,11 +108,11 @@ def test_pieces_shipped_by_a_version_without_a_new_option_are_used_at_its_defaul
                    older(CaseSpec.from_job(runs[f"{GROUP}/{default}"]["spec"])[0].__dict__))
     folder = tmp_path / "archive"
     study_archive.ship(folder, GROUP, state=state, profiles={default: run}, log=lambda *_: None)
-    runs = wf.accuracy_paper_runs(_config(folder))
+    runs = plan.accuracy_paper_runs(_config(folder))
     assert runs[f"{GROUP}/shear_in"]["shipped"] and runs[f"{GROUP}/{default}"]["shipped"]
     config = _config(folder)
     config["solver"]["projection_slop"] = 1.0e-4
-    entry = wf.accuracy_paper_runs(config)[f"{GROUP}/shear_in"]
+    entry = plan.accuracy_paper_runs(config)[f"{GROUP}/shear_in"]
     assert not entry["shipped"]
     assert "projection_slop = 0.0 (config: 0.0001)" in entry["archive_notes"][0]
 
@@ -121,13 +121,13 @@ def test_a_shipped_state_that_was_changed_is_not_used(tmp_path):
     folder, _ = _shipped(tmp_path)
     with open(folder / "state" / f"{GROUP}.nc", "ab") as f:
         f.write(b"\0")
-    entry = wf.accuracy_paper_runs(_config(folder))[f"{GROUP}/shear_in"]
+    entry = plan.accuracy_paper_runs(_config(folder))[f"{GROUP}/shear_in"]
     assert not entry["shipped"] and "md5" in entry["archive_notes"][0]
 
 
 def test_a_profile_is_shipped_only_with_the_state_it_started_from(tmp_path):
     folder, default = _shipped(tmp_path)
-    runs = wf.accuracy_paper_runs(_config())
+    runs = plan.accuracy_paper_runs(_config())
     other = _state(tmp_path / "other.nc", {"case": "another state"})
     spec = CaseSpec.from_job(runs[f"{GROUP}/{default}"]["spec"])[0].__dict__
     with pytest.raises(ValueError, match="did not start from"):
@@ -140,7 +140,7 @@ def test_a_profile_is_shipped_only_with_the_state_it_started_from(tmp_path):
 
 def test_an_archive_folder_that_is_not_there_is_an_error(tmp_path):
     with pytest.raises(ValueError, match="no folder"):
-        wf.accuracy_paper_runs(_config(tmp_path / "missing"))
+        plan.accuracy_paper_runs(_config(tmp_path / "missing"))
 
 
 def test_the_workflow_skips_what_is_shipped(tmp_path):
@@ -148,7 +148,7 @@ def test_the_workflow_skips_what_is_shipped(tmp_path):
     every other run is."""
     folder, _ = _shipped(tmp_path)
     extra = _extra(tmp_path, {"archive": str(folder)})
-    runs = wf.accuracy_paper_runs(_config(folder))
+    runs = plan.accuracy_paper_runs(_config(folder))
     counts = {}
     for r in runs.values():
         if r["kind"] == "shear_in":
@@ -171,7 +171,7 @@ def test_a_shipped_state_keeps_how_its_shear_in_reached_it(tmp_path):
     """The manifest keeps the shear-in's warm-up verdict, windows and cost: from the state's
     attributes (simulate --final-state writes them), or from the shear-in's raw file for a state
     written before it did; a raw file of another run is refused."""
-    runs = wf.accuracy_paper_runs(_config())
+    runs = plan.accuracy_paper_runs(_config())
     spec = CaseSpec.from_job(runs[f"{GROUP}/shear_in"]["spec"])[0].__dict__
     warm = {"warmup_steady": 1, "warmup_done_displacement": 300.0,
             "warmup_window_velocity_change": np.array([np.nan, 0.06, 0.03]), "run_parts": 2}

@@ -17,6 +17,7 @@ from wallfriction import archive as archive_io
 from wallfriction import workflow as wf
 from wallfriction.settings import RUN_OPTIONS
 from wallfriction.steadiness import RELEVANT_DRIFT
+from wallfriction.studies import plan
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -673,16 +674,16 @@ def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
     assert not {"production_displacement", "warmup_displacement"} & set(v1)
     acc["cases"] = [dict(v1), {**v01, "production_displacement": 50.0}]
     wf.validate_config(config)
-    runs = wf.accuracy_paper_runs(config)
+    runs = plan.accuracy_paper_runs(config)
     for key, r in runs.items():
         if r["kind"] == "shear_in":
             continue
         want = 50.0 if r["case"] == "V0.1_M0.2_mu0.3" else acc["production_displacement"]
         assert r["spec"]["production_displacement"] == want, key
         assert r["spec"]["warmup_displacement"] == acc["warmup_displacement"], key
-    slow = wf.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps")
+    slow = plan.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps")
     acc["cases"][1].pop("production_displacement")
-    assert wf.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps") > slow
+    assert plan.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps") > slow
     acc["cases"][1]["sample_displacement"] = -1.0
     with pytest.raises(ValueError, match="sample_displacement"):
         wf.validate_config(config)
@@ -698,11 +699,11 @@ def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_
     acc = config["accuracy_paper"]
     plain = next(c for c in acc["cases"] if c["V"] == 0.1 and "variant" not in c)
     wf.validate_config(config)  # fills in the defaults, as the Snakefile does
-    before = wf.accuracy_paper_runs(config)
+    before = plan.accuracy_paper_runs(config)
     acc["cases"] = [plain, {**plain, "variant": "lid2", "seeds": [2], "shear_in": {"steady_top_tol": 0.2},
                             "settings": plain["settings"][:1]}]
     wf.validate_config(config)
-    runs = wf.accuracy_paper_runs(config)
+    runs = plan.accuracy_paper_runs(config)
     assert set(runs) == {k for k in before if k.startswith("V0.1_M0.2_mu0.3_seed")} | {
         "V0.1_M0.2_mu0.3_lid2_seed2/shear_in", "V0.1_M0.2_mu0.3_lid2_seed2/lammps",
         f"V0.1_M0.2_mu0.3_lid2_seed2/{plain['settings'][0]}"}
@@ -711,24 +712,25 @@ def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_
     assert runs["V0.1_M0.2_mu0.3_seed1/shear_in"] == before["V0.1_M0.2_mu0.3_seed1/shear_in"]
     assert runs["V0.1_M0.2_mu0.3_lid2_seed2/lammps"]["start"] == variant["state"]
     acc["cases"][1].pop("variant")
+    wf.validate_config(config)  # the paper pipeline does not read the study's cases
     with pytest.raises(ValueError, match="V0.1_M0.2_mu0.3 is listed twice"):
-        wf.validate_config(config)
+        plan.check_paper_settings(config)
 
 
 def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     from wallfriction import workflow as wf
 
     config = wf.load_config(["config.yaml"])
-    runs = wf.accuracy_paper_runs(config)
+    runs = plan.accuracy_paper_runs(config)
     acc = config["accuracy_paper"]
     groups = {r["group"] for r in runs.values()}
     # each case from its own seeds where it lists them, else the study's
-    seeds = {wf.paper_case_label(c): c.get("seeds", acc.get("seeds", [1])) for c in acc["cases"]}
+    seeds = {plan.paper_case_label(c): c.get("seeds", acc.get("seeds", [1])) for c in acc["cases"]}
     assert len(groups) == sum(map(len, seeds.values()))
     # every setting from the first seed's state, only every_seed's from the others'
     every = acc.get("every_seed", list(acc["settings"]))
     # each case its own settings (all where it lists none), from the later seeds only every_seed's
-    listed = {wf.paper_case_label(c): c.get("settings", list(acc["settings"])) for c in acc["cases"]}
+    listed = {plan.paper_case_label(c): c.get("settings", list(acc["settings"])) for c in acc["cases"]}
     n_settings = sum(len(names) + (len(seeds[label]) - 1) * len(set(names) & set(every))
                      for label, names in listed.items())
     assert len(runs) == 2 * len(groups) + n_settings

@@ -298,11 +298,10 @@ def _figure(args) -> int:
 def _accuracy(args) -> int:
     from pathlib import Path
 
-    from wallfriction import workflow as wf
     from wallfriction.io.atomic import atomic_path
-    from wallfriction.studies import accuracy
+    from wallfriction.studies import accuracy, plan
 
-    runs = wf.accuracy_runs(json.loads(args.config))
+    runs = plan.accuracy_runs(json.loads(args.config))
     raw = {k: Path(args.raw_dir) / f"{k}.nc" for k in runs}
     prof = {k: Path(args.profile_dir) / f"{k}.nc" for k in runs}
     rows = accuracy.evaluate(runs, raw, prof)
@@ -332,15 +331,15 @@ def _accuracy_paper(args) -> int:
 
     import xarray as xr
 
-    from wallfriction import workflow as wf
     from wallfriction.io.atomic import atomic_path
     from wallfriction.studies import accuracy_paper as ap
+    from wallfriction.studies import plan
 
     if (args.config is None) == (args.runs is None):
         raise SystemExit("accuracy-paper: give --config or --runs (one of them)")
     # the workflow passes the runs it scheduled, so that both read the same shipped profiles
     runs = (json.loads(args.runs) if args.runs is not None
-            else wf.accuracy_paper_runs(json.loads(args.config), args.basedir))
+            else plan.accuracy_paper_runs(json.loads(args.config), args.basedir))
 
     def profile_of(key):
         run = runs[key]
@@ -403,7 +402,7 @@ def _accuracy_paper(args) -> int:
 
 
 def _ship_study(args) -> int:
-    from wallfriction.io.study_archive import ship
+    from wallfriction.studies.study_archive import ship
 
     if args.shear_in_raw and not args.state:
         raise SystemExit("ship-study: --shear-in-raw goes with --state")
@@ -579,7 +578,7 @@ def main(argv=None) -> int:
     p = sub.add_parser("accuracy-paper", help="the paper-scale study's table and profile plots")
     p.add_argument("--config", help="JSON: the config's accuracy_paper, simulate, solver and "
                    "grain_friction (the study's runs are derived from it)")
-    p.add_argument("--runs", help="JSON: the study's runs as workflow.accuracy_paper_runs gives them "
+    p.add_argument("--runs", help="JSON: the study's runs as studies/plan.accuracy_paper_runs gives them "
                    "(the workflow's rule passes them; instead of --config)")
     p.add_argument("--profile-dir", default="results/accuracy_paper/profiles",
                    help="the runs' profiles, GROUP/NAME.nc (those not shipped in accuracy_paper.archive)")

@@ -230,7 +230,10 @@ properties:
         type: object
         additionalProperties: false
         description: "values tried for each factor, the others at config.yaml's defaults"
-        properties: {}  # workflow.ACCURACY_FACTORS, with their ranges from wallfriction/settings.py
+        # the factors of studies/plan.ACCURACY_FACTORS (a test checks), each an array of values
+        # in its range from wallfriction/settings.py
+        properties: {displacement_per_step: {}, tol: {}, max_sweeps: {}, production_displacement: {},
+                     momentum: {}}
       reduce:
         type: object
         description: "reduce settings of the study's runs (keys as in `reduce`)"
@@ -293,7 +296,7 @@ properties:
           dt: {type: number, exclusiveMinimum: 0, description: "LAMMPS time step (sqrt(d / g))"}
       archive:
         type: [string, "null"]
-        description: "folder of shipped shear-in states and run profiles (io/study_archive.py, written by
+        description: "folder of shipped shear-in states and run profiles (studies/study_archive.py, written by
           `python -m wallfriction ship-study`): each is used instead of its run where its spec is the
           configured one; one that differs is not used, and the workflow says why. Relative to the
           workflow's folder"

@@ -81,7 +81,7 @@ def run_cost(raw: xr.Dataset) -> dict:
 def evaluate(runs: dict, raw_paths: dict, profile_paths: dict) -> list[dict]:
     """One row per run: its errors, the noise floor, cost and solver statistics.
 
-    ``runs`` is workflow.accuracy_runs(config); the path dicts share its keys.
+    ``runs`` is studies/plan.accuracy_runs(config); the path dicts share its keys.
     """
     rows = []
     by_case: dict[str, dict] = {}

@@ -159,7 +159,7 @@ def compare(run: xr.Dataset, ref: xr.Dataset, V: float, mu_pw: float) -> dict:
 def seed_floor_rows(runs: dict, profiles: dict) -> list[dict]:
     """The run-to-run floor between starting states: each later seed's run (the reference and
     every setting run from that seed) against the first seed's run of the same name, a row
-    ``<name>_vs_<first group>`` each. ``runs``: workflow.accuracy_paper_runs; ``profiles``:
+    ``<name>_vs_<first group>`` each. ``runs``: studies/plan.accuracy_paper_runs; ``profiles``:
     group -> {name ('lammps' for the reference): reduced profile}."""
     rows, first = [], {}
     for run in runs.values():
