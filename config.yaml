@@ -16,7 +16,7 @@ grain_friction: 0.5
 threads_per_simulation: 1
 # The slow-shear group (V~ = 0.1) runs with the position projection (slop 1e-4 d, projection_tol
 # 1): without it the rigid bed stores overlaps (0.51 % of its volume after 300 d), which a soft
-# bed pushes out, and phi misses the target (docs/studies.md, "Where the targets stand")
+# bed pushes out, and phi misses the target (docs/studies/accuracy_paper.md, "Where the targets stand")
 cases:
   - {V: 0.1, M: 0.2, mu_pw: 0.05, settings: &slow_shear {projection_slop: 1.0e-4, projection_tol: 1.0}}
   - {V: 0.1, M: 0.2, mu_pw: 0.1, settings: *slow_shear}
@@ -64,12 +64,12 @@ preparation:
   # archive/paper/walls.yaml's random layer, where they do not belong
   walls: {kind: square}
 simulate:
-  displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies.md, "Accuracy at paper scale")
+  displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies/accuracy_paper.md)
   # so dt = 5e-3 at V~ = 1, 5e-4 at V~ = 10 and 1e-2 at V~ = 0.1 (the cap; was 5e-3): against
   # LAMMPS at N = 10000, V~ = 0.1, dt 1e-2 is as close as 5e-3 in v_x (0.016 V) and mu_w and
   # closer in phi, at 38 CPU s per d instead of 105; 2e-2 misses v_x (0.055 V). Confirmed in the
   # steady state (300 d of shear-in, 20 d + 50 d): v_x within 0.014 V of LAMMPS at 1e-2, 0.047
-  # at 2e-2 (docs/studies.md, "Slow shear in its steady state, against LAMMPS")
+  # at 2e-2 (docs/studies/accuracy_paper.md, "Slow shear in its steady state, against LAMMPS")
   dt_max: 1.0e-2
   # warm up until steady (steadiness.py): at least 100 d, windows of 50 d compared pairwise, at
   # most 3000 d (was 2000): in LAMMPS the V~ = 10, mu_pw = 0.05 plug formed only after about
@@ -150,7 +150,7 @@ stability:
     overlap: [0.02, 0.1]
   cross_M: [2, 20]
 # Accuracy at paper scale, against LAMMPS soft-sphere DEM (`snakemake -c 2 accuracy_paper`, needs
-# the lammps extra; docs/studies.md, "Accuracy at paper scale"). Hours of CPU per run.
+# the lammps extra; docs/studies/accuracy_paper.md). Hours of CPU per run.
 accuracy_paper:
   n_grains: 10000
   # two packings: the second seed's run-to-run spread, in both codes, is the study's noise floor

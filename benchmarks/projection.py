@@ -8,7 +8,7 @@ steps) and its share of the steps' time; the stored
 overlap strain (analysis/overlaps.py: sum of overlap times branch over the bed's volume) at
 the start and at the end; and the top wall's rise. A state that holds overlaps (a long slow
 shear-in) is pushed apart in the first steps, as LAMMPS's soft contacts pushed it apart at
-once (docs/studies.md, "Slow shear in its steady state, against LAMMPS").
+once (docs/studies/accuracy_paper.md, "Slow shear in its steady state, against LAMMPS").
 
     python benchmarks/projection.py --state STATE.nc --V 0.1 --dt 1e-2 [--slops 0 1e-4] [--steps 100]
         [--projection-sweeps 50] [--projection-tol 0.1]

@@ -56,7 +56,7 @@ def _describe(bounds: dict) -> str:
 
 SOLVER_OPTIONS: dict[str, Option] = {
     "tol": Option(float, 1.666e-4, "Quad convergence threshold of the NLGS solve (LMGC90's default "
-                  "1.666e-4; config.yaml's 1e-3: docs/studies.md, 'Accuracy at paper scale')",
+                  "1.666e-4; config.yaml's 1e-3: docs/studies/accuracy_paper.md)",
                   {"exclusiveMinimum": 0.0}),
     "max_sweeps": Option(int, 1000, "cap on NLGS sweeps per step; a step at the cap is counted as "
                          "not converged", {"minimum": 1}),

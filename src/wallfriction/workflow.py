@@ -355,7 +355,7 @@ def archive_index(config: dict, basedir) -> dict:
 # fixed box) and a sweep's cost as N.
 SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
 # the rest of a step (contacts, Delassus blocks, records): 24-37 ms at N = 10000 at tol 1e-3
-# (99 ms per step at 75 sweeps, 123 ms at 86: docs/studies.md, "Accuracy at paper scale");
+# (99 ms per step at 75 sweeps, 123 ms at 86: docs/studies/accuracy_paper.md);
 # negligible against 450 sweeps, a quarter of the step at 75
 STEP_SECONDS_PER_GRAIN = 3.0e-6
 SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}

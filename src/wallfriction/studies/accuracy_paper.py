@@ -5,7 +5,7 @@ reference's raw records come from studies/reference_dem.py. What is compared is 
 plots, along z: the sidewall and bulk v_x / V, mu_w / mu_pw, sqrt(T_x) / V, phi, sigma_zz,
 mu_xz, x = v_x / sqrt(T_x) (the fit's abscissa), and the regime label.
 
-The accuracy target, stated before the runs (docs/studies.md, "Accuracy at paper scale"):
+The accuracy target, stated before the runs (docs/studies/accuracy_paper.md):
 
 - v_x / V (sidewall and bulk) and mu_w / mu_pw within 0.03 (3 % of the wall speed and of
   mu_pw, the figures' full scales: figures 1 and 2 tell the regimes apart by changes of 0.1 or
