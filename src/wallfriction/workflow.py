@@ -346,8 +346,6 @@ def archive_index(config: dict, basedir) -> dict:
             "differences": differences, "gaps": gaps}
 
 
-# -- run time against error ------------------------------------------------------------------
-# Variant ids name the one setting that differs from the defaults, e.g. 'tol0.001'.
 # -- cost model (cluster resources and the `estimate` command) ------------------------------------
 # Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (docs/studies.md, "Benchmarks
 # and cost" and "Solver convergence"): 449 sweeps per step, 0.45 s per step on one thread, 0.26 s
