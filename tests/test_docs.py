@@ -96,3 +96,33 @@ def test_every_record_cited_from_history_is_there_and_docs_notes_is_cited_only_s
     # the check can fail: a path that never was at that commit
     if _git("rev-parse", "--is-shallow-repository").stdout.strip() != "true":
         assert not _at_commit("docs/notes/no-such-record.md", "2276497")
+
+
+def test_the_config_reference_is_the_schema_printed():
+    """docs/config.md is generated from the config schema; regenerate it with
+    `python -m wallfriction config-reference -o docs/config.md` after a change of the schema or
+    of settings.py. Every key of config.yaml has its row."""
+    import yaml
+
+    from wallfriction import workflow as wf
+    from wallfriction.config_reference import markdown, reference_rows
+
+    page = (ROOT / "docs" / "config.md").read_text()
+    assert page == markdown(wf.config_schema()), "docs/config.md is stale: regenerate it (docstring)"
+    keys = {r[0] for r in reference_rows(wf.config_schema())}
+    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+
+    def paths(node, prefix=""):
+        for k, v in node.items():
+            named = f"{prefix}.NAME" if prefix else k  # a map of any names (accuracy_paper.settings)
+            key = named if named in keys else (f"{prefix}.{k}" if prefix else k)
+            yield key
+            # into an object whose keys the schema lists (not a case's settings, nor
+            # accuracy.reduce, "keys as in reduce")
+            if isinstance(v, dict) and any(r.startswith(key + ".") for r in keys):
+                yield from paths(v, key)
+    missing = [k for k in paths(config) if k not in keys]
+    assert not missing, f"config.yaml keys without a row in docs/config.md: {missing}"
+    # and a key the schema does not have is not in the page
+    assert "| `no_such_key` |" not in page and "| `simulate.tol` |" not in page  # tol is a solver key
+    assert "| `solver.tol` |" in page

@@ -77,6 +77,24 @@ def _export(args) -> int:
     return 0
 
 
+def _config_reference(args) -> int:
+    """docs/config.md from the config schema (config_reference.py)."""
+    from wallfriction import workflow as wf
+    from wallfriction.config_reference import markdown
+
+    text = markdown(wf.config_schema())
+    if args.output is None:
+        sys.stdout.write(text)
+        return 0
+    from pathlib import Path
+
+    from wallfriction.io.atomic import atomic_path
+
+    with atomic_path(args.output) as tmp:
+        Path(tmp).write_text(text)
+    return 0
+
+
 def _estimate(args) -> int:
     """The cost model's estimate per case and in total, before anything runs."""
     from wallfriction import workflow as wf
@@ -488,6 +506,9 @@ def main(argv=None) -> int:
     p.add_argument("--configfile", nargs="+", default=["config.yaml"],
                    help="config files, merged as Snakemake merges them (default: config.yaml)")
     p.set_defaults(func=_estimate)
+    p = sub.add_parser("config-reference", help="the config reference (docs/config.md), from the schema")
+    p.add_argument("-o", "--output", help="file to write (default: print it)")
+    p.set_defaults(func=_config_reference)
     p = sub.add_parser("scene-schema", help="print the JSON schema of scene files")
     p.set_defaults(func=_scene_schema)
     p = sub.add_parser("compile", help="compile and cache the numba kernels")
