@@ -11,7 +11,7 @@ Prints one JSON object as its last line: ms per step and seconds per time unit s
     python benchmarks/lammps_cell.py --packing archive/paper/prepared/N10000_seed1.nc \
         --steps 3000 --threads 1,2 --rounds 3
 
-times the OPENMP package's threads against one (config.yaml's accuracy_paper.reference_threads):
+times the OPENMP package's threads against one (studies.yaml's accuracy_paper.reference_threads):
 the thread counts alternate, a fresh cell each round, and the last line gives each count's
 median wall and CPU seconds per time unit and the wall-time ratio to the first count. Run it
 on idle cores: OpenMP threads spin at their barriers, so a busy core slows them all.

@@ -1,8 +1,18 @@
-# The studies' plan (studies/plan.py): parsed and checked only here, so that the paper
-# pipeline reads nothing of it.
+# The studies' settings (studies.yaml, under any --config or --configfile given) and their
+# plan (studies/plan.py): read and checked only here, so that the paper pipeline reads
+# nothing of them.
 from wallfriction.studies import plan  # noqa: E402
 
-plan.check_paper_settings(config)
+try:
+    wf.check_yaml_file(Path(workflow.basedir) / "studies.yaml")
+except ValueError as err:
+    sys.exit(f"error: {err}")
+
+
+configfile: workflow.source_path("../studies.yaml")
+
+
+plan.validate_studies(config)
 ACCURACY_RUNS = plan.accuracy_runs(config)
 STABILITY_POINTS = plan.stability_points(config)
 PAPER_RUNS = plan.accuracy_paper_runs(config, workflow.basedir)
@@ -27,7 +37,7 @@ def paper_run(key):
 
 # Numerical studies (not part of `all`, included with `--config studies=true`): `snakemake
 # accuracy` (run time against error) and `snakemake stability` (the stability map). Both read
-# the `accuracy:` and `stability:` config sections; every run is its own job, so the studies
+# the `accuracy:` and `stability:` sections of studies.yaml; every run is its own job, so the studies
 # spread over a cluster like the cases.
 
 
@@ -45,7 +55,7 @@ rule accuracy_simulate:
         "../envs/wallfriction.yaml"
     threads: 1
     resources:
-        # 1000 grains, 10 d of displacement at most (config.yaml's accuracy study): 15-60 min
+        # 1000 grains, 10 d of displacement at most (studies.yaml's accuracy study): 15-60 min
         runtime=240,
         mem_mb=2000,
     params:

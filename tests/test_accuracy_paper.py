@@ -102,7 +102,9 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
 
     from wallfriction.cli import main
 
-    config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
+    root = Path(__file__).parents[1]
+    config = {**yaml.safe_load((root / "config.yaml").read_text()),
+              **yaml.safe_load((root / "studies.yaml").read_text())}
     acc = config["accuracy_paper"]
     acc.update(cases=[{"V": 1, "M": 0.2, "mu_pw": 0.3}], seeds=[1], settings={"default": {"tol": 1.0e-3}})
     acc.pop("every_seed", None)
@@ -131,6 +133,7 @@ def test_the_table_compares_every_run_and_the_extra_ones_with_the_reference(tmp_
     from wallfriction import workflow as wf
 
     wf.validate_config(config)
+    plan.validate_studies(config)
     again = tmp_path / "again.csv"
     assert main(["accuracy-paper", "--runs", wf.as_json(plan.accuracy_paper_runs(config)),
                  "--profile-dir", str(tmp_path / "prof"), "-o", str(again), "--plot", str(tmp_path / "q.pdf"),
@@ -169,7 +172,9 @@ def test_the_table_gives_the_run_to_run_floor_between_seeds(tmp_path):
 
     from wallfriction.cli import main
 
-    config = yaml.safe_load(Path(__file__).parents[1].joinpath("config.yaml").read_text())
+    root = Path(__file__).parents[1]
+    config = {**yaml.safe_load((root / "config.yaml").read_text()),
+              **yaml.safe_load((root / "studies.yaml").read_text())}
     acc = config["accuracy_paper"]
     # archive None: every run's profile is this test's own, none the shipped ones (seed 2's
     # state and reference are shipped since 2026-12-22)

@@ -101,16 +101,20 @@ def test_every_record_cited_from_history_is_there_and_docs_notes_is_cited_only_s
 def test_the_config_reference_is_the_schema_printed():
     """docs/config.md is generated from the config schema; regenerate it with
     `python -m wallfriction config-reference -o docs/config.md` after a change of the schema or
-    of settings.py. Every key of config.yaml has its row."""
+    of settings.py. Every key of config.yaml and studies.yaml has its row."""
     import yaml
 
     from wallfriction import workflow as wf
-    from wallfriction.config_reference import markdown, reference_rows
+    from wallfriction.config_reference import markdown, rows, setting_keys
+    from wallfriction.studies.plan import studies_schema
 
     page = (ROOT / "docs" / "config.md").read_text()
-    assert page == markdown(wf.config_schema()), "docs/config.md is stale: regenerate it (docstring)"
-    keys = {r[0] for r in reference_rows(wf.config_schema())}
-    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+    pipeline, studies = wf.config_schema(), studies_schema()
+    assert page == markdown(pipeline, studies), "docs/config.md is stale: regenerate it (docstring)"
+    overrides = setting_keys(pipeline)
+    keys = {r[0] for schema in (pipeline, studies) for r in rows(schema, overrides=overrides)}
+    config = {**yaml.safe_load((ROOT / "config.yaml").read_text()),
+              **yaml.safe_load((ROOT / "studies.yaml").read_text())}
 
     def paths(node, prefix=""):
         for k, v in node.items():

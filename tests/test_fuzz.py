@@ -90,7 +90,17 @@ def test_mutated_scene_files_are_refused_cleanly_or_run():
 
 
 def _reduced_config():
-    return wf.load_config([ROOT / "config.yaml", ROOT / "tests/config/ci.yaml"])
+    """The reduced config as Snakemake merges it with the studies on (ci.yaml sets
+    studies: true): config.yaml, studies.yaml, then ci.yaml over both."""
+    return wf.load_config([ROOT / "config.yaml", ROOT / "studies.yaml", ROOT / "tests/config/ci.yaml"])
+
+
+def _validate(config):
+    """The pipeline's check, then the studies' (rules/studies.smk)."""
+    from wallfriction.studies import plan
+
+    wf.validate_config(config)
+    plan.validate_studies(config)
 
 
 @pytest.mark.slow
@@ -103,12 +113,12 @@ def test_mutated_configs_are_refused_cleanly_or_valid_for_every_job():
 
     rng = np.random.default_rng(15)
     base = _reduced_config()
-    wf.validate_config(base)
+    _validate(base)
     refused = accepted = 0
     for _ in range(300):
         config = _mutate(base, rng)
         try:
-            wf.validate_config(config)
+            _validate(config)
         except ValueError as err:
             assert "\n" not in str(err) and str(err).startswith("config"), str(err)
             refused += 1

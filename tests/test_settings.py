@@ -5,7 +5,6 @@ import copy
 import dataclasses
 
 import pytest
-import yaml
 
 from wallfriction import settings, workflow
 from wallfriction.settings import CASE_SOLVER_KEYS, RUN_OPTIONS, SOLVER_OPTIONS, CaseSpec, SolverSettings
@@ -13,8 +12,14 @@ from wallfriction.studies import plan
 
 
 def _config():
-    with open("config.yaml") as f:
-        return yaml.safe_load(f)
+    """config.yaml with studies.yaml merged in (the config rules/studies.smk sees)."""
+    return workflow.load_config(["config.yaml", "studies.yaml"])
+
+
+def _validate(config):
+    """Both checks a study run passes: the pipeline's, then the studies'."""
+    workflow.validate_config(config)
+    plan.validate_studies(config)
 
 
 def test_every_configurable_solver_option_flows_from_config_to_engine():
@@ -93,10 +98,11 @@ def test_the_studies_take_any_setting_of_the_tables():
     config = _config()
     config["accuracy_paper"]["settings"]["active3"] = {"momentum": 0.0, "active_every": 3,
                                                        "displacement_per_step": 5.0e-3, "dt_max": 5.0e-3}
-    workflow.validate_config(config)
+    _validate(config)
     config["accuracy_paper"]["settings"]["typo"] = {"tolerance": 1.0e-3}
+    workflow.validate_config(config)  # the pipeline does not read the studies' settings
     with pytest.raises(ValueError, match="tolerance"):
-        workflow.validate_config(config)
+        plan.validate_studies(config)
 
 
 def test_the_settings_run_from_every_seed_must_be_named_settings():
@@ -104,7 +110,7 @@ def test_the_settings_run_from_every_seed_must_be_named_settings():
     config["accuracy_paper"]["every_seed"] = ["tol1e-3_dps5e-3_dt1e-2", "tol1e-3_dsp5e-3"]
     workflow.validate_config(config)  # the paper pipeline does not read the study's plan
     with pytest.raises(ValueError, match="every_seed: tol1e-3_dsp5e-3 is not one of"):
-        plan.check_paper_settings(config)
+        plan.validate_studies(config)
 
 
 def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
@@ -120,7 +126,7 @@ def test_a_study_case_runs_only_its_listed_settings_and_no_run_twice():
         plan.check_paper_settings(copy.deepcopy(config))
     acc["cases"][0]["V"] = 0.1
     valid = copy.deepcopy(config)
-    workflow.validate_config(valid)
+    _validate(valid)
     valid["accuracy_paper"]["archive"] = None
     runs = plan.accuracy_paper_runs(valid)
     assert sorted(r["setting"] for r in runs.values() if r["kind"] == "run" and r["seed"] == 1) == [

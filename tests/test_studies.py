@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from wallfriction import workflow as wf
 from wallfriction.studies import plan
@@ -15,7 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _config():
-    return yaml.safe_load((ROOT / "config.yaml").read_text())
+    """config.yaml with studies.yaml merged in (the config rules/studies.smk sees)."""
+    return wf.load_config([ROOT / "config.yaml", ROOT / "studies.yaml"])
 
 
 def test_accuracy_runs_change_one_factor_each():
@@ -173,6 +173,6 @@ def test_overall_choice_is_the_closest_when_none_is_within():
 def test_the_schema_lets_the_accuracy_study_vary_exactly_its_factors():
     """The config schema names the factors the accuracy study can vary (the paper pipeline does
     not import the study's plan to learn them): the same as plan.ACCURACY_FACTORS."""
-    vary = wf.config_schema()["properties"]["accuracy"]["properties"]["vary"]["properties"]
+    vary = plan.studies_schema()["properties"]["accuracy"]["properties"]["vary"]["properties"]
     assert set(vary) == set(plan.ACCURACY_FACTORS)
     assert all(v["type"] == "array" and v["items"] for v in vary.values())

@@ -17,9 +17,10 @@ GROUP = "V1_M0.2_mu0.3_seed1"
 
 
 def _config(archive=None):
-    config = wf.load_config(["config.yaml"])
+    config = wf.load_config(["config.yaml", "studies.yaml"])
     config["accuracy_paper"]["archive"] = None if archive is None else str(archive)
     wf.validate_config(config)
+    plan.validate_studies(config)
     return config
 
 
@@ -39,7 +40,7 @@ def _profile(path, start, spec: dict, reference=False):
 
 
 def _extra(tmp_path, accuracy_paper: dict):
-    """A config file that sets keys of accuracy_paper on top of config.yaml (--configfile)."""
+    """A config file that sets keys of accuracy_paper on top of studies.yaml (--configfile)."""
     extra = tmp_path / "extra.yaml"
     extra.write_text(json.dumps({"accuracy_paper": accuracy_paper}))
     return extra

@@ -667,13 +667,14 @@ def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
     other cases keep the study's; and the SLURM runtime follows the window."""
     from wallfriction import workflow as wf
 
-    config = wf.load_config(["config.yaml"])
+    config = wf.load_config(["config.yaml", "studies.yaml"])
     acc = config["accuracy_paper"]
     # config.yaml's V~ = 1 and V~ = 0.1 cases, each with its own settings list
     v1, v01 = (next(c for c in acc["cases"] if c["V"] == V and c["mu_pw"] == 0.3) for V in (1, 0.1))
     assert not {"production_displacement", "warmup_displacement"} & set(v1)
     acc["cases"] = [dict(v1), {**v01, "production_displacement": 50.0}]
     wf.validate_config(config)
+    plan.validate_studies(config)
     runs = plan.accuracy_paper_runs(config)
     for key, r in runs.items():
         if r["kind"] == "shear_in":
@@ -686,7 +687,7 @@ def test_a_case_of_the_paper_scale_study_can_have_its_own_window():
     assert plan.paper_run_minutes(config, "V0.1_M0.2_mu0.3_seed1/lammps") > slow
     acc["cases"][1]["sample_displacement"] = -1.0
     with pytest.raises(ValueError, match="sample_displacement"):
-        wf.validate_config(config)
+        plan.validate_studies(config)
 
 
 def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_in():
@@ -695,10 +696,11 @@ def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_
     refused before anything runs."""
     from wallfriction import workflow as wf
 
-    config = wf.load_config(["config.yaml"])
+    config = wf.load_config(["config.yaml", "studies.yaml"])
     acc = config["accuracy_paper"]
     plain = next(c for c in acc["cases"] if c["V"] == 0.1 and "variant" not in c)
     wf.validate_config(config)  # fills in the defaults, as the Snakefile does
+    plan.validate_studies(config)  # and rules/studies.smk
     before = plan.accuracy_paper_runs(config)
     acc["cases"] = [plain, {**plain, "variant": "lid2", "seeds": [2], "shear_in": {"steady_top_tol": 0.2},
                             "settings": plain["settings"][:1]}]
@@ -714,13 +716,13 @@ def test_a_variant_of_a_paper_scale_case_is_sheared_in_apart_with_its_own_shear_
     acc["cases"][1].pop("variant")
     wf.validate_config(config)  # the paper pipeline does not read the study's cases
     with pytest.raises(ValueError, match="V0.1_M0.2_mu0.3 is listed twice"):
-        plan.check_paper_settings(config)
+        plan.validate_studies(config)
 
 
 def test_the_paper_scale_study_starts_every_run_from_its_cases_sheared_state():
     from wallfriction import workflow as wf
 
-    config = wf.load_config(["config.yaml"])
+    config = wf.load_config(["config.yaml", "studies.yaml"])
     runs = plan.accuracy_paper_runs(config)
     acc = config["accuracy_paper"]
     groups = {r["group"] for r in runs.values()}

@@ -78,11 +78,12 @@ def _export(args) -> int:
 
 
 def _config_reference(args) -> int:
-    """docs/config.md from the config schema (config_reference.py)."""
+    """docs/config.md from the config schemas (config_reference.py)."""
     from wallfriction import workflow as wf
     from wallfriction.config_reference import markdown
+    from wallfriction.studies.plan import studies_schema
 
-    text = markdown(wf.config_schema())
+    text = markdown(wf.config_schema(), studies_schema())
     if args.output is None:
         sys.stdout.write(text)
         return 0
@@ -506,7 +507,7 @@ def main(argv=None) -> int:
     p.add_argument("--configfile", nargs="+", default=["config.yaml"],
                    help="config files, merged as Snakemake merges them (default: config.yaml)")
     p.set_defaults(func=_estimate)
-    p = sub.add_parser("config-reference", help="the config reference (docs/config.md), from the schema")
+    p = sub.add_parser("config-reference", help="the config reference (docs/config.md), from the schemas")
     p.add_argument("-o", "--output", help="file to write (default: print it)")
     p.set_defaults(func=_config_reference)
     p = sub.add_parser("scene-schema", help="print the JSON schema of scene files")

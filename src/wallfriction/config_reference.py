@@ -1,17 +1,18 @@
-"""The config reference (docs/config.md), generated from the config schema.
+"""The config reference (docs/config.md), generated from the config schemas.
 
-The schema (schemas/config.schema.yaml, with the solver and simulate options filled in from
-settings.py by workflow.config_schema) is the one place where every key, its type, default,
-range and meaning are declared; this page is printed from it, so it cannot drift:
+The schemas (schemas/config.schema.yaml for config.yaml, the pipeline's, with the solver and
+simulate options filled in from settings.py by workflow.config_schema; schemas/studies.schema.yaml
+for studies.yaml, by studies/plan.studies_schema) are the one place where every key, its type,
+default, range and meaning are declared; this page is printed from them, so it cannot drift:
 ``python -m wallfriction config-reference -o docs/config.md`` rewrites it, and a test compares.
 """
 
 from __future__ import annotations
 
-HEADER = """# config.yaml, key by key
+HEADER = """# config.yaml and studies.yaml, key by key
 
-Generated from the config schema (`python -m wallfriction config-reference -o docs/config.md`;
-schemas/config.schema.yaml, with the solver and simulate options from settings.py); do not edit
+Generated from the config schemas (`python -m wallfriction config-reference -o docs/config.md`;
+src/wallfriction/schemas/, with the solver and simulate options from settings.py); do not edit
 by hand. Lengths in d, times in sqrt(d/g). A key without a default must be given. `cases[]` is
 a list of such entries; `NAME` stands for any name.
 """
@@ -76,16 +77,20 @@ def _children(child: dict, key: str, overrides: frozenset) -> list:
     return []
 
 
-def reference_rows(schema: dict) -> list[tuple[str, ...]]:
-    """The page's rows: :func:`rows` with the settings a case or a study may set for itself
-    (workflow.config_schema's overrides) given one row each time."""
-    overrides = frozenset(schema["properties"]["cases"]["items"]["properties"]["settings"]["properties"])
-    return rows(schema, overrides=overrides)
+def setting_keys(config_schema: dict) -> frozenset:
+    """The settings a case or a study may set for itself: the pipeline schema's cases[].settings."""
+    return frozenset(config_schema["properties"]["cases"]["items"]["properties"]["settings"]["properties"])
 
 
-def markdown(schema: dict) -> str:
-    lines = [HEADER, f"{_text(schema.get('description', ''))}", "",
-             "| key | type | default | range | meaning |", "|---|---|---|---|---|"]
-    for key, kind, default, bounds, text in reference_rows(schema):
-        lines.append(f"| `{key}` | {kind} | {default} | {bounds} | {text} |")
-    return "\n".join(lines) + "\n"
+def markdown(config_schema: dict, studies_schema: dict) -> str:
+    """The page: config.yaml's keys (the pipeline's schema), then studies.yaml's."""
+    overrides = setting_keys(config_schema)
+    lines = [HEADER]
+    for title, schema in (("config.yaml: the paper pipeline", config_schema),
+                          ("studies.yaml: the numerical studies (`--config studies=true`)", studies_schema)):
+        lines += [f"## {title}", "", _text(schema.get("description", "")), "",
+                  "| key | type | default | range | meaning |", "|---|---|---|---|---|"]
+        lines += [f"| `{key}` | {kind} | {default} | {bounds} | {text} |"
+                  for key, kind, default, bounds, text in rows(schema, overrides=overrides)]
+        lines.append("")
+    return "\n".join(lines)

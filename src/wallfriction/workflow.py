@@ -81,19 +81,20 @@ def config_schema() -> dict:
                 raise ValueError(f"config schema: {section}.{k} is declared in the YAML and in settings.py")
             # a required key has no default: the config must say it
             node["properties"][k] = table[k].schema(with_default=k not in required)
-    # the studies' settings override any of them (no defaults: the config's apply)
-    overrides = {**{k: CASE_OPTIONS[k].schema(with_default=False) for k in SIMULATE_KEYS},
-                 **{k: SOLVER_OPTIONS[k].schema(with_default=False) for k in CASE_SOLVER_KEYS}}
-    schema["properties"]["cases"]["items"]["properties"]["settings"]["properties"] = dict(overrides)
-    acc = schema["properties"]["accuracy"]["properties"]
-    acc["reference"]["properties"] = dict(overrides)
-    vary = acc["vary"]["properties"]  # the factors the YAML names
-    acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in vary}
-    paper = schema["properties"]["accuracy_paper"]["properties"]
-    paper["shear_in"]["properties"] = dict(overrides)
-    paper["cases"]["items"]["properties"]["shear_in"]["properties"] = dict(overrides)
-    paper["settings"]["additionalProperties"]["properties"] = dict(overrides)
+    schema["properties"]["cases"]["items"]["properties"]["settings"]["properties"] = setting_overrides()
     return schema
+
+
+def setting_overrides() -> dict:
+    """The schema of a set of settings laid over the simulate and solver sections (a case's
+    own, a study's): any of their keys, without defaults (the sections' apply)."""
+    return {**{k: CASE_OPTIONS[k].schema(with_default=False) for k in SIMULATE_KEYS},
+            **{k: SOLVER_OPTIONS[k].schema(with_default=False) for k in CASE_SOLVER_KEYS}}
+
+
+# the numerical studies' sections (studies.yaml): read and checked only by studies/plan.py,
+# so the pipeline leaves them alone wherever a merged config holds them
+STUDY_SECTIONS = ("accuracy", "stability", "accuracy_paper")
 
 
 def fill_defaults(config: dict, schema: dict | None = None) -> dict:
@@ -189,7 +190,8 @@ def validate_config(config: dict) -> None:
     for key, prop in schema["properties"].items():
         if prop.get("type") == "boolean" and str(config.get(key)).lower() in ("true", "false"):
             config[key] = str(config[key]).lower() == "true"
-    message = first_schema_error(schema, config) or first_nonfinite(config)
+    pipeline = {k: v for k, v in config.items() if k not in STUDY_SECTIONS}
+    message = first_schema_error(schema, pipeline) or first_nonfinite(pipeline)
     if message:
         raise ValueError(f"config: {message}")
     fill_defaults(config, schema)
@@ -200,7 +202,7 @@ def validate_config(config: dict) -> None:
 
 
 # The physical inputs over which the engine has been run and checked: the stability map's
-# ranges (config.yaml's stability section; docs/studies.md, "Stability"), which hold the
+# ranges (studies.yaml's stability section; docs/studies.md, "Stability"), which hold the
 # paper's (V~ 0.1-10, M~ 0.2-2, mu_pw 0.05-0.3, grain friction 0.5). Beyond them a run may
 # still work (a case at mu_pw = 2 ran, with 6.9 % of its steps at the sweep cap), unchecked.
 TESTED_RANGES = {"V": (0.01, 30.0), "M": (0.2, 20.0), "mu_pw": (0.0, 1.0)}

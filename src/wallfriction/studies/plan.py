@@ -10,14 +10,59 @@ call it.
 from __future__ import annotations
 
 import json
+from importlib import resources
 from pathlib import Path
 
 from wallfriction.settings import CaseSpec
 from wallfriction.studies import study_archive
-from wallfriction.workflow import case_id, fmt, packing_path, spec_cost
+from wallfriction.workflow import (
+    STUDY_SECTIONS,
+    case_id,
+    fill_defaults,
+    fmt,
+    packing_path,
+    setting_overrides,
+    spec_cost,
+)
 
 # LAMMPS's cell at N = 10000 on one core: 13-20 s per time unit sqrt(d / g) (docs/studies.md)
 LAMMPS_SECONDS_PER_TIME_UNIT_N10000 = 20.0
+
+
+def studies_schema() -> dict:
+    """schemas/studies.schema.yaml, with each set of settings over the simulate and solver
+    sections (a reference's, a shear-in's, a named setting's) filled in from settings.py, and
+    the accuracy study's factors given the ranges of their settings."""
+    import yaml
+
+    text = resources.files("wallfriction").joinpath("schemas/studies.schema.yaml").read_text()
+    schema = yaml.safe_load(text)
+    overrides = setting_overrides()
+    acc = schema["properties"]["accuracy"]["properties"]
+    acc["reference"]["properties"] = dict(overrides)
+    vary = acc["vary"]["properties"]  # the factors the YAML names
+    acc["vary"]["properties"] = {k: {"type": "array", "items": overrides[k]} for k in vary}
+    paper = schema["properties"]["accuracy_paper"]["properties"]
+    paper["shear_in"]["properties"] = dict(overrides)
+    paper["cases"]["items"]["properties"]["shear_in"]["properties"] = dict(overrides)
+    paper["settings"]["additionalProperties"]["properties"] = dict(overrides)
+    return schema
+
+
+def validate_studies(config: dict) -> None:
+    """The studies' sections of ``config`` (studies.yaml, after the pipeline's validate_config
+    has checked the rest): ValueError naming the key path of the first problem, then their
+    defaults filled in and the paper-scale study's settings checked (check_paper_settings)."""
+    from wallfriction.validation import first_nonfinite, first_schema_error
+
+    schema = studies_schema()
+    sections = {k: config[k] for k in STUDY_SECTIONS if k in config}
+    message = first_schema_error(schema, sections) or first_nonfinite(sections)
+    if message:
+        raise ValueError(f"config: {message}")
+    fill_defaults(sections, schema)
+    config.update(sections)
+    check_paper_settings(config)
 
 
 def paper_case_label(case: dict) -> str:
