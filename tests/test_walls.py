@@ -241,3 +241,22 @@ def test_a_profile_compared_with_itself_differs_by_nothing_and_with_another_by_i
         n = min(pa.sizes["z"], pb.sizes["z"])
         want = float(np.nanmax(np.abs(pa["vx"].values[:n] - pb["vx"].values[:n]))) / 10.0
     assert compare_profiles(a, b)["vx_max_diff"] == pytest.approx(want, rel=1e-12)
+
+
+def test_an_approach_table_is_read_back_as_it_was_written_and_a_fresh_run_replaces_its_rows(short_run,
+                                                                                           tmp_path):
+    """`approach --rows` keeps runs whose records are gone: a table read back and written again
+    is the same file, and a run given again as raw records is not counted twice."""
+    from wallfriction.studies.walls import main, read_rows
+
+    _, raw = short_run
+    first = tmp_path / "a.csv"
+    assert main(["approach", str(raw), "--window", "0.25", "-o", str(first)]) == 0
+    again = tmp_path / "b.csv"
+    assert main(["approach", "--rows", str(first), "-o", str(again)]) == 0
+    assert again.read_text() == first.read_text()
+    both = tmp_path / "c.csv"
+    assert main(["approach", str(raw), "--rows", str(first), "--window", "0.25", "-o", str(both)]) == 0
+    assert both.read_text() == first.read_text()
+    rows = read_rows(first)
+    assert rows and all(isinstance(r["d_end"], float) and r["code"] == "project" for r in rows)

@@ -254,7 +254,7 @@ def main(argv=None) -> int:
     r.add_argument("--seed", type=int, default=1, help="seed of a random layer (the top one: seed + 1)")
     r.add_argument("-o", "--output", required=True)
     a = sub.add_parser("approach", help="the runs' approach to steady state by windows (CSV, plot)")
-    a.add_argument("raw", nargs="+", help="raw records of the runs (simulate or reference-dem), or a "
+    a.add_argument("raw", nargs="*", help="raw records of the runs (simulate or reference-dem), or a "
                    "running reference's or case's checkpoint (.npz, with --packing)")
     a.add_argument("--packing", help="the packing a reference's checkpoint started from")
     a.add_argument("--window", type=float, default=50.0, help="window of bottom-wall travel (d)")
@@ -262,6 +262,8 @@ def main(argv=None) -> int:
     a.add_argument("--plot", help="PDF of the approach (PNG beside it)")
     a.add_argument("--profiles", nargs="*", default=[], help="finished cases' profiles (an archive's), "
                    "each one point at the end of its production")
+    a.add_argument("--rows", nargs="*", default=[], help="earlier tables of this command (CSV), for runs "
+                   "whose records are gone; a run also given as RAW is taken from RAW")
     o = sub.add_parser("order", help="bond-orientational order near the walls (JSON lines)")
     o.add_argument("files", nargs="+", help="packing files, or raw records (their last sample), or a "
                    "running reference's checkpoint (with --packing)")
@@ -298,6 +300,9 @@ def main(argv=None) -> int:
         info = run_label(xr.Dataset(attrs=attrs))
         table.append({"run": f"{info['case']} ({info['code']}, {info['walls']} walls, steady profile)",
                       **info, **profile_row(path)})
+    fresh = {row["run"] for row in table}
+    for path in args.rows:
+        table += [row for row in read_rows(path) if row["run"] not in fresh]
     keys = ["run", "code", "walls", "case", "partial", "source", "d_end", "plug", "floor", "floor_sqrt_tx",
             "regime", "top_z"]
     with atomic_path(args.output) as tmp, open(tmp, "w", newline="") as f:
@@ -308,6 +313,23 @@ def main(argv=None) -> int:
     if args.plot:
         plot(table, args.plot)
     return 0
+
+
+def read_rows(path) -> list[dict]:
+    """The rows of an approach table (CSV) as ``approach`` made them: numbers as floats, the
+    partial flag as an int, empty cells left out."""
+    import csv
+
+    out = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            row = {k: v for k, v in row.items() if v not in ("", None)}
+            for k in ("d_end", "plug", "floor", "floor_sqrt_tx", "top_z"):
+                if k in row:
+                    row[k] = float(row[k])
+            row["partial"] = int(row.get("partial", 0))
+            out.append(row)
+    return out
 
 
 def _rewall(args) -> int:
