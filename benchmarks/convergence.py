@@ -22,7 +22,7 @@ kept in the history with this benchmark as it ran them: over-relaxation (omega =
 Anderson acceleration (depth 5, mixing every 3 sweeps) at the git tag solver-variants-2026-12-24
 (commit bf9879b); a two-level correction of the column mode, an active-set CG correction,
 nonsmooth Newton steps and other visiting orders (docs/studies.md, "Solver convergence") at
-solver-variants-2026-12-16 (the parent of 78344a8).
+solver-variants-2026-12-16 (commit 5f65850, the parent of 78344a8).
 
 Usage: python benchmarks/convergence.py [--n 2000 10000] [--plot benchmarks/convergence.png]
 The last line printed is one JSON object.

@@ -203,8 +203,8 @@ def case_defaults() -> dict:
 # anderson_every did nothing without anderson_depth.
 RETIRED_OPTIONS = {"omega": 1.0, "anderson_depth": 0}
 RETIRED_NOTE = ("retired: over-relaxation and Anderson mixing lost to momentum (docs/engine.md, "
-                "'Accelerators that lost'); the last code with them is the git tag "
-                "solver-variants-2026-12-24")
+                "'Accelerators that lost'); the last code with them is commit bf9879b (git "
+                "tag solver-variants-2026-12-24)")
 # options that act only when another is on: (the option, the switch, the switch's off value)
 INERT_UNLESS = (("anderson_every", "anderson_depth", 0), ("projection_sweeps", "projection_slop", 0.0),
                 ("projection_tol", "projection_slop", 0.0), ("active_scale", "active_every", 0))

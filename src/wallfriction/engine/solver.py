@@ -17,7 +17,7 @@ slabs in parallel when ``n_dom`` > 1) with its two accelerators as options of it
 
 Over-relaxation (``omega``) and Anderson mixing were options of this loop until 2026-12-24; both
 lost to momentum (docs/engine.md, "Solver accelerators") and are kept only in the repository's
-history, under the git tag ``solver-variants-2026-12-24``.
+history, at commit bf9879b (git tag ``solver-variants-2026-12-24``).
 
 The stopping test is the same for all (nlgs' Quad measure of the last sweep below ``tol``, or
 NaN), and the loop stops right after a plain sweep, at the cap too: what a solve returns is
