@@ -831,6 +831,18 @@ def test_the_paper_pipeline_plans_and_reads_nothing_of_the_studies_unless_asked(
     assert "accuracy_paper_simulate" in on.stdout
 
 
+def test_the_paper_pipeline_does_not_read_studies_yaml(tmp_path):
+    """The workflow beside a studies.yaml that is not even YAML: the paper's dry run does not
+    notice it; with the studies on, the run stops before any job, naming the file and line."""
+    for name in ("Snakefile", "rules", "src", "profiles", "envs", "config.yaml"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    (tmp_path / "studies.yaml").write_text("accuracy: [1\n")
+    plain = _snakemake("-n", "--nolock", "results/figures/fig3.pdf", cwd=tmp_path)
+    assert plain.returncode == 0, plain.stderr[-2000:]
+    on = _snakemake("-n", "--nolock", "--config", "studies=true", "--", "accuracy", cwd=tmp_path)
+    assert on.returncode != 0 and "studies.yaml: not valid YAML at line" in on.stderr, on.stderr[-2000:]
+
+
 def test_inputs_beyond_the_tested_ranges_are_refused_unless_allowed():
     """mu_pw = 2 ran to rc 0 with 6.9 % of its steps at the sweep cap: a physical input outside
     the stability map's ranges is refused, naming the key and the range, unless allowed."""
