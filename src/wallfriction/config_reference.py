@@ -56,13 +56,11 @@ def rows(node: dict, path: str = "", overrides: frozenset = frozenset()) -> list
     out = []
     for name, child in node.get("properties", {}).items():
         key = f"{path}.{name}" if path else name
-        kind = _type(child)
-        if overrides and set(child.get("properties", {})) == overrides:
-            out.append((key, _OVERRIDES, _default(child), _range(child),
-                        _text(child.get("description", ""))))
-            continue
-        out.append((key, kind, _default(child), _range(child), _text(child.get("description", ""))))
-        out += _children(child, key, overrides)
+        collapsed = bool(overrides) and set(child.get("properties", {})) == overrides
+        out.append((key, _OVERRIDES if collapsed else _type(child), _default(child), _range(child),
+                    _text(child.get("description", ""))))
+        if not collapsed:
+            out += _children(child, key, overrides)
     return out
 
 
