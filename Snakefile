@@ -51,6 +51,7 @@ localrules:
     combine,
     regimes,
     fit,
+    spread,
     fig1,
     fig2,
     fig3,
@@ -67,11 +68,13 @@ rule all:
         expand("results/figures/fig{k}.pdf", k=range(1, 6)),
         "results/regimes.csv",
         "results/scaling_fit.json",
+        # the realisations' spread, where the config asks for any
+        ["results/spread.nc"] if REALISATIONS else [],
 
 
 # what a user needs at the end: the cases whose run checks flagged something (an unsteady
 # warm-up, steps at the sweep cap, a failed balance kept going) and where the figures are
 onsuccess:
-    _end = wf.end_of_run({case: profile_path(case) for case in CASES})
+    _end = wf.end_of_run({case: profile_path(case) for case in wf.run_ids(config)})
     if _end:
         print(_end, file=sys.stderr)

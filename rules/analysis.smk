@@ -31,3 +31,22 @@ rule fit:
         spec=wf.as_json(config["fit"]),
     shell:
         "python -m wallfriction fit {input} --spec {params.spec:q} -o {output} 2> {log}"
+
+
+# the spread between independent realisations of a case against its block errors (none
+# configured: no job)
+rule spread:
+    input:
+        lambda w: [case_profile(r) for r in wf.spread_runs(config)],
+    output:
+        "results/spread.nc",
+    log:
+        "results/logs/spread.log",
+    benchmark:
+        "results/benchmarks/spread.tsv"
+    conda:
+        "../envs/wallfriction.yaml"
+    params:
+        spec=wf.as_json(config["fit"]),
+    shell:
+        "python -m wallfriction spread {input} --spec {params.spec:q} -o {output} 2> {log}"

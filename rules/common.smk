@@ -19,6 +19,8 @@ shell.prefix(
 
 wf.validate_config(config)
 CASES = wf.cases(config)
+# other realisations of some cases, from the packings of other seeds ('<case>_seed<k>')
+REALISATIONS = wf.realisations(config)
 # `--config archive=archive/paper`: the cases shipped there are read from it, not simulated
 ARCHIVE = wf.archive_index(config, workflow.basedir)
 PACKING = ARCHIVE["packing"] or wf.packing_path(config["n_grains"], config["seed"])
@@ -56,14 +58,20 @@ def held_threads(n):
 
 
 wildcard_constraints:
-    case="|".join(re.escape(c) for c in CASES),
+    case="|".join(re.escape(c) for c in list(CASES) + list(REALISATIONS)),
     n=r"\d+",
     seed=r"\d+",
 
 
 def profile_path(case):
-    """A case's profiles: shipped in the archive, or reduced from its run."""
+    """A case's (or a realisation's) profiles: shipped in the archive, or reduced from its run."""
     return ARCHIVE["cases"].get(case, f"results/profiles/{case}.nc")
+
+
+def packing_of(wildcards):
+    """The packing a run starts from: its seed's, shipped in the archive or prepared here."""
+    seed = wf.run_seed(config, wildcards.case)
+    return ARCHIVE["packings"].get(seed) or wf.packing_path(config["n_grains"], seed)
 
 
 # Notes are said by the input functions of the jobs they concern, so that a run hears only of
@@ -105,6 +113,11 @@ def figure_inputs(number, inputs=None):
         return [case_profile(case) for case in wf.figure_cases(config, number)]
 
     return function
+
+
+def realisation_inputs(number):
+    """Figure ``number``'s other realisations (wf.figure_realisations): their profiles."""
+    return lambda wildcards: [case_profile(r) for r in wf.figure_realisations(config, number)]
 
 
 # a study's target while the studies are off (rules/studies_off.smk): says how to turn them on

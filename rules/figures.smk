@@ -22,6 +22,7 @@ rule fig1:
 rule fig2:
     input:
         profiles=figure_inputs(2),
+        realisations=realisation_inputs(2),
     output:
         pdf="results/figures/fig2.pdf",
         png=report("results/figures/fig2.png", caption="report/fig2.rst", category="Figures"),
@@ -32,7 +33,8 @@ rule fig2:
     conda:
         "../envs/wallfriction.yaml"
     shell:
-        "python -m wallfriction figure 2 --profiles {input.profiles} -o {output.pdf} 2> {log}"
+        "python -m wallfriction figure 2 --profiles {input.profiles}"
+        " --realisations {input.realisations} -o {output.pdf} 2> {log}"
 
 
 rule fig3:
@@ -70,6 +72,7 @@ rule fig4:
 rule fig5:
     input:
         profiles=figure_inputs(5, rules.combine.output),
+        realisations=realisation_inputs(5),
         fit=rules.fit.output,
     output:
         pdf="results/figures/fig5.pdf",
@@ -82,4 +85,4 @@ rule fig5:
         "../envs/wallfriction.yaml"
     shell:
         "python -m wallfriction figure 5 --profiles {input.profiles} --fit {input.fit}"
-        " -o {output.pdf} 2> {log}"
+        " --realisations {input.realisations} -o {output.pdf} 2> {log}"

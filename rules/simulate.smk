@@ -45,7 +45,7 @@ rule prepare:
 
 rule simulate:
     input:
-        packing=PACKING,
+        packing=packing_of,
         compiled=ancient(rules.compile_kernels.output),
     output:
         # a day of CPU at paper scale: protected from accidental deletion or overwriting

@@ -60,6 +60,11 @@ def test_case_ids_are_readable():
     (lambda c: c["cases"][5].update(settings={"tol": -1.0}), r"cases\.5\.settings\.tol"),
     (lambda c: c["cases"][11].update(settings={"production_displacement": 10.0}),
      r"cases\.11\.settings\.production_displacement: case V10_M0\.2_mu0\.3 would have 5 samples"),
+    # a realisation repeats a configured case from another packing
+    (lambda c: c["realisations"]["cases"].append({"V": 3, "M": 0.2, "mu_pw": 0.3}),
+     r"realisations\.cases\.2: V3_M0\.2_mu0\.3 is not a configured case"),
+    (lambda c: c["realisations"].update(seeds=[2, 1]), r"realisations\.seeds\.1: 1 is the config's own seed"),
+    (lambda c: c["realisations"].update(seeds=[2, 2]), r"realisations\.seeds: \[2, 2\] has non-unique"),
 ])
 def test_bad_configs_are_refused(edit, message):
     config = _config()
@@ -88,13 +93,15 @@ def test_full_config_dry_run_has_sixteen_simulations_and_reductions():
     res = _snakemake("-n", "--forceall")
     assert res.returncode == 0, res.stderr
     counts = _job_counts(res.stdout)
-    assert counts == {"compile_kernels": 1, "prepare": 1, "simulate": 16, "reduce": 16, "combine": 1,
-                      "regimes": 1, "fit": 1, "fig1": 1, "fig2": 1, "fig3": 1, "fig4": 1, "fig5": 1,
-                      "all": 1, "total": 43}
+    # and the two second realisations: their packing (seed 2), runs, reductions and spread
+    assert counts == {"compile_kernels": 1, "prepare": 2, "simulate": 18, "reduce": 18, "combine": 1,
+                      "regimes": 1, "fit": 1, "spread": 1, "fig1": 1, "fig2": 1, "fig3": 1, "fig4": 1,
+                      "fig5": 1, "all": 1, "total": 49}
 
 
-@pytest.mark.parametrize("target,simulations", [("fig1", 4), ("fig2", 4), ("fig3", 2), ("fig4", 16),
-                                                ("fig5", 16)])
+# figures 2 and 5 draw the second realisations of two V~ = 10 cases too
+@pytest.mark.parametrize("target,simulations", [("fig1", 4), ("fig2", 6), ("fig3", 2), ("fig4", 16),
+                                                ("fig5", 18)])
 def test_single_figure_targets_build_only_their_cases(target, simulations):
     res = _snakemake(f"results/figures/{target}.pdf", "-n", "--forceall")
     assert res.returncode == 0, res.stderr
@@ -397,7 +404,7 @@ def test_what_the_runs_checks_flag_reaches_the_console_the_table_and_the_figures
     if "Nothing to be done" in console:  # a lasting tree already complete: no run ended here
         console = ""
     if console:
-        assert f"WARNING: {len(flagged)} of 2 case(s) need a look" in console
+        assert f"WARNING: {len(flagged)} of 3 case(s) need a look" in console  # a realisation too
         assert "figures in " + str((reduced_run / "results/figures").resolve()) in console
     for case, text in flagged.items():
         assert not console or f"{case}: {text}" in console
@@ -415,7 +422,13 @@ def test_what_the_runs_checks_flag_reaches_the_console_the_table_and_the_figures
 def test_reduced_config_runs_end_to_end(reduced_run):
     tmp_path = reduced_run
     raw = sorted((tmp_path / "results/raw").glob("*.nc"))
-    assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
+    assert [p.stem for p in raw] == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3", "V1_M0.2_mu0.3_seed2"]
+    # the realisation started from the packing of its own seed, and says so
+    packings = []
+    for path in raw:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            packings.append((json.loads(ds.attrs["packing_spec"])["seed"], Path(ds.attrs["packing"]).name))
+    assert packings == [(1, "N1000_seed1.nc"), (1, "N1000_seed1.nc"), (2, "N1000_seed2.nc")]
     with xr.open_dataset(raw[0], engine="netcdf4") as ds:
         assert ds.sizes["grain"] == 1000 and ds.sizes["sample"] >= 8
     with xr.open_dataset(tmp_path / "results/profiles.nc", engine="netcdf4") as ds:
@@ -432,12 +445,68 @@ def test_reduced_config_runs_end_to_end(reduced_run):
             assert (tmp_path / f"results/figures/fig{k}.{ext}").stat().st_size > 1000
     # figures are deterministic: the same inputs give the same bytes
     again = tmp_path / "again" / "fig2.pdf"
-    profiles = sorted(str(p) for p in (tmp_path / "results/profiles").glob("*.nc"))
-    subprocess.run(["python", "-m", "wallfriction", "figure", "2", "--profiles", *profiles,
-                    "-o", str(again)], check=True, cwd=tmp_path)
+    profiles = [str(tmp_path / f"results/profiles/{c}.nc") for c in ("V1_M0.2_mu0.1", "V1_M0.2_mu0.3")]
+    subprocess.run(["python", "-m", "wallfriction", "figure", "2", "--profiles", *profiles, "--realisations",
+                    str(tmp_path / "results/profiles/V1_M0.2_mu0.3_seed2.nc"), "-o", str(again)],
+                   check=True, cwd=tmp_path)
     for ext in ("pdf", "png"):
         first = (tmp_path / f"results/figures/fig2.{ext}").read_bytes()
         assert first == again.with_suffix(f".{ext}").read_bytes()
+
+
+def test_a_realisation_is_its_case_from_the_packing_of_its_seed():
+    """A realisation id names its case and seed; its spec is the case's (its own settings
+    included) under its own id; it starts from its seed's packing; figures 2 and 5 draw the
+    realisations of the cases they show, and the spread compares each case with its own."""
+    config = _config()
+    wf.validate_config(config)
+    runs = wf.realisations(config)
+    assert runs == {"V10_M0.2_mu0.3_seed2": {"case": "V10_M0.2_mu0.3", "seed": 2},
+                    "V10_M0.2_mu0.05_seed2": {"case": "V10_M0.2_mu0.05", "seed": 2}}
+    spec = wf.case_spec(config, "V10_M0.2_mu0.05_seed2")
+    assert spec == {**wf.case_spec(config, "V10_M0.2_mu0.05"), "case": "V10_M0.2_mu0.05_seed2"}
+    assert spec["warmup_displacement"] == 1600.0  # the case's own setting travels with it
+    assert (wf.run_seed(config, "V10_M0.2_mu0.05_seed2"), wf.run_seed(config, "V10_M0.2_mu0.05")) == (2, 1)
+    assert wf.run_ids(config) == list(wf.cases(config)) + list(runs)
+    assert wf.figure_realisations(config, 2) == wf.figure_realisations(config, 5) == list(runs)
+    assert all(wf.figure_realisations(config, n) == [] for n in (1, 3, 4))
+    assert wf.spread_runs(config) == ["V10_M0.2_mu0.3", "V10_M0.2_mu0.3_seed2",
+                                      "V10_M0.2_mu0.05", "V10_M0.2_mu0.05_seed2"]
+    res = _snakemake("-n", "--forceall", "results/raw/V10_M0.2_mu0.3_seed2.nc")
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "results/prepared/N10000_seed2.nc" in res.stdout and "N10000_seed1.nc" not in res.stdout
+    # without the section, no realisation and no spread job
+    plain = {k: v for k, v in _config().items() if k != "realisations"}
+    wf.validate_config(plain)
+    assert wf.realisations(plain) == {} and wf.run_ids(plain) == list(wf.cases(plain))
+
+
+@pytest.mark.slow
+def test_the_spread_between_realisations_is_that_of_their_profiles(reduced_run):
+    """results/spread.nc, from the reduced run's two realisations of one case (two packings,
+    through the real sampling and reduction): the standard deviation between the runs' profiles
+    and the rms of their block errors, slice by slice, recomputed here from the profile files."""
+    fit = yaml.safe_load(Path(CI_CONFIG).read_text())["fit"]
+    runs = []
+    for name in ("V1_M0.2_mu0.3", "V1_M0.2_mu0.3_seed2"):
+        with xr.open_dataset(reduced_run / f"results/profiles/{name}.nc", engine="netcdf4") as ds:
+            runs.append(ds.load())
+    with xr.open_dataset(reduced_run / "results/spread.nc", engine="netcdf4") as out:
+        out = out.load()
+    assert list(out["case"].values) == ["V1_M0.2_mu0.3"] and out["n_runs"].values.tolist() == [2]
+    z = np.intersect1d(runs[0]["z"].values, runs[1]["z"].values)
+    a, b = (r.sel(z=z) for r in runs)
+    d = out.sel(case="V1_M0.2_mu0.3")
+    np.testing.assert_allclose(d["vx_over_V_spread"].values, np.abs(a["vx"] - b["vx"]).values / np.sqrt(2))
+    np.testing.assert_allclose(d["mu_w_over_mu_pw_block_error"].values,
+                               np.sqrt((a["mu_w_err"] ** 2 + b["mu_w_err"] ** 2) / 2).values / 0.3)
+    top = z[np.isfinite(a["vx"].values) & np.isfinite(b["vx"].values)].max()
+    inner = (z >= fit["wall_margin"]) & (z <= top - fit["wall_margin"])
+    spread = np.abs(a["vx"] - b["vx"]).values / np.sqrt(2)
+    block = np.sqrt((a["vx_err"] ** 2 + b["vx_err"] ** 2) / 2).values
+    assert float(d["vx_over_V_spread_over_block_error"]) == pytest.approx(
+        np.sqrt(np.sum(spread[inner] ** 2) / np.sum(block[inner] ** 2)))
+    assert int(d["vx_over_V_n_slices"]) == inner.sum() > 0
 
 
 @pytest.mark.slow
@@ -465,9 +534,10 @@ def test_an_archives_settings_that_differ_from_the_config_are_listed_even_where_
                                           "steady_trend_windows": (0, trend),
                                           "steady_relevant_drift": (RELEVANT_DRIFT, relevant)}}
     # and what a figure built from it would still simulate: figure 3 the other PDF case, the
-    # figures of every case (4, 5) all the others
+    # figures of every case (4, 5) all the others, and figure 5 the second realisations
     assert index["gaps"][3] == ["V1_M0.2_mu0.1"]
-    assert index["gaps"][4] == index["gaps"][5] == [c for c in wf.cases(config) if c != cid]
+    assert index["gaps"][4] == [c for c in wf.cases(config) if c != cid]
+    assert index["gaps"][5] == index["gaps"][4] + list(wf.realisations(config))
 
 
 def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path):
@@ -477,12 +547,23 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
     job, and an archive made with another N or other (V~, M~, mu_pw) is refused."""
     archive = tmp_path / "archive"
     profiles = sorted(str(p) for p in (reduced_run / "results/profiles").glob("*.nc"))
+    second = [p for p in profiles if p.endswith("_seed2.nc")]  # the realisation, from seed 2
     packing = reduced_run / "results/prepared/N1000_seed1.nc"
     fit = yaml.safe_load(Path(CI_CONFIG).read_text())["fit"]
-    subprocess.run(["python", "-m", "wallfriction", "archive", *profiles, "--packing", str(packing),
-                    "-o", str(archive), "--fit-spec", json.dumps(fit)], check=True, cwd=tmp_path)
+    for runs, pack in (([p for p in profiles if p not in second], packing),
+                       (second, reduced_run / "results/prepared/N1000_seed2.nc")):
+        subprocess.run(["python", "-m", "wallfriction", "archive", *runs, "--packing", str(pack),
+                        "-o", str(archive), "--fit-spec", json.dumps(fit)], check=True, cwd=tmp_path)
     manifest = json.loads((archive / "manifest.json").read_text())
-    assert sorted(manifest["cases"]) == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3"]
+    assert sorted(manifest["cases"]) == ["V1_M0.2_mu0.1", "V1_M0.2_mu0.3", "V1_M0.2_mu0.3_seed2"]
+    # the second packing is kept beside the first, and each case line says its seed
+    assert manifest["packing"]["spec"]["seed"] == 1
+    assert list(manifest["realisation_packings"]) == ["2"]
+    assert [line["seed"] for line in manifest["cases"].values()] == [1, 1, 2]
+    # a packing that differs in more than its seed is refused
+    bad = subprocess.run(["python", "-m", "wallfriction", "archive", *second, "--packing", str(packing),
+                          "-o", str(archive)], capture_output=True, text=True, cwd=tmp_path)
+    assert bad.returncode != 0 and "not from" in bad.stderr
     # summary.md: a row per case with its regime and mu_w / mu_pw over the fit's slices
     summary = (archive / "summary.md").read_text().splitlines()
     for cid, line in manifest["cases"].items():
@@ -563,8 +644,8 @@ def test_estimate_prints_every_case_and_the_total(capsys):
     assert main(["estimate", "--configfile", str(ROOT / "config.yaml")]) == 0
     out = capsys.readouterr().out
     config = _config()
-    total = sum(wf.case_cost(config, cid)["hours"] for cid in wf.cases(config))
-    assert all(cid in out for cid in wf.cases(config))
+    total = sum(wf.case_cost(config, cid)["hours"] for cid in wf.run_ids(config))
+    assert all(cid in out for cid in wf.run_ids(config)) and "V10_M0.2_mu0.3_seed2" in out
     assert f"total: {total:.3g} hours" in out
     # the model: per-case hours are steps x seconds per step; V~ = 0.1 takes 5x the steps of
     # V~ = 1 (dt is capped at dt_max = 2 x V~ = 1's), each with the measured share of sweeps
@@ -813,7 +894,7 @@ def test_a_one_figure_run_hears_only_of_the_cases_it_needs():
     five = _snakemake("-n", "results/figures/fig5.pdf", "--config", "archive=archive/paper",
                       "--configfile", walls)
     held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
-    missing = len([c for c in wf.cases(_config()) if c not in held])
+    missing = len([c for c in wf.run_ids(_config()) if c not in held])  # realisations too
     assert five.stderr.count(f"archive: fig5 also needs {missing} case(s)") == 1
 
 

@@ -4,3 +4,6 @@
 #   snakemake -j2 -d results/archive --config archive=archive/paper --configfile archive/paper/walls.yaml -- results/figures/fig1.pdf
 preparation:
   walls: {kind: random}  # min_distance 0.6 d, diameter 1 d: the defaults
+# and no second realisations: this archive holds one packing, and config.yaml's seed-2 runs
+# use the lattice walls (a figure 2 built from it would otherwise simulate them)
+realisations: {seeds: [], cases: []}

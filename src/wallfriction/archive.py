@@ -99,7 +99,8 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
             rows.append(case_statements(ds.load(), selection))
             warnings = "; ".join(profile_warnings(ds.attrs)) or "none"
         steady = {1: "met", 0: "NOT met", -1: "no test"}[line["warmup_steady"]]
-        extra[cid] = {"warm-up d (steadiness)": f"{line['warmup_done_displacement']:.0f} ({steady})",
+        extra[cid] = {"packing seed": str(line.get("seed", manifest["packing"]["spec"]["seed"])),
+                      "warm-up d (steadiness)": f"{line['warmup_done_displacement']:.0f} ({steady})",
                       "production d": f"{line['production_displacement']:.0f}",
                       "v_x trend in production": _trend_text(line),
                       "run warnings": warnings,
@@ -125,7 +126,10 @@ def write_archive(profiles: list, packing, folder, log=print, selection: dict | 
     they were all simulated from into ``folder``, each profile with its regime label, and
     update the manifest and summary.md (``selection``: the fit's slice selection, config
     ``fit``). Refuses a profile whose run started from another packing or had
-    another N, and a packing other than the one already archived."""
+    another N, and a packing other than the one already archived, unless it differs from it in
+    its seed alone: then it is another realisation's, kept under ``realisation_packings``
+    (each case line says its packing's seed; the first archived packing is the archive's
+    own)."""
     import xarray as xr
 
     from wallfriction.analysis.regimes import classify
@@ -137,9 +141,21 @@ def write_archive(profiles: list, packing, folder, log=print, selection: dict | 
         pack = {"file": f"prepared/{packing.name}", "spec": json.loads(p.attrs["packing_spec"]),
                 "commit": str(p.attrs.get("version_wallfriction_commit", "unknown"))}
     manifest = read_manifest(folder) if (folder / MANIFEST).is_file() else {"packing": pack, "cases": {}}
-    if manifest["packing"]["spec"] != pack["spec"] or manifest["packing"]["file"] != pack["file"]:
-        raise ValueError(f"{folder} holds cases from {manifest['packing']['file']} prepared with "
-                         f"{manifest['packing']['spec']}, not {pack['file']} with {pack['spec']}")
+    primary = manifest["packing"]
+    seed = int(pack["spec"]["seed"])
+    if seed != int(primary["spec"]["seed"]):
+        # another realisation: the same preparation from another seed, kept beside the first
+        same_but_seed = {**primary["spec"], "seed": seed} == pack["spec"]
+        if not same_but_seed or pack["file"] == primary["file"]:
+            raise ValueError(f"{folder} holds cases from {primary['file']} prepared with "
+                             f"{primary['spec']}; {pack['file']} differs in more than its seed: "
+                             f"{pack['spec']}")
+        held = manifest.setdefault("realisation_packings", {}).setdefault(str(seed), pack)
+        if held["spec"] != pack["spec"] or held["file"] != pack["file"]:
+            raise ValueError(f"{folder} holds seed {seed}'s cases from {held['file']}, not {pack['file']}")
+    elif primary["spec"] != pack["spec"] or primary["file"] != pack["file"]:
+        raise ValueError(f"{folder} holds cases from {primary['file']} prepared with "
+                         f"{primary['spec']}, not {pack['file']} with {pack['spec']}")
     staged = []
     for path in map(Path, profiles):
         with xr.open_dataset(path, engine="netcdf4") as ds:
@@ -153,7 +169,7 @@ def write_archive(profiles: list, packing, folder, log=print, selection: dict | 
                              f"not from {packing}")
         label, info = classify(ds["z"].values, ds["vx"].values / float(a["V"]))
         ds.attrs.update(regime=label, **{f"regime_{k}": float(v) for k, v in info.items()})
-        staged.append((path.stem, ds, _summary(ds.attrs, label, f"profiles/{path.name}")))
+        staged.append((path.stem, ds, {**_summary(ds.attrs, label, f"profiles/{path.name}"), "seed": seed}))
     (folder / "profiles").mkdir(parents=True, exist_ok=True)
     (folder / "prepared").mkdir(exist_ok=True)
     target = folder / pack["file"]

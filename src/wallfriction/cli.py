@@ -106,13 +106,13 @@ def _estimate(args) -> int:
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    rows = [wf.case_cost(config, cid) for cid in wf.cases(config)]
+    rows = [wf.case_cost(config, cid) for cid in wf.run_ids(config)]  # realisations too
     threads = rows[0]["threads"]
     steady = config["simulate"]["steady_window"] > 0
-    print(f"{'case':<20} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}"
+    print(f"{'case':<26} {'steps':>9} {'s/step':>7} {'hours':>8} {'SLURM runtime (min)':>20}"
           + (f" {'hours, warm-up at its cap':>26}" if steady else ""))
     for r in rows:
-        print(f"{r['case']:<20} {r['steps']:>9} {r['seconds_per_step']:>7.3f} {r['hours']:>8.2f} "
+        print(f"{r['case']:<26} {r['steps']:>9} {r['seconds_per_step']:>7.3f} {r['hours']:>8.2f} "
               f"{wf.simulate_runtime_minutes(config, r['case']):>20}"
               + (f" {r['hours_cap']:>26.2f}" if steady else ""))
     total = sum(r["hours"] for r in rows)
@@ -127,9 +127,11 @@ def _estimate(args) -> int:
               + (f"; {own}" if own else "") + f"); at their cap ({sim['max_warmup_displacement']:g} d) "
               f"the total would be {sum(r['hours_cap'] for r in rows):.3g} hours")
     prep = wf.prepare_runtime_minutes(config, int(config["n_grains"]), safety=1.0) / 60.0
+    packings = 1 + len(config["realisations"]["seeds"])
     print(f"total: {total:.3g} hours of simulate jobs on {threads} thread(s) each "
-          f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the packing's "
-          f"preparation, up to {prep:.2g} hours on one thread (cost model: wallfriction/workflow.py)")
+          f"({total * threads:.3g} core-hours), N = {config['n_grains']}; before them the "
+          + ("packing's preparation" if packings == 1 else f"{packings} packings' preparations")
+          + f", up to {prep:.2g} hours each on one thread (cost model: wallfriction/workflow.py)")
     return 0
 
 
@@ -159,12 +161,14 @@ def _prepare(args) -> int:
 
 
 def _simulate(args) -> int:
-    from wallfriction.io.packing import read_packing
+    from wallfriction.io.packing import read_packing, read_packing_spec
     from wallfriction.simulate import CaseSpec, run_case
 
     case, options = CaseSpec.from_job(json.loads(args.spec))
+    # the packing's preparation (its seed: which realisation this run is), beside its path
+    provenance = {"packing": str(args.packing), "packing_spec": read_packing_spec(args.packing)}
     run_case(case, read_packing(args.packing), args.output, checkpoint=args.checkpoint, log=_log,
-             provenance={"packing": str(args.packing)}, final_state=args.final_state, **options)
+             provenance=provenance, final_state=args.final_state, **options)
     return 0
 
 
@@ -279,6 +283,28 @@ def _fit(args) -> int:
     return 0
 
 
+def _spread(args) -> int:
+    import xarray as xr
+
+    from wallfriction.analysis.spread import spread, table
+    from wallfriction.io.atomic import atomic_path
+    from wallfriction.io.cf import conform
+    from wallfriction.io.provenance import provenance_attrs
+    from wallfriction.reduce.combine import encoding
+
+    runs = []
+    for path in args.profiles:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            runs.append(ds.load())
+    out = spread(runs, json.loads(args.spec))
+    out.attrs.update(provenance_attrs(inputs=" ".join(args.profiles)))
+    conform(out, title="Spread between independent realisations of shear-cell cases, against block errors")
+    with atomic_path(args.output) as tmp:
+        out.to_netcdf(tmp, engine="netcdf4", encoding=encoding(out))
+    print(table(out), end="")
+    return 0
+
+
 def _figure(args) -> int:
     import xarray as xr
 
@@ -301,7 +327,7 @@ def _figure(args) -> int:
                 packing = {k: p[k].values for k in p.data_vars}
             figs.fig1(cases, packing, args.output)
         elif args.number == 2:
-            figs.fig2(cases, args.output)
+            figs.fig2(cases, args.output, realisations=per_case(args.realisations))
         else:
             figs.fig3(cases, args.output)
     else:
@@ -310,7 +336,7 @@ def _figure(args) -> int:
         if args.number == 4:
             figs.fig4(ds, args.output)
         else:
-            figs.fig5(ds, figs.load_fit(args.fit), args.output)
+            figs.fig5(ds, figs.load_fit(args.fit), args.output, realisations=per_case(args.realisations))
     return 0
 
 
@@ -571,12 +597,21 @@ def main(argv=None) -> int:
     p.add_argument("--spec", default="{}", help="JSON: slice selection (wall_margin, min_contacts)")
     p.add_argument("-o", "--output", required=True, help="the fit (JSON)")
     p.set_defaults(func=_fit)
+    p = sub.add_parser("spread", help="the spread between realisations of a case against its "
+                       "block errors (NetCDF; a Markdown table on stdout)")
+    p.add_argument("profiles", nargs="+",
+                   help="per-case profiles of the runs, grouped by their (V~, M~, mu_pw)")
+    p.add_argument("--spec", default="{}", help="JSON: the interior slices (wall_margin, min_contacts)")
+    p.add_argument("-o", "--output", required=True, help="the spread on (case, z) (NetCDF)")
+    p.set_defaults(func=_spread)
     p = sub.add_parser("figure", help="one of the paper's figures (PDF and PNG)")
     p.add_argument("number", type=int, choices=range(1, 6), help="the paper's figure number")
     p.add_argument("--profiles", nargs="+", required=True,
                    help="per-case profiles (figures 1-3) or the combined profiles.nc (4, 5)")
     p.add_argument("--packing", help="prepared packing (figure 1)")
     p.add_argument("--fit", help="scaling_fit.json (figure 5)")
+    p.add_argument("--realisations", nargs="*", default=[],
+                   help="per-case profiles of other realisations of shown cases (figures 2 and 5)")
     p.add_argument("-o", "--output", required=True, help="PDF path; the PNG is written beside it")
     p.set_defaults(func=_figure)
     p = sub.add_parser("accuracy", help="run time against error: errors, noise floor, cost (CSV, plot)")

@@ -50,6 +50,59 @@ def cases(config: dict) -> dict:
     return out
 
 
+def realisations(config: dict) -> dict:
+    """Realisation id ('<case>_seed<k>') -> {'case': the configured case it repeats, 'seed':
+    its packing's seed}, for every case and seed of ``config['realisations']``, in config
+    order (none when the section is absent)."""
+    section = config.get("realisations") or {}
+    out = {}
+    for c in section.get("cases", []):
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        for seed in section.get("seeds", []):
+            out[f"{cid}_seed{int(seed)}"] = {"case": cid, "seed": int(seed)}
+    return out
+
+
+def check_realisations(config: dict) -> None:
+    """Each realisation repeats a configured case from another packing (ValueError naming the
+    key)."""
+    section = config["realisations"]
+    configured = cases(config)
+    for k, c in enumerate(section["cases"]):
+        cid = case_id(c["V"], c["M"], c["mu_pw"])
+        if cid not in configured:
+            raise ValueError(f"config: realisations.cases.{k}: {cid} is not a configured case")
+    for k, seed in enumerate(section["seeds"]):
+        if int(seed) == int(config["seed"]):
+            raise ValueError(f"config: realisations.seeds.{k}: {seed} is the config's own seed "
+                             "(a realisation starts from another packing)")
+
+
+def spread_runs(config: dict) -> list[str]:
+    """The runs that results/spread.nc compares: each repeated case, then its realisations."""
+    out = []
+    for rid, v in realisations(config).items():
+        out += [r for r in (v["case"], rid) if r not in out]
+    return out
+
+
+def run_ids(config: dict) -> list[str]:
+    """Every simulation the config asks for: its cases, then their realisations."""
+    return list(cases(config)) + list(realisations(config))
+
+
+def base_case(config: dict, run: str) -> str:
+    """The configured case that ``run`` (a case id or a realisation id) is a run of."""
+    extra = realisations(config)
+    return extra[run]["case"] if run in extra else run
+
+
+def run_seed(config: dict, run: str) -> int:
+    """The seed of the packing that ``run`` starts from."""
+    extra = realisations(config)
+    return extra[run]["seed"] if run in extra else int(config["seed"])
+
+
 def check_yaml_file(path) -> None:
     """Raise ValueError with the line and column of a YAML syntax error in ``path`` (Snakemake
     says only that the file is not valid JSON or YAML)."""
@@ -196,6 +249,7 @@ def validate_config(config: dict) -> None:
         raise ValueError(f"config: {message}")
     fill_defaults(config, schema)
     cases(config)
+    check_realisations(config)
     check_tested_ranges(config)
     check_settings(config)
     check_figures(config)
@@ -260,11 +314,13 @@ def case_settings(config: dict, cid: str) -> dict:
 
 def case_spec(config: dict, cid: str) -> dict:
     """Everything the simulate step of one case reads (the config slice passed to the rule):
-    the simulate and solver sections, with the case's own settings over them."""
-    c = cases(config)[cid]
+    the simulate and solver sections, with the case's own settings over them. A realisation id
+    gets its case's spec under its own id (the packing is what differs)."""
+    base = base_case(config, cid)
+    c = cases(config)[base]
     sim = config["simulate"]
     return {"case": cid, **c, "mu": config["grain_friction"], **sim, **config["solver"],
-            **case_settings(config, cid)}
+            **case_settings(config, base)}
 
 
 def packing_spec(config: dict) -> dict:
@@ -294,10 +350,20 @@ def packing_path(n: int, seed: int) -> str:
     return f"results/prepared/N{int(n)}_seed{int(seed)}.nc"
 
 
+def figure_realisations(config: dict, number: int) -> list[str]:
+    """The realisations a figure draws beside its cases' runs: figure 2 those of its velocity
+    group, figure 5 all; the others none."""
+    if number not in (2, 5):
+        return []
+    shown = set(figure_cases(config, number))
+    return [r for r, v in realisations(config).items() if v["case"] in shown]
+
+
 # -- shipped results ---------------------------------------------------------------------------
 def archive_index(config: dict, basedir) -> dict:
-    """With ``config['archive']`` set: {'packing': its path, 'cases': {case id: profile
-    path} for the configured cases it holds, 'differences': {case id: {setting: (archived,
+    """With ``config['archive']`` set: {'packing': its path, 'packings': {seed: path} (the
+    config's seed and the realisations' it holds), 'cases': {case or realisation id: profile
+    path} for the configured runs it holds, 'differences': {case id: {setting: (archived,
     configured)}}, 'gaps': {figure number: the case ids it shows that the archive lacks}}.
     The archive must hold this config's packing (N, seed, grain friction and preparation alike)
     and its cases the same (V~, M~, mu_pw, grain friction), else ValueError; numerical settings
@@ -307,7 +373,7 @@ def archive_index(config: dict, basedir) -> dict:
     from wallfriction.archive import PHYSICAL_KEYS, read_manifest
 
     if config["archive"] is None:  # validated: the schema's default is filled in
-        return {"packing": None, "cases": {}, "differences": {}, "gaps": {}}
+        return {"packing": None, "packings": {}, "cases": {}, "differences": {}, "gaps": {}}
     folder = Path(config["archive"])
     folder = folder if folder.is_absolute() else Path(basedir) / folder
     try:
@@ -321,11 +387,27 @@ def archive_index(config: dict, basedir) -> dict:
         raise ValueError(f"config: archive: {folder}'s packing was prepared with "
                          + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
                          + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
+    packings = {int(config["seed"]): str(folder / manifest["packing"]["file"])}
+    wanted_seeds = {run_seed(config, r) for r in realisations(config)}
+    for seed_text, pack in manifest.get("realisation_packings", {}).items():
+        seed = int(seed_text)
+        if seed not in wanted_seeds:
+            continue
+        archived = same_walls_spelled(pack["spec"])
+        wanted = same_walls_spelled(packing_spec_for(config, config["n_grains"], seed))
+        if archived != wanted:
+            keys = sorted(k for k in set(archived) | set(wanted) if archived.get(k) != wanted.get(k))
+            raise ValueError(f"config: archive: {folder}'s packing of seed {seed} was prepared with "
+                             + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
+                             + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
+        packings[seed] = str(folder / pack["file"])
     found, differences = {}, {}
     defaults = case_defaults()
-    for cid in cases(config):
+    for cid in run_ids(config):
         entry = manifest["cases"].get(cid)
-        if entry is None:
+        seed = run_seed(config, cid)
+        # a case line without a seed was run from the archive's own packing
+        if entry is None or seed not in packings or int(entry.get("seed", config["seed"])) != seed:
             continue
         ran, spec = entry["case_spec"], case_spec(config, cid)
         off = [k for k in PHYSICAL_KEYS if float(ran[k]) != float(spec[k])]
@@ -343,8 +425,9 @@ def archive_index(config: dict, basedir) -> dict:
             differences[cid] = changed
     # what a figure built "from the archive" would still simulate
     gaps = {n: missing for n in range(1, 6)
-            if (missing := [c for c in figure_cases(config, n) if c not in found])}
-    return {"packing": str(folder / manifest["packing"]["file"]), "cases": found,
+            if (missing := [c for c in figure_cases(config, n) + figure_realisations(config, n)
+                            if c not in found])}
+    return {"packing": packings[int(config["seed"])], "packings": packings, "cases": found,
             "differences": differences, "gaps": gaps}
 
 

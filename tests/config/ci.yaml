@@ -5,6 +5,11 @@ seed: 1
 cases:
   - {V: 1, M: 0.2, mu_pw: 0.1}
   - {V: 1, M: 0.2, mu_pw: 0.3}
+# a second realisation of one case, from the packing of seed 2 (figures 2 and 5, spread.nc)
+realisations:
+  seeds: [2]
+  cases:
+    - {V: 1, M: 0.2, mu_pw: 0.3}
 preparation:
   reference_load: 0.2
   coarse_dt: 1.0e-2

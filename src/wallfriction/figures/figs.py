@@ -13,16 +13,20 @@ from wallfriction.analysis.run_health import profile_warnings
 from wallfriction.figures import panels, style
 
 
-def run_notes(cases) -> str:
+def run_notes(cases, realisations=()) -> str:
     """What the shown runs' checks flagged (analysis/run_health.py), for the files' metadata:
-    ``cases`` are per-case profiles or the combined dataset (its ``run_warnings``)."""
+    ``cases`` are per-case profiles or the combined dataset (its ``run_warnings``), and
+    ``realisations`` the other realisations drawn beside them (per-case profiles)."""
+    def of(runs):
+        return {str(c.attrs.get("case", "")): "; ".join(profile_warnings(c.attrs)) for c in runs}
+
     if isinstance(cases, list):
-        lines = {str(c.attrs.get("case", "")): profile_warnings(c.attrs) for c in cases}
-        lines = {k: "; ".join(v) for k, v in lines.items()}
+        lines = of(cases)
     elif "run_warnings" in cases:
         lines = dict(zip(map(str, cases["case"].values), map(str, cases["run_warnings"].values), strict=True))
     else:
         lines = {}
+    lines.update(of(realisations))
     flagged = [f"{k}: {v}" for k, v in sorted(lines.items()) if v]
     return "run warnings: " + (" | ".join(flagged) if flagged else "none")
 
@@ -83,17 +87,24 @@ def fig1(cases, packing, out):
     return style.save(fig, out, run_notes(cases))
 
 
-def fig2(cases, out):
-    """(a) mu_w(z); (b) mu_w / mu_pw; (c) mu_xz(z), for V~ = 10, M~ = 0.2 and the four mu_pw."""
+def fig2(cases, out, realisations=()):
+    """(a) mu_w(z); (b) mu_w / mu_pw; (c) mu_xz(z), for V~ = 10, M~ = 0.2 and the four mu_pw.
+    ``realisations``: other runs of shown cases (other packings), dashed beside each case's
+    band of block errors: the spread between runs."""
     fig, axes = style.figure(3, height=2.4)
     cases = _by_mu(cases)
-    panels.profiles(axes[0], cases, "mu_w", r"$\mu_w$")
-    panels.profiles(axes[1], cases, "mu_w", r"$\mu_w/\mu_{pw}$", scale=lambda d: d.attrs["mu_pw"])
-    panels.profiles(axes[2], cases, "mu_xz", r"$\mu_{xz}=\sigma_{xz}/p$")
+    mu_pw = lambda d: d.attrs["mu_pw"]  # noqa: E731
+    for ax, var, label, scale in ((axes[0], "mu_w", r"$\mu_w$", None),
+                                  (axes[1], "mu_w", r"$\mu_w/\mu_{pw}$", mu_pw),
+                                  (axes[2], "mu_xz", r"$\mu_{xz}=\sigma_{xz}/p$", None)):
+        panels.profiles(ax, cases, var, label, scale=scale)
+        panels.other_realisations(ax, realisations, var, scale=scale)
+    if realisations:
+        axes[0].plot([], [], "k--", lw=0.7, label="another packing")
     axes[0].legend(frameon=False, loc="best", title=_group(cases))
     for ax, t in zip(axes, ("(a) sidewall", "(b) sidewall", "(c) bulk"), strict=True):
         ax.set_title(t)
-    return style.save(fig, out, run_notes(cases))
+    return style.save(fig, out, run_notes(cases, realisations))
 
 
 def fig3(cases, out):
@@ -130,11 +141,13 @@ def fig4(ds, out):
     return style.save(fig, out, run_notes(ds))
 
 
-def fig5(ds, fit, out):
+def fig5(ds, fit, out, realisations=()):
     """mu_w / mu_pw against v_x / sqrt(T_x), all cases, with the fitted law; inset the
     linearised form (mu_w/mu_pw) / (1 - mu_w/mu_pw) on log-log axes. Slices the fit left out
     (fit["selection"]: near a bumpy wall, too few contacts, mu_w / mu_pw outside (0, 1)) are
-    drawn hollow."""
+    drawn hollow. ``realisations``: other runs of shown cases (per-case datasets, other
+    packings), their fitted slices as crosses: the spread between runs beside the block
+    errors. They are not fitted (the fit has one run per case, as the paper)."""
     fig, ax = style.figure(1, width=style.SINGLE, height=2.9)
     selection = fit.get("selection")
     x = lambda d: (d["vx"] / np.sqrt(d["Tx"])).values  # noqa: E731
@@ -142,11 +155,16 @@ def fig5(ds, fit, out):
     yerr = lambda d: (d["mu_w_err"] / d["mu_pw"]).values  # noqa: E731
     used = lambda d: scaling_fit.case_points(d, selection)[2]  # noqa: E731
     panels.scatter_groups(ax, ds, x, y, yerr=yerr, used=used)
+    # per-case datasets with V, M, mu_pw as coordinates, as a slice of the combined one
+    runs = [d.assign_coords({k: float(d.attrs[k]) for k in ("V", "M", "mu_pw")}) for d in realisations]
+    panels.realisation_points(ax, runs, x, y, yerr=yerr, used=used)
     xs = np.logspace(-2, 1.5, 200)
     if "A" in fit:
         ax.plot(xs, scaling_fit.law(xs, fit["A"], fit["B"]), "k-", lw=1, label=fit_label(fit))
     ax.plot(xs, scaling_fit.law(xs, 1.2, 1.7), "k:", lw=0.8, label=r"paper: $A=1.2$, $B=1.7$")
     ax.plot([], [], "o", mfc="none", color="0.4", ms=3, label="not fitted")
+    if realisations:
+        ax.plot([], [], "x", color="0.4", ms=3, label="another packing")
     ax.set_xscale("log")
     ax.set_xlabel(r"$v_x/\sqrt{T_x}$")
     ax.set_ylabel(r"$\mu_w/\mu_{pw}$")
@@ -154,7 +172,7 @@ def fig5(ds, fit, out):
     ax.legend(loc="upper left", frameon=False)
     panels.loglog_inset(ax, ds, [0.64, 0.13, 0.33, 0.33], x, lambda d: y(d) / (1 - y(d)),
                         r"$v_x/\sqrt{T_x}$", r"$\frac{\mu_w/\mu_{pw}}{1-\mu_w/\mu_{pw}}$", used=used)
-    return style.save(fig, out, run_notes(ds))
+    return style.save(fig, out, run_notes(ds, realisations))
 
 
 def fit_label(fit: dict) -> str:

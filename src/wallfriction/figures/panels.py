@@ -24,14 +24,42 @@ def profiles(ax, cases, var, xlabel, scale=None, err=True):
     ax.set_ylabel(r"$z/d$")
 
 
+def other_realisations(ax, runs, var, scale=None):
+    """Other realisations' profiles of ``var`` (per-case datasets), dashed in their case's
+    colour, without a band: beside the case's own band, how far another packing moves it."""
+    for ds in runs:
+        x = ds[var].values / (scale(ds) if scale else 1.0)
+        ax.plot(x, ds["z"].values, color=style.colour(ds.attrs["mu_pw"]), ls="--", lw=0.7)
+
+
+def realisation_points(ax, runs, x, y, yerr=None, used=None):
+    """Other realisations' points (per-case datasets; ``x``, ``y``, ``yerr`` and ``used``
+    functions of one), crosses in their case's colour with their block errors: the slices the
+    fit would use, as the case's own points show them."""
+    for d in runs:
+        xv, yv = x(d), y(d)
+        keep = np.isfinite(xv) & np.isfinite(yv) & (used(d) if used is not None else True)
+        if keep.any():
+            ax.errorbar(xv[keep], yv[keep], yerr=None if yerr is None else yerr(d)[keep], fmt="x",
+                        color=style.colour(d.attrs["mu_pw"]), ms=3, lw=0.6, elinewidth=0.5, alpha=0.85)
+
+
 def orientation_pdf(ax, ds, title):
-    """Polar PDF of the tangential wall-force orientation at each requested height."""
+    """Polar PDF of the tangential wall-force orientation at each requested height, with a band
+    of +- its block standard error (``force_angle_pdf_err``) where the profile has one."""
     theta = ds["angle"].values
+    loop = np.append(theta, theta[0])
+    errors = ds["force_angle_pdf_err"].values if "force_angle_pdf_err" in ds else None
     for k, h in enumerate(ds["pdf_height"].values):
         pdf = ds["force_angle_pdf"].values[k]
         if not np.isfinite(pdf).any():
             continue
-        ax.plot(np.append(theta, theta[0]), np.append(pdf, pdf[0]), label=rf"$z={h:g}d$")
+        (line,) = ax.plot(loop, np.append(pdf, pdf[0]), label=rf"$z={h:g}d$")
+        if errors is not None:
+            err = np.nan_to_num(np.append(errors[k], errors[k][0]))
+            closed = np.append(pdf, pdf[0])
+            ax.fill_between(loop, np.maximum(closed - err, 0.0), closed + err, color=line.get_color(),
+                            alpha=0.3, lw=0)
     from matplotlib.ticker import MaxNLocator
 
     ax.set_title(title)

@@ -10,7 +10,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 MU_COLOURS = {0.05: "#1b9e77", 0.1: "#d95f02", 0.2: "#7570b3", 0.3: "#e7298a"}
 _EXTRA = ["#66a61e", "#e6ab02", "#a6761d", "#666666"]
-GROUP_MARKERS = {(0.2, 0.1): "o", (0.2, 1.0): "s", (0.2, 10.0): "^", (2.0, 1.0): "D"}
+# the paper's (figure 4's caption): squares V~ = 0.1, diamonds V~ = 1, downward triangles
+# V~ = 10 (M~ = 0.2), circles M~ = 2, so that its "orange squares, diamonds, and triangles" read
+# the same here
+GROUP_MARKERS = {(0.2, 0.1): "s", (0.2, 1.0): "D", (0.2, 10.0): "v", (2.0, 1.0): "o"}
 
 
 def colour(mu_pw: float) -> str:
@@ -21,7 +24,7 @@ def colour(mu_pw: float) -> str:
 
 
 def marker(M: float, V: float) -> str:
-    return GROUP_MARKERS.get((round(float(M), 6), round(float(V), 6)), "v")
+    return GROUP_MARKERS.get((round(float(M), 6), round(float(V), 6)), "^")
 
 
 def mu_label(mu_pw: float) -> str:

@@ -71,3 +71,10 @@ def write_packing(packing: dict, path, attrs: dict | None = None) -> None:
 def read_packing(path) -> dict:
     with xr.open_dataset(path, engine="netcdf4") as ds:
         return {k: ds[k].values for k in ds.data_vars}
+
+
+def read_packing_spec(path) -> str:
+    """The preparation a packing file was made with (its ``packing_spec`` attribute, JSON:
+    N, seed, walls...), or "unknown" for a file that has none (a sheared state)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return str(ds.attrs.get("packing_spec", "unknown"))

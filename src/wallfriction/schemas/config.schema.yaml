@@ -72,6 +72,34 @@ properties:
             this case's own values of any simulate or solver setting, over those of the simulate
             and solver sections (for example a longer least warm-up for a case whose flow takes
             long to settle); the case's spec, its cost estimate and its checks use them
+  realisations:
+    type: object
+    additionalProperties: false
+    default: {seeds: [], cases: []}
+    description: >
+      independent realisations of some cases: each listed case runs again from the packing of
+      each of these seeds (case id <case>_seed<k>), with the case's own settings. Figures 2 and
+      5 draw them beside the seed's run, and `results/spread.nc` compares the spread between
+      runs with the block errors, which see only the noise within one run
+    properties:
+      seeds:
+        type: array
+        uniqueItems: true
+        default: []
+        items: {type: integer, minimum: 0}
+        description: the other packings' seeds (each unlike `seed`)
+      cases:
+        type: array
+        default: []
+        description: the configured cases to run again, by (V~, M~, mu_pw)
+        items:
+          type: object
+          additionalProperties: false
+          required: [V, M, mu_pw]
+          properties:
+            V: {type: number, exclusiveMinimum: 0}
+            M: {type: number, exclusiveMinimum: 0}
+            mu_pw: {type: number, minimum: 0}
   preparation:
     type: object
     additionalProperties: false
