@@ -98,34 +98,39 @@ def test_a_fit_at_its_bound_says_so():
 ARCHIVE = Path(__file__).resolve().parents[1] / "archive" / "paper"
 
 
-def _archived(number):
+def _archived(number, other_runs=False):
     """Figure ``number`` from archive/paper's profiles, as the workflow builds it from the
-    archive (fig4 and fig5 from the cases shipped there, fig5 with their own fit)."""
+    archive (fig4 and fig5 from the cases shipped there, fig5 with their own fit). With
+    ``other_runs``, figures 2 and 5 draw archive/paper_square's runs as other realisations (the
+    same cases between other walls: real profiles, where a second seed's would lie)."""
     from wallfriction.analysis import scaling_fit
 
     prof = {p.stem: xr.load_dataset(p) for p in sorted((ARCHIVE / "profiles").glob("*.nc"))}
+    others = ([xr.load_dataset(p) for p in sorted((ARCHIVE.parent / "paper_square/profiles").glob("*.nc"))]
+              if other_runs else [])
     v10 = [prof[f"V10_M0.2_mu{mu}"] for mu in ("0.05", "0.1", "0.2", "0.3")]
     if number == 1:
         with xr.open_dataset(ARCHIVE / "prepared" / "N10000_seed1.nc") as p:
             packing = {k: p[k].values for k in p.data_vars}
         return figs.fig1(v10, packing, None)
     if number == 2:
-        return figs.fig2(v10, None)
+        return figs.fig2(v10, None, realisations=others)
     if number == 3:
         return figs.fig3([prof["V1_M0.2_mu0.1"], prof["V1_M0.2_mu0.3"]], None)
     combined = combine(prof)
     if number == 4:
         return figs.fig4(combined, None)
-    return figs.fig5(combined, scaling_fit.fit_profiles(combined), None)
+    return figs.fig5(combined, scaling_fit.fit_profiles(combined), None, realisations=others)
 
 
-@pytest.mark.parametrize("number", [1, 2, 3, 4, 5])
-def test_a_figure_of_the_archived_runs_hides_no_data(number, monkeypatch):
+@pytest.mark.parametrize("number,other_runs", [(1, False), (2, False), (2, True), (3, False), (4, False),
+                                               (5, False), (5, True)])
+def test_a_figure_of_the_archived_runs_hides_no_data(number, other_runs, monkeypatch):
     import matplotlib.pyplot as plt
 
     shown = []
     monkeypatch.setattr(style, "save", lambda fig, out, notes="": shown.append(fig))
-    _archived(number)
+    _archived(number, other_runs)
     fig = shown[0]
     try:
         assert style.text_overlaps(fig) == []
