@@ -124,7 +124,7 @@ def test_mutated_configs_are_refused_cleanly_or_valid_for_every_job():
             refused += 1
             continue
         accepted += 1
-        for cid in wf.cases(config):
+        for cid in wf.run_ids(config):  # the realisations too
             spec = wf.case_spec(config, cid)
             for k in RUN_OPTIONS:
                 spec.pop(k, None)
@@ -133,7 +133,11 @@ def test_mutated_configs_are_refused_cleanly_or_valid_for_every_job():
         for number in range(1, 6):
             assert wf.figure_cases(config, number), f"figure {number} has no case"
         wf.packing_spec(config)
-    assert refused > 100 and accepted > 20
+        assert all(wf.run_seed(config, r) != config["seed"] for r in wf.realisations(config))
+    # both branches exercised: the realisations' checks (a configured case, another seed) refuse
+    # more of the mutations since 2026-12-24: 16 of these 300 are accepted, 21 without the
+    # section
+    assert refused > 100 and accepted >= 10
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf])

@@ -60,6 +60,11 @@ def test_case_ids_are_readable():
     (lambda c: c["cases"][5].update(settings={"tol": -1.0}), r"cases\.5\.settings\.tol"),
     (lambda c: c["cases"][11].update(settings={"production_displacement": 10.0}),
      r"cases\.11\.settings\.production_displacement: case V10_M0\.2_mu0\.3 would have 5 samples"),
+    # found by the fuzz test: a step of 1e-308 d overflowed the step count (OverflowError)
+    (lambda c: c["simulate"].update(dt_max=1e-308),
+     r"simulate\.dt_max: case V0\.1_M0\.2_mu0\.05 would move the bottom wall by 1e-309 d per step"),
+    (lambda c: c["simulate"].update(displacement_per_step=1e-308),
+     r"simulate\.displacement_per_step: case V0\.1_M0\.2_mu0\.05 would move"),
     # a realisation repeats a configured case from another packing
     (lambda c: c["realisations"]["cases"].append({"V": 3, "M": 0.2, "mu_pw": 0.3}),
      r"realisations\.cases\.2: V3_M0\.2_mu0\.3 is not a configured case"),
@@ -894,7 +899,10 @@ def test_a_one_figure_run_hears_only_of_the_cases_it_needs():
     five = _snakemake("-n", "results/figures/fig5.pdf", "--config", "archive=archive/paper",
                       "--configfile", walls)
     held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
-    missing = len([c for c in wf.run_ids(_config()) if c not in held])  # realisations too
+    # archive/paper/walls.yaml turns the second realisations off (they have the lattice walls)
+    config = wf.load_config([ROOT / "config.yaml", walls])
+    assert wf.realisations(config) == {}
+    missing = len([c for c in wf.run_ids(config) if c not in held])
     assert five.stderr.count(f"archive: fig5 also needs {missing} case(s)") == 1
 
 

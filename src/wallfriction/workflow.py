@@ -179,6 +179,9 @@ def _has_defaults(node: dict) -> bool:
 # 0.45 V dt (docs/studies.md, "Stability"), so 0.1 d keeps it near the 0.05 d that the stability map
 # calls unstable.
 MAX_DISPLACEMENT_PER_STEP = 0.1
+# and a run takes fewer steps than this: 1e10 steps of the cheapest case (N = 1000, a few ms
+# each) are years of CPU, so a count beyond it is a typo (dt_max = 1e-30), not a run
+MAX_STEPS = 1e10
 
 
 def check_settings(config: dict) -> None:
@@ -190,10 +193,19 @@ def check_settings(config: dict) -> None:
         own = case_settings(config, cid)
         key = {n: f"cases.{k}.settings.{n}" if n in own else f"simulate.{n}"  # where it came from
                for n in ("sample_displacement", "production_displacement")}
+        disp = c["V"] * min(sim["displacement_per_step"] / c["V"], sim["dt_max"])
+        longest = max(sim["warmup_displacement"], sim["max_warmup_displacement"],
+                      sim["production_displacement"])
+        if not longest / disp < MAX_STEPS:  # also an overflow to infinity (a step of 1e-308 d)
+            capped = sim["dt_max"] * c["V"] < sim["displacement_per_step"]
+            name = "dt_max" if capped else "displacement_per_step"
+            where = f"cases.{k}.settings.{name}" if name in own else f"simulate.{name}"
+            raise ValueError(f"config: {where}: case {cid} would move the bottom wall by "
+                             f"{disp:g} d per step, so {longest:g} d would take more than "
+                             f"{MAX_STEPS:.0e} steps")
         dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
                                          sim["warmup_displacement"], sim["production_displacement"],
                                          sim["sample_displacement"])
-        disp = c["V"] * dt
         if disp > MAX_DISPLACEMENT_PER_STEP:
             raise ValueError(f"config: simulate: case {cid} moves the bottom wall by {disp:g} d per "
                              f"step, above {MAX_DISPLACEMENT_PER_STEP:g} d (overlaps grow as 0.45 V dt)")
