@@ -149,6 +149,44 @@ def test_fit_recovers_known_parameters_within_its_interval():
     assert rms == pytest.approx(0.02, rel=0.2)
 
 
+def test_the_fit_gives_each_cases_regime_and_its_points_mean_residual():
+    """On archive/paper's seven runs: each case's label is the archive's (the same classifier on
+    the same profile), its points and mean residual add up to the fit's (the points of every
+    case weighted by their number give the mean of all residuals), and a case moved up by 0.05
+    in mu_w / mu_pw reads about 0.05 higher than before against the paper's fixed curve."""
+    import json
+    from pathlib import Path
+
+    import xarray as xr
+
+    from wallfriction.reduce.combine import combine
+
+    folder = Path(__file__).resolve().parents[1] / "archive/paper"
+    manifest = json.loads((folder / "manifest.json").read_text())
+    prof = {c: xr.load_dataset(folder / line["file"]) for c, line in manifest["cases"].items()}
+    ds = combine(prof)
+    result = scaling_fit.fit_profiles(ds)
+    cases = result["cases"]
+    archived = {c: v["regime"] for c, v in manifest["cases"].items()}
+    assert {c: v["regime"] for c, v in cases.items()} == archived
+    assert sum(v["n_points"] for v in cases.values()) == result["n_points"]
+    x, y = [], []
+    for c in ds["case"].values:
+        cx, cy, ok, _ = scaling_fit.case_points(ds.sel(case=c))
+        x.append(cx[ok])
+        y.append(cy[ok])
+    x, y = np.concatenate(x), np.concatenate(y)
+    weighted = sum(v["n_points"] * v["mean_residual_fit"] for v in cases.values()) / result["n_points"]
+    assert weighted == pytest.approx(np.mean(y - scaling_fit.law(x, result["A"], result["B"])))
+    moved = ds.copy(deep=True)
+    c = "V10_M0.2_mu0.1"
+    moved["mu_w"].loc[{"case": c}] = moved["mu_w"].sel(case=c) + 0.05 * 0.1
+    again = scaling_fit.fit_profiles(moved)["cases"][c]
+    # the same points (all stay inside (0, 1): the case's largest y is below 0.95)
+    assert again["n_points"] == cases[c]["n_points"]
+    assert again["mean_residual_paper"] - cases[c]["mean_residual_paper"] == pytest.approx(0.05)
+
+
 def _side_ramp(n_samples=40, levels=(0.5, 0.1, 0.01), ramp=0.004, noise=0.002, seed=3):
     """Grains on a sidewall in three slices (z = 1, 3, 5 d), ten per slice, with v_x at its
     level plus seeded noise; the top slice's level ramps by ``ramp`` per sample."""

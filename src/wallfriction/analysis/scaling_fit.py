@@ -88,6 +88,22 @@ def bootstrap(groups, n_boot=500, seed=0, p0=(1.0, 1.5)):
     }
 
 
+def case_residuals(groups, names, regimes, A, B) -> dict:
+    """Per case: its regime, its fitted points, and the mean residual y - law(x) of those
+    points against the fit (A, B) and against the paper's (1.2, 1.7), each with the standard
+    error of the mean over the points (an underestimate: a case's slices are correlated). The
+    paper says some regime-C runs lie above its curve; this is where to look."""
+    out = {}
+    for (x, y), name, regime in zip(groups, names, regimes, strict=True):
+        line = {"regime": regime, "n_points": int(len(x))}
+        for key, (a, b) in (("fit", (A, B)), ("paper", (1.2, 1.7))):
+            r = y - law(x, a, b)
+            line[f"mean_residual_{key}"] = float(r.mean())
+            line[f"mean_residual_{key}_err"] = float(r.std(ddof=1) / np.sqrt(len(r))) if len(r) > 1 else None
+        out[name] = line
+    return out
+
+
 def linearised(x, y):
     """(log x, log(y / (1 - y))): slope B and intercept -log A for the inset of figure 5."""
     return np.log(x), np.log(y / (1.0 - y))
@@ -98,15 +114,19 @@ def fit_profiles(ds, selection: dict | None = None) -> dict:
     scaling_fit.json): the slices that ``selection`` keeps (:func:`case_points`), A, B and the
     rms residual, their bootstrap intervals over cases, the linearised fit, and the paper's
     values beside them; a note instead of a fit below 3 points."""
+    from wallfriction.analysis.regimes import classify
     from wallfriction.io.provenance import versions
 
     selection = dict(SELECTION, **(selection or {}))
-    groups, rejected = [], 0
+    groups, rejected, names, regimes = [], 0, [], []
     for cid in ds["case"].values:
-        x, y, ok, out_of_range = case_points(ds.sel(case=cid), selection)
+        c = ds.sel(case=cid)
+        x, y, ok, out_of_range = case_points(c, selection)
         rejected += int(out_of_range.sum())
         if ok.any():
             groups.append((x[ok], y[ok]))
+            names.append(str(cid))
+            regimes.append(classify(c["z"].values, c["vx"].values / float(c["V"]))[0])
     x = np.concatenate([g[0] for g in groups]) if groups else np.zeros(0)
     y = np.concatenate([g[1] for g in groups]) if groups else np.zeros(0)
     result = {"law": "mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x)",
@@ -118,6 +138,7 @@ def fit_profiles(ds, selection: dict | None = None) -> dict:
         return result
     A, B, rms = fit(x, y)
     result.update(A=A, B=B, rms_residual=rms)
+    result["cases"] = case_residuals(groups, names, regimes, A, B)
     if len(groups) >= 2:
         result.update(bootstrap(groups))
     lx, ly = linearised(x, y)
