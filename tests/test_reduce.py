@@ -125,6 +125,21 @@ def test_regimes_on_synthetic_profiles(kind, label):
     assert regimes.classify(z, _profile(kind, z, 45.0))[0] == label
 
 
+def test_the_paper_gives_each_of_its_sixteen_cases_a_regime_and_none_to_others():
+    """Its words (A for high M~ or high wall friction, B for low M~ and low wall friction, C
+    for low M~ and intermediate wall friction) over its cases: 10 A, 3 B and 3 C; the figure-3
+    cases as its caption labels them; a case it did not run gets nothing."""
+    from collections import Counter
+
+    runs = [(V, 0.2, mu) for V in (0.1, 1.0, 10.0) for mu in (0.05, 0.1, 0.2, 0.3)]
+    runs += [(1.0, 2.0, mu) for mu in (0.05, 0.1, 0.2, 0.3)]
+    labels = {r: regimes.paper_regime(*r)[0] for r in runs}
+    assert Counter(labels.values()) == {"A": 10, "B": 3, "C": 3}
+    assert labels[(1.0, 0.2, 0.1)] == "C" and labels[(1.0, 0.2, 0.3)] == "A"  # figure 3's caption
+    assert labels[(10.0, 0.2, 0.05)] == "B"  # figure 1(b): the plug moving with the bottom wall
+    assert regimes.paper_regime(3.0, 0.2, 0.1) == regimes.paper_regime(10.0, 2.0, 0.1) == ("", "")
+
+
 def test_no_flow_is_ambiguous():
     z = np.arange(1.0, 45.0, 2.0)
     assert regimes.classify(z, np.full_like(z, 0.99))[0] == "ambiguous"

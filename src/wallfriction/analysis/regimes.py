@@ -56,19 +56,47 @@ def classify(z, u, thresholds=None) -> tuple[str, dict]:
     return "ambiguous", info
 
 
-TABLE_KEYS = ["case", "V", "M", "mu_pw", "regime", "u_bottom", "u_top", "z_lo", "z_hi", "height",
-              "plug_length", "plug_level", "run_warnings"]
+TABLE_KEYS = ["case", "V", "M", "mu_pw", "regime", "paper", "paper_says", "u_bottom", "u_top", "z_lo",
+              "z_hi", "height", "plug_length", "plug_level", "run_warnings"]
+
+# What the paper says of each of its sixteen cases' regime (M~ 0.2 at V~ 0.1, 1, 10, and M~ 2 at
+# V~ 1, times mu_pw 0.05-0.3): "(A) for high M~ and/or high wall friction ...; (B) for low M~
+# and low wall friction ...; (C) for low M~ and intermediate wall friction", with its examples
+PAPER_SAYS = {
+    "M2": ("A", "A for high M~"),
+    0.05: ("B", "B for low M~ and low wall friction (figure 1(b) at V~ = 10: a plug moving with "
+                "the bottom wall)"),
+    # figure 5's regime-C points are "orange squares, diamonds, and triangles": one colour (one
+    # mu_pw, presumably this one) in the three M~ = 0.2 groups
+    0.1: ("C", "C for low M~ and intermediate wall friction (figure 3(a) at V~ = 1; figure 5's "
+               "regime-C points in all three M~ = 0.2 groups)"),
+    0.2: ("A", "A for high wall friction (figure 1(b)'s three patterns at V~ = 10, by elimination)"),
+    0.3: ("A", "A for high wall friction (figure 3(b) at V~ = 1)"),
+}
+
+
+def paper_regime(V: float, M: float, mu_pw: float) -> tuple[str, str]:
+    """The regime the paper gives a case, and its words; ("", "") for a case it did not run."""
+    key = lambda x: round(float(x), 6)  # noqa: E731
+    if key(V) not in (0.1, 1.0, 10.0) or key(M) not in (0.2, 2.0) or key(mu_pw) not in (0.05, 0.1, 0.2, 0.3):
+        return "", ""
+    if key(M) == 2.0:
+        return PAPER_SAYS["M2"] if key(V) == 1.0 else ("", "")
+    return PAPER_SAYS[key(mu_pw)]
 
 
 def table(ds) -> list[dict]:
-    """One row per case of the combined (case, z) dataset ``ds``: its label and the numbers
-    the label came from (:func:`classify`), and the run's warnings."""
+    """One row per case of the combined (case, z) dataset ``ds``: its label, the paper's for
+    that case (:func:`paper_regime`), the numbers the label came from (:func:`classify`), and
+    the run's warnings."""
     rows = []
     for cid in ds["case"].values:
         c = ds.sel(case=cid)
         label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
+        paper, says = paper_regime(float(c["V"]), float(c["M"]), float(c["mu_pw"]))
         rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"]),
-                     "regime": label, **{k: round(v, 4) for k, v in info.items()},
+                     "regime": label, "paper": paper, "paper_says": says,
+                     **{k: round(v, 4) for k, v in info.items()},
                      "run_warnings": str(c["run_warnings"].values) if "run_warnings" in c else ""})
     return rows
 
