@@ -174,11 +174,17 @@ SolverSettings = dataclasses.make_dataclass(
 SolverSettings.__module__ = __name__
 
 
+def step_dt(V: float, displacement_per_step: float, dt_max: float) -> float:
+    """A case's time step: the bottom wall moves ``displacement_per_step`` a step, at most
+    ``dt_max``."""
+    return min(displacement_per_step / V, dt_max)
+
+
 def run_steps(V: float, displacement_per_step: float, dt_max: float, warmup_displacement: float,
               production_displacement: float, sample_displacement: float) -> tuple[float, int, int, int]:
     """(dt, warm-up steps, production steps, steps between samples) of a case: dt =
-    min(displacement_per_step / V, dt_max), and every length rounded to whole steps."""
-    dt = min(displacement_per_step / V, dt_max)
+    ``step_dt``, and every length rounded to whole steps."""
+    dt = step_dt(V, displacement_per_step, dt_max)
     disp = V * dt
     every = max(1, round(sample_displacement / disp))
     n_samples = max(1, round(production_displacement / (every * disp)))

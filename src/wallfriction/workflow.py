@@ -20,6 +20,7 @@ from wallfriction.settings import (
     case_defaults,
     effective,
     run_steps,
+    step_dt,
 )
 
 
@@ -193,7 +194,7 @@ def check_settings(config: dict) -> None:
         own = case_settings(config, cid)
         key = {n: f"cases.{k}.settings.{n}" if n in own else f"simulate.{n}"  # where it came from
                for n in ("sample_displacement", "production_displacement")}
-        disp = c["V"] * min(sim["displacement_per_step"] / c["V"], sim["dt_max"])
+        disp = c["V"] * step_dt(c["V"], sim["displacement_per_step"], sim["dt_max"])
         longest = max(sim["warmup_displacement"], sim["max_warmup_displacement"],
                       sim["production_displacement"])
         if not longest / disp < MAX_STEPS:  # also an overflow to infinity (a step of 1e-308 d)
@@ -203,7 +204,7 @@ def check_settings(config: dict) -> None:
             raise ValueError(f"config: {where}: case {cid} would move the bottom wall by "
                              f"{disp:g} d per step, so {longest:g} d would take more than "
                              f"{MAX_STEPS:.0e} steps")
-        dt, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
+        _, _, n_prod, every = run_steps(c["V"], sim["displacement_per_step"], sim["dt_max"],
                                          sim["warmup_displacement"], sim["production_displacement"],
                                          sim["sample_displacement"])
         if disp > MAX_DISPLACEMENT_PER_STEP:
@@ -392,27 +393,23 @@ def archive_index(config: dict, basedir) -> dict:
         manifest = read_manifest(folder)
     except ValueError as err:
         raise ValueError(f"config: archive: {err}") from None
-    archived, wanted = (same_walls_spelled(manifest["packing"]["spec"]),
-                        same_walls_spelled(packing_spec(config)))
-    if archived != wanted:
-        keys = sorted(k for k in set(archived) | set(wanted) if archived.get(k) != wanted.get(k))
-        raise ValueError(f"config: archive: {folder}'s packing was prepared with "
-                         + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
-                         + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
+    def check_packing(archived, wanted, which):  # the same preparation, however its walls are spelled
+        archived, wanted = same_walls_spelled(archived), same_walls_spelled(wanted)
+        if archived != wanted:
+            keys = sorted(k for k in set(archived) | set(wanted) if archived.get(k) != wanted.get(k))
+            raise ValueError(f"config: archive: {folder}'s {which} was prepared with "
+                             + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
+                             + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
+
+    check_packing(manifest["packing"]["spec"], packing_spec(config), "packing")
     packings = {int(config["seed"]): str(folder / manifest["packing"]["file"])}
     wanted_seeds = {run_seed(config, r) for r in realisations(config)}
     for seed_text, pack in manifest.get("realisation_packings", {}).items():
         seed = int(seed_text)
-        if seed not in wanted_seeds:
-            continue
-        archived = same_walls_spelled(pack["spec"])
-        wanted = same_walls_spelled(packing_spec_for(config, config["n_grains"], seed))
-        if archived != wanted:
-            keys = sorted(k for k in set(archived) | set(wanted) if archived.get(k) != wanted.get(k))
-            raise ValueError(f"config: archive: {folder}'s packing of seed {seed} was prepared with "
-                             + ", ".join(f"{k} = {archived.get(k)}" for k in keys) + "; this config has "
-                             + ", ".join(f"{k} = {wanted.get(k)}" for k in keys))
-        packings[seed] = str(folder / pack["file"])
+        if seed in wanted_seeds:
+            check_packing(pack["spec"], packing_spec_for(config, config["n_grains"], seed),
+                          f"packing of seed {seed}")
+            packings[seed] = str(folder / pack["file"])
     found, differences = {}, {}
     defaults = case_defaults()
     for cid in run_ids(config):
