@@ -10,6 +10,7 @@ JSON; the medians of the named figures over the rounds and their ratio new / old
         --bench "solver.py --n 2000 --steps 20" sweep_updates_per_s step_ms_median \\
         --bench "paper_cost.py --state S.nc --timed 0.2" cpu_seconds_per_d_default
 
+A key may name a nested figure by its path, joined by "/": ``cases/V0.1/project_cpu_s_per_d``.
 The last line printed is one JSON object.
 """
 
@@ -36,6 +37,13 @@ def run(tree: Path, command: str) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def figure(result: dict, key: str) -> float:
+    """The figure at ``key`` ("a/b/c" for result["a"]["b"]["c"])."""
+    for part in key.split("/"):
+        result = result[part]
+    return float(result)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--old", required=True, type=Path)
@@ -53,9 +61,9 @@ def main(argv=None):
                 result = run(getattr(args, which), command)
                 for key in keys:
                     per_version = values.setdefault(f"{command} :: {key}", {})
-                    per_version.setdefault(which, []).append(float(result[key]))
-                print(f"round {r + 1} {which} {command}: " + ", ".join(f"{k} {result[k]:.4g}" for k in keys),
-                      file=sys.stderr, flush=True)
+                    per_version.setdefault(which, []).append(figure(result, key))
+                shown = ", ".join(f"{k} {figure(result, k):.4g}" for k in keys)
+                print(f"round {r + 1} {which} {command}: {shown}", file=sys.stderr, flush=True)
     out = {"old": str(args.old), "new": str(args.new), "rounds": args.rounds, "figures": {}}
     for name, v in values.items():
         old, new = statistics.median(v["old"]), statistics.median(v["new"])

@@ -12,12 +12,15 @@ The step's contacts (gathered at its start, with their gap ``g0`` and normal) ar
 the gap after a displacement ``dx`` is g0 + n . (dx_i - dx_j), linear in the step's
 displacements, which are at most twice the alert distance. Each sweep visits the contacts in
 the table's order (Gauss-Seidel) and, where that gap is below ``-slop``, applies the normal
-"impulse" dp = (-slop - g) / W_nn (W_nn the law's normal Delassus term) to the displacements
-through the kind's own ``apply``, with the displacements in place of the velocities: grains
-move by dp n / m, a free wall along its free axes by its inverse masses, a prescribed body not
-at all. A normal impulse has no moment about a sphere's centre, so nothing rotates. Sweeps
-stop when none found an excess beyond ``slop`` times ``tol`` (SolverSettings.projection_tol),
-or at the cap.
+"impulse" dp = (-slop - g) / W_nn (W_nn the law's normal Delassus term)
+to the displacements as the kind's ``apply`` would to velocities: grains move by dp n / m,
+a free wall along its free axes by its inverse masses, a prescribed body not at all. A normal
+impulse has no moment about a sphere's centre, so nothing rotates. Sweeps stop when none found
+an excess beyond ``slop`` times ``tol`` (SolverSettings.projection_tol), or at the cap.
+
+Each kind's pass is one loop written out over its arrays, as its sweep is: built from the
+kind's ``velocity`` and ``apply`` per contact it gave the same bits 50 times slower (numba
+does not inline those calls, which take the contact and body tables whole; docs/engine.md).
 """
 
 from numba import literal_unroll

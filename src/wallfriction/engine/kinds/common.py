@@ -155,21 +155,3 @@ def push_grain(k, C, px, py, pz, B):
         w[i, 1] -= rot[i] * cy
         w[i, 2] -= rot[i] * cz
     return cx, cy, cz
-
-
-
-@kernel
-def projection_excess(k, ux, uy, uz, C, gap0, w_nn, slop, P):
-    """Position projection (engine/projection.py) at contact k, with (ux, uy, uz) the relative
-    displacement since the contact was gathered and ``w_nn`` its normal Delassus term: the
-    linearised gap g0 + n . u below -slop by an excess e > 0 writes the normal "impulse"
-    e / w_nn into P[k], for the kind's own ``apply`` to move the bodies by. Returns e (<= 0:
-    nothing written). Each law writes the short loop around it (``project``) with its own
-    velocity, apply and w_nn: one generic loop that took them as arguments was not cached by
-    numba ("uses dynamic globals", 2026-12-20)."""
-    nx, ny, nz = C.normal[k, 0], C.normal[k, 1], C.normal[k, 2]
-    excess = -slop - (gap0[k] + ux * nx + uy * ny + uz * nz)
-    if excess > 0.0:
-        dp = excess / w_nn
-        P[k, 0], P[k, 1], P[k, 2] = dp * nx, dp * ny, dp * nz
-    return excess

@@ -6,7 +6,7 @@ serially after the slabs (kinds/__init__.py, SERIAL).
 """
 
 from wallfriction.engine.jit import kernel
-from wallfriction.engine.kinds.common import mark, projection_excess, push_grain, static_force, visit
+from wallfriction.engine.kinds.common import mark, push_grain, static_force, visit
 from wallfriction.engine.kinds.static_body import one_grain_velocity
 from wallfriction.engine.local_coulomb import coulomb_general, tangent_frame
 
@@ -169,13 +169,29 @@ force = static_force
 def project(lo, hi, C, B, gap0, slop, P):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
     displacements (engine/projection.py), with the normal Delassus term C.W[k, 0, 0] (the
-    full block's, the wall's mass included). Returns the largest excess found."""
+    full block's, the wall's mass included): the grain moves, and the wall along its free
+    axes. Returns the largest excess found. ``P`` is unused: the loop is written out
+    (projection.py says why)."""
+    ci, cj, normal, W = C.ci, C.cj, C.normal, C.W
+    u, inv_m, wall_u, wall_invm = B.v, B.inv_m, B.wall_v, B.wall_invm
     worst = 0.0
     for k in range(lo, hi):
-        ux, uy, uz = velocity(k, C, B)
-        excess = projection_excess(k, ux, uy, uz, C, gap0, C.W[k, 0, 0], slop, P)
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = u[i, 0] - wall_u[j, 0]
+        uy = u[i, 1] - wall_u[j, 1]
+        uz = u[i, 2] - wall_u[j, 2]
+        excess = -slop - (gap0[k] + ux * nx + uy * ny + uz * nz)
         if excess > 0.0:
             worst = max(worst, excess)
-            apply(k, k + 1, C, P, B)
-            P[k, 0], P[k, 1], P[k, 2] = 0.0, 0.0, 0.0
+            dp = excess / W[k, 0, 0]
+            px, py, pz = dp * nx, dp * ny, dp * nz
+            mi = inv_m[i]
+            u[i, 0] += px * mi
+            u[i, 1] += py * mi
+            u[i, 2] += pz * mi
+            wall_u[j, 0] -= px * wall_invm[j, 0]
+            wall_u[j, 1] -= py * wall_invm[j, 1]
+            wall_u[j, 2] -= pz * wall_invm[j, 2]
     return worst

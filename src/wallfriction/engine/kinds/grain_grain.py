@@ -10,7 +10,6 @@ from wallfriction.engine.kinds.common import (
     add_contact,
     mark,
     normal_speed,
-    projection_excess,
     push_grain,
     sphere_gap,
     update_diag,
@@ -162,13 +161,29 @@ def force(lo, hi, C, inv_h, F):
 def project(lo, hi, C, B, gap0, slop, P):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
     displacements (engine/projection.py), with the normal Delassus term C.wn[k].
-    Returns the largest excess found."""
+    Returns the largest excess found. ``P`` is unused: the loop is written out (projection.py
+    says why)."""
+    ci, cj, normal, wn = C.ci, C.cj, C.normal, C.wn
+    u, inv_m = B.v, B.inv_m
     worst = 0.0
     for k in range(lo, hi):
-        ux, uy, uz = velocity(k, C, B)
-        excess = projection_excess(k, ux, uy, uz, C, gap0, C.wn[k], slop, P)
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = u[i, 0] - u[j, 0]
+        uy = u[i, 1] - u[j, 1]
+        uz = u[i, 2] - u[j, 2]
+        excess = -slop - (gap0[k] + ux * nx + uy * ny + uz * nz)
         if excess > 0.0:
             worst = max(worst, excess)
-            apply(k, k + 1, C, P, B)
-            P[k, 0], P[k, 1], P[k, 2] = 0.0, 0.0, 0.0
+            dp = excess / wn[k]
+            px, py, pz = dp * nx, dp * ny, dp * nz
+            mi = inv_m[i]
+            mj = inv_m[j]
+            u[i, 0] += px * mi
+            u[i, 1] += py * mi
+            u[i, 2] += pz * mi
+            u[j, 0] -= px * mj
+            u[j, 1] -= py * mj
+            u[j, 2] -= pz * mj
     return worst

@@ -7,7 +7,6 @@ one. Shared by the grain-plane and grain-wall kinds, which differ only in their 
 from wallfriction.engine.jit import kernel
 from wallfriction.engine.kinds.common import (
     mark,
-    projection_excess,
     push_grain,
     static_force,
     update_diag,
@@ -114,14 +113,25 @@ force = static_force
 @kernel
 def project(lo, hi, C, B, gap0, slop, P):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
-    displacements (engine/projection.py), with the normal Delassus term C.wn[k].
-    Returns the largest excess found."""
+    displacements (engine/projection.py), with the normal Delassus term C.wn[k]: the grain
+    moves, the body (prescribed) does not. Returns the largest excess found. ``P`` is unused:
+    the loop is written out (projection.py says why)."""
+    ci, cj, normal, wn = C.ci, C.cj, C.normal, C.wn
+    u, inv_m, body_u = B.v, B.inv_m, B.static_v
     worst = 0.0
     for k in range(lo, hi):
-        ux, uy, uz = velocity(k, C, B)
-        excess = projection_excess(k, ux, uy, uz, C, gap0, C.wn[k], slop, P)
+        i = ci[k]
+        j = cj[k]
+        nx, ny, nz = normal[k, 0], normal[k, 1], normal[k, 2]
+        ux = u[i, 0] - body_u[j, 0]
+        uy = u[i, 1] - body_u[j, 1]
+        uz = u[i, 2] - body_u[j, 2]
+        excess = -slop - (gap0[k] + ux * nx + uy * ny + uz * nz)
         if excess > 0.0:
             worst = max(worst, excess)
-            apply(k, k + 1, C, P, B)
-            P[k, 0], P[k, 1], P[k, 2] = 0.0, 0.0, 0.0
+            dp = excess / wn[k]
+            mi = inv_m[i]
+            u[i, 0] += dp * nx * mi
+            u[i, 1] += dp * ny * mi
+            u[i, 2] += dp * nz * mi
     return worst
