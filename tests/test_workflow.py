@@ -662,13 +662,13 @@ def test_estimate_prints_every_case_and_the_total(capsys):
     sweeps = wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"], 0.1)
     assert sweeps == pytest.approx(wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"]) * 22 / 75)
     # the slow-shear group runs with the position projection: its step costs the measured factor
-    # more (66 CPU s per d against 40 at projection_tol 1, one thread)
+    # more (34.1 CPU s per d against 31.6 at projection_tol 1, one thread)
     assert spec["projection_slop"] > 0 and spec["projection_tol"] == 1.0
     assert slow["seconds_per_step"] == pytest.approx(n * (sweeps * wf.SWEEP_SECONDS_PER_GRAIN
-                                                          + wf.STEP_SECONDS_PER_GRAIN) * 66 / 40)
+                                                          + wf.STEP_SECONDS_PER_GRAIN) * 34.1 / 31.6)
     assert wf.projection_factor(0.0, 1.0) == 1.0
-    assert wf.projection_factor(1e-4, 0.1) == pytest.approx(208 / 40)  # a measured point
-    assert 66 / 40 < wf.projection_factor(1e-4, 0.7) < 82 / 40  # between two
+    assert wf.projection_factor(1e-4, 0.1) == pytest.approx(38.0 / 30.6)  # a measured point
+    assert 34.1 / 31.6 < wf.projection_factor(1e-4, 0.7) < 38.7 / 35.3  # between two
     assert wf.case_cost(config, "V1_M0.2_mu0.3", threads=2)["hours"] < fast["hours"]
 
 

@@ -461,12 +461,14 @@ SWEEP_FACTOR_BY_V = {0.1: 22.0 / 75.0, 1.0: 1.0}
 
 
 # The position projection (engine/projection.py; the V~ = 0.1 cases' default since 2026-12-23)
-# adds its own Gauss-Seidel sweeps to each step. Measured from one V~ = 0.1 state (35 d into a
-# projection shear-in) at N = 10000, one thread: 40 CPU s per d for the plain scheme, 208 at
-# projection_tol 0.1, 82 at 0.5 and 66 at 1.0 (benchmarks/projection.py; docs/studies.md, "In a
-# shear-in from rest the projection sat at its cap"). Interpolated in log projection_tol, held
-# at the ends
-PROJECTION_STEP_FACTOR_BY_TOL = {0.1: 208.0 / 40.0, 0.5: 82.0 / 40.0, 1.0: 66.0 / 40.0}
+# adds its own Gauss-Seidel sweeps to each step, and a few NLGS sweeps. Measured from
+# archive/accuracy_paper's steady projection state at V~ = 0.1, N = 10000, one thread, with
+# nothing else running, since its passes are written out (2026-12-24): medians of two rounds,
+# 30.6 / 35.3 / 31.6 CPU s per d plain against 38.0 at projection_tol 0.1, 38.7 at 0.5 and
+# 34.1 at 1.0 (benchmarks/projection.py; benchmarks/results/projection_tol_2026-12-24.json;
+# docs/studies.md, "Where a step's time goes"). Before, from a 35 d shear-in state: 5.2, 2.05
+# and 1.65. Interpolated in log projection_tol, held at the ends
+PROJECTION_STEP_FACTOR_BY_TOL = {0.1: 38.0 / 30.6, 0.5: 38.7 / 35.3, 1.0: 34.1 / 31.6}
 
 
 def _log_interpolated(table: dict, x: float) -> float:
