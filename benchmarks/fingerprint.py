@@ -42,6 +42,9 @@ PATHS = {
     "momentum": {},
     "plain": {"momentum": 0.0},
     "active_set": {"active_every": 2},  # opt-in; its own digests, compared like the others
+    # the position projection (the V~ = 0.1 group's), at a slop small enough that these short
+    # runs push overlaps out in most steps
+    "projection": {"projection_slop": 1e-5, "projection_tol": 1.0},
 }
 
 
