@@ -19,8 +19,10 @@ impulse has no moment about a sphere's centre, so nothing rotates. Sweeps stop w
 an excess beyond ``slop`` times ``tol`` (SolverSettings.projection_tol), or at the cap.
 
 Each kind's pass is one loop written out over its arrays, as its sweep is: built from the
-kind's ``velocity`` and ``apply`` per contact it gave the same bits 50 times slower (numba
-does not inline those calls, which take the contact and body tables whole; docs/engine.md).
+kind's ``velocity`` and ``apply`` per contact it gave the same bits 50 times slower: numba
+did not inline ``apply`` (a loop of its own), and each call took the contact and body tables
+whole, with an atomic reference count up and down on every array in them (the LLVM IR: a call
+and 55 increfs; written out, neither; docs/engine.md).
 """
 
 from numba import literal_unroll
