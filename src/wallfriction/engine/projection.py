@@ -32,26 +32,26 @@ from wallfriction.engine.kinds import PROJECT
 
 
 @kernel
-def _sweep(C, B, gap0, slop, P):
+def _sweep(C, B, gap0, slop):
     """One pass over every kind's contacts, in table order. Returns the largest excess."""
     worst = 0.0
     q = 0
     for kind_project in literal_unroll(PROJECT):
-        worst = max(worst, kind_project(C.start[q], C.start[q + 1], C, B, gap0, slop, P))
+        worst = max(worst, kind_project(C.start[q], C.start[q + 1], C, B, gap0, slop))
         q += 1
     return worst
 
 
 @kernel
-def project(C, B, gap0, slop, tol, max_sweeps, P):
+def project(C, B, gap0, slop, tol, max_sweeps):
     """Project the displacements held in ``B`` (``B.v`` the grains', ``B.static_v`` the static
     bodies', ``B.wall_v`` the free walls', all written in place) until every contact's gap is
-    at least ``-slop`` within ``tol`` slop. ``P``: scratch of zeros, one row per contact.
+    at least ``-slop`` within ``tol`` slop.
     Returns (sweeps, the largest excess of the last sweep)."""
     worst = 0.0
     sweeps = 0
     while sweeps < max_sweeps:
-        worst = _sweep(C, B, gap0, slop, P)
+        worst = _sweep(C, B, gap0, slop)
         sweeps += 1
         if worst <= tol * slop:
             break

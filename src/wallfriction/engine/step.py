@@ -420,8 +420,7 @@ class Simulation:
         B = Bodies(dx, np.zeros_like(self.w), self.radius, self.inv_m, self.rot,
                    np.concatenate([dwall, plane_d]), dwall, self.wall_invm, False)
         return projection.project(cs.contacts(), B, cs.gap, float(st.projection_slop),
-                                  float(st.projection_tol), int(st.projection_sweeps),
-                                  np.zeros((max(cs.n, 1), 3)))
+                                  float(st.projection_tol), int(st.projection_sweeps))
 
     # -- checkpoints ------------------------------------------------------------------------
     _STATE = ("x", "v", "w", "wall_disp", "wall_v", "plane_disp", "gg_a", "gg_b", "gw_g", "gw_s",

@@ -166,11 +166,11 @@ force = static_force
 
 
 @kernel
-def project(lo, hi, C, B, gap0, slop, P):
+def project(lo, hi, C, B, gap0, slop):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
     displacements (engine/projection.py), with the normal Delassus term C.W[k, 0, 0] (the
     full block's, the wall's mass included): the grain moves, and the wall along its free
-    axes. Returns the largest excess found. ``P`` is unused: the loop is written out
+    axes. Returns the largest excess found. The loop is written out
     (projection.py says why)."""
     ci, cj, normal, W = C.ci, C.cj, C.normal, C.W
     u, inv_m, wall_u, wall_invm = B.v, B.inv_m, B.wall_v, B.wall_invm

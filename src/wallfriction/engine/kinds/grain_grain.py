@@ -158,11 +158,10 @@ def force(lo, hi, C, inv_h, F):
 
 
 @kernel
-def project(lo, hi, C, B, gap0, slop, P):
+def project(lo, hi, C, B, gap0, slop):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
     displacements (engine/projection.py), with the normal Delassus term C.wn[k].
-    Returns the largest excess found. ``P`` is unused: the loop is written out (projection.py
-    says why)."""
+    Returns the largest excess found. The loop is written out (projection.py says why)."""
     ci, cj, normal, wn = C.ci, C.cj, C.normal, C.wn
     u, inv_m = B.v, B.inv_m
     worst = 0.0

@@ -111,11 +111,11 @@ force = static_force
 
 
 @kernel
-def project(lo, hi, C, B, gap0, slop, P):
+def project(lo, hi, C, B, gap0, slop):
     """A Gauss-Seidel pass of the position projection over contacts [lo, hi), B holding
     displacements (engine/projection.py), with the normal Delassus term C.wn[k]: the grain
-    moves, the body (prescribed) does not. Returns the largest excess found. ``P`` is unused:
-    the loop is written out (projection.py says why)."""
+    moves, the body (prescribed) does not. Returns the largest excess found. The loop is written
+    out (projection.py says why)."""
     ci, cj, normal, wn = C.ci, C.cj, C.normal, C.wn
     u, inv_m, body_u = B.v, B.inv_m, B.static_v
     worst = 0.0
