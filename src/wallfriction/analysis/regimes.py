@@ -57,7 +57,7 @@ def classify(z, u, thresholds=None) -> tuple[str, dict]:
 
 
 TABLE_KEYS = ["case", "V", "M", "mu_pw", "regime", "paper", "paper_says", "u_bottom", "u_top", "z_lo",
-              "z_hi", "height", "plug_length", "plug_level", "run_warnings"]
+              "z_hi", "height", "plug_length", "plug_level", "drive_ratio", "run_warnings"]
 
 # What the paper says of each of its sixteen cases' regime (M~ 0.2 at V~ 0.1, 1, 10, and M~ 2 at
 # V~ 1, times mu_pw 0.05-0.3): "(A) for high M~ and/or high wall friction ...; (B) for low M~
@@ -88,15 +88,23 @@ def paper_regime(V: float, M: float, mu_pw: float) -> tuple[str, str]:
 def table(ds) -> list[dict]:
     """One row per case of the combined (case, z) dataset ``ds``: its label, the paper's for
     that case (:func:`paper_regime`), the numbers the label came from (:func:`classify`), and
-    the run's warnings."""
+    the run's warnings. ``drive_ratio``: the sidewall friction that a plug above the bottom band
+    would meet over the shear the band passes up (analysis/sidewall_drive.py; below 1 a plug
+    can slide), empty for profiles without stresses."""
+    from wallfriction.analysis.sidewall_drive import drive_ratio
+
     rows = []
     for cid in ds["case"].values:
         c = ds.sel(case=cid)
         label, info = classify(c["z"].values, c["vx"].values / float(c["V"]))
         paper, says = paper_regime(float(c["V"]), float(c["M"]), float(c["mu_pw"]))
+        try:
+            drive = round(drive_ratio(c)["drive_ratio"], 3)
+        except (KeyError, ValueError):
+            drive = ""
         rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"]),
                      "regime": label, "paper": paper, "paper_says": says,
-                     **{k: round(v, 4) for k, v in info.items()},
+                     **{k: round(v, 4) for k, v in info.items()}, "drive_ratio": drive,
                      "run_warnings": str(c["run_warnings"].values) if "run_warnings" in c else ""})
     return rows
 

@@ -20,7 +20,8 @@ numbers (``source`` "warm-up"), the production's samples the rest (``source`` "s
 
 ``python -m wallfriction.studies.walls approach RAW... -o CSV --plot PDF`` writes the table and
 one plot of the four against d travelled, a line per run; ``rewall`` lays another construction
-around a packing, ``order`` prints the order near the walls (docs/paper/README.md, "The walls").
+around a packing, ``order`` prints the order near the walls, ``drive`` whether the bed could
+slide on the sidewalls (analysis/sidewall_drive.py) (docs/paper/README.md, "The walls").
 """
 
 from __future__ import annotations
@@ -274,7 +275,22 @@ def main(argv=None) -> int:
     c.add_argument("b")
     c.add_argument("--wall-margin", type=float, default=3.0, help="slices nearer a bumpy wall (d) "
                    "are left out of the inner differences")
+    d = sub.add_parser("drive", help="can the bed slide on the sidewalls: the drive ratio and the x "
+                       "balance it rests on, per profile (analysis/sidewall_drive.py; JSON lines)")
+    d.add_argument("profiles", nargs="+", help="profiles of reduce (an archive's)")
+    d.add_argument("--z-band", type=float, default=3.0, help="height of the band's shear (d)")
     args = p.parse_args(argv)
+    if args.command == "drive":
+        from wallfriction.analysis.regimes import classify
+        from wallfriction.analysis.sidewall_drive import balance, drive_ratio
+
+        for path in args.profiles:
+            with xr.open_dataset(path, engine="netcdf4") as prof:
+                prof = prof.load()
+            label = classify(prof["z"].values, prof["vx"].values / float(prof.attrs["V"]))[0]
+            print(json.dumps({"profile": str(path), "case": prof.attrs.get("case", ""), "regime": label,
+                              **drive_ratio(prof, args.z_band), "balance": balance(prof, args.z_band)}))
+        return 0
     if args.command == "compare":
         print(json.dumps({"a": args.a, "b": args.b, **compare_profiles(args.a, args.b, args.wall_margin)}))
         return 0
