@@ -10,7 +10,10 @@ with its classifier (analysis/regimes.classify). Per window:
   bed's height (where a plug of B or C sits);
 - ``floor``: v_x / V in the lowest slice; ``floor_sqrt_tx``: sqrt(T_x) / V there;
 - ``top_z``: the top wall's displacement at the window's end;
-- ``regime``: the label of the window's profile.
+- ``regime``: the label of the window's profile;
+- ``drive_ratio``: the sidewalls' full friction above the bottom band over the shear the band
+  passes up (analysis/sidewall_drive.py; below 1 a plug can slide), where the window has
+  stresses (samples, not a warm-up's sidewall profile).
 
 A project run warmed up until steady (config.yaml's cases) has no samples in its warm-up; its
 steadiness test keeps each warm-up window's sidewall profile instead (the grains with a
@@ -46,23 +49,32 @@ def sample_window(ds: xr.Dataset, start: int, stop: int) -> xr.Dataset:
 
 
 def window_row(ds: xr.Dataset, width: float = 2.0) -> dict:
-    """The approach numbers (module docstring) of one window of raw records."""
-    from wallfriction.reduce.profiles import reduce_case
+    """The approach numbers (module docstring) of one window of raw records, and its drive ratio
+    (analysis/sidewall_drive.py; NaN where the bed has no band to drive it)."""
+    from wallfriction.analysis.sidewall_drive import drive_ratio
+    from wallfriction.reduce.profiles import reduce_case, run_attrs
 
-    return profile_numbers(reduce_case(ds, width=width, n_blocks=1, pdf_heights=(), z_max=None),
-                           float(ds["V"]))
+    prof = reduce_case(ds, width=width, n_blocks=1, pdf_heights=(), z_max=None)
+    prof.attrs.update(run_attrs(ds))
+    try:
+        drive = drive_ratio(prof)["drive_ratio"]
+    except ValueError:
+        drive = float("nan")
+    return {**profile_numbers(prof, float(ds["V"])), "drive_ratio": drive}
 
 
 def profile_row(path) -> dict:
     """The approach numbers of a finished case's profile (reduce's output, an archived case):
     one point at the end of its production, for the runs whose shear-in was not sampled."""
+    from wallfriction.analysis.sidewall_drive import drive_ratio
+
     with xr.open_dataset(path, engine="netcdf4") as prof:
         prof = prof.load()
     a = prof.attrs
     spec = json.loads(a["run_case_spec"])
     return {"d_end": float(a["run_warmup_done_displacement"]) + float(spec["production_displacement"]),
             "source": "steady profile",
-            **profile_numbers(prof, float(a["V"]))}
+            **profile_numbers(prof, float(a["V"])), "drive_ratio": drive_ratio(prof)["drive_ratio"]}
 
 
 def profile_numbers(prof: xr.Dataset, V: float) -> dict:
@@ -320,7 +332,7 @@ def main(argv=None) -> int:
     for path in args.rows:
         table += [row for row in read_rows(path) if row["run"] not in fresh]
     keys = ["run", "code", "walls", "case", "partial", "source", "d_end", "plug", "floor", "floor_sqrt_tx",
-            "regime", "top_z"]
+            "regime", "top_z", "drive_ratio"]
     with atomic_path(args.output) as tmp, open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, keys, extrasaction="ignore")
         w.writeheader()
@@ -340,7 +352,7 @@ def read_rows(path) -> list[dict]:
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
             row = {k: v for k, v in row.items() if v not in ("", None)}
-            for k in ("d_end", "plug", "floor", "floor_sqrt_tx", "top_z"):
+            for k in ("d_end", "plug", "floor", "floor_sqrt_tx", "top_z", "drive_ratio"):
                 if k in row:
                     row[k] = float(row[k])
             row["partial"] = int(row.get("partial", 0))
