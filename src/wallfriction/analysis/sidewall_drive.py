@@ -56,6 +56,8 @@ def drive_ratio(prof, z_band: float = 3.0) -> dict:
                          f"stress from there up, sigma_xz = {c['sigma_xz'][i]:.3g}")
     side = 2.0 * mu_pw * np.trapezoid(c["sigma_yy"][above], z[above])
     drive = ly * c["sigma_xz"][i]
+    if not side > 0.0:
+        raise ValueError(f"no sidewall normal stress above z = {z[i]:g} d (sigma_yy)")
     pi = float(side / drive)
     return {"z_band": float(z[i]), "sidewall_friction": float(side), "band_shear": float(drive),
             "drive_ratio": pi, "mu_pw_balanced": mu_pw / pi}
