@@ -31,6 +31,7 @@ def test_a_bed_whose_sidewalls_slide_everywhere_balances_exactly():
     sxz = tau_top + 2.0 * MU_PW * s * (z[-1] - z) / LY
     prof = _profile(z, sxz, np.full_like(z, s), np.full_like(z, MU_PW))
     d = drive_ratio(prof, z_band=3.0)
+    # rel 1e-12: the same arithmetic to round-off, the trapezoid rule being exact here
     expected = 2.0 * MU_PW * s * (z[-1] - 3.0) / (LY * sxz[1])
     assert d["z_band"] == 3.0
     assert d["drive_ratio"] == pytest.approx(expected, rel=1e-12)
@@ -42,6 +43,7 @@ def test_a_bed_whose_sidewalls_slide_everywhere_balances_exactly():
 
 
 def test_slices_without_stress_are_left_out_of_the_integral():
+    """sigma_yy = 5 on the slices at 3, 5, 7 d and none above: 2 mu_pw 5 (7 - 3) exactly."""
     z = np.arange(1.0, 12.0, 2.0)
     syy = np.array([5.0, 5.0, 5.0, 5.0, np.nan, np.nan])
     prof = _profile(z, np.full_like(z, 1.0), syy, np.full_like(z, MU_PW))
@@ -61,6 +63,7 @@ def test_an_archived_profile_gives_the_loop_over_its_slices():
         if np.isfinite(syy[k]) and np.isfinite(syy[k + 1]):
             side += 0.5 * (syy[k] + syy[k + 1]) * (z[k + 1] - z[k])
     d = drive_ratio(prof)
+    # rel 1e-9: the same sums in another order (about 25 terms of float64 round-off)
     assert d["drive_ratio"] == pytest.approx(2.0 * mu_pw * side / (ly * sxz[i]), rel=1e-9)
 
 
@@ -86,3 +89,10 @@ def test_the_study_command_prints_the_ratio_and_the_balance(capsys):
     assert row["drive_ratio"] == pytest.approx(drive_ratio(prof)["drive_ratio"], rel=1e-12)
     assert row["balance"]["ratio"] == pytest.approx(balance(prof)["ratio"], rel=1e-12)
     assert row["regime"] == prof.attrs["regime"]
+
+
+def test_a_profile_without_stresses_is_a_clear_error():
+    z = np.arange(1.0, 12.0, 2.0)
+    prof = _profile(z, np.ones_like(z), np.ones_like(z), np.ones_like(z)).drop_vars("sigma_yy")
+    with pytest.raises(ValueError, match="no sigma_yy"):
+        drive_ratio(prof)

@@ -100,7 +100,7 @@ def table(ds) -> list[dict]:
         paper, says = paper_regime(float(c["V"]), float(c["M"]), float(c["mu_pw"]))
         try:
             drive = round(drive_ratio(c)["drive_ratio"], 3)
-        except (KeyError, ValueError):
+        except ValueError:  # no stresses, or no band (sidewall_drive says which)
             drive = ""
         rows.append({"case": str(cid), "V": float(c["V"]), "M": float(c["M"]), "mu_pw": float(c["mu_pw"]),
                      "regime": label, "paper": paper, "paper_says": says,

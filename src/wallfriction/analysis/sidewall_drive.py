@@ -34,6 +34,9 @@ def _columns(prof):
     combined dataset (mu_pw a coordinate there, the box an attribute that all cases share)."""
     if "run_box_ly" not in prof.attrs:
         raise ValueError("the profile does not say its box (run_box_ly): reduce's output is needed")
+    missing = [k for k in ("sigma_xz", "sigma_yy", "mu_w") if k not in prof]
+    if missing:
+        raise ValueError(f"the profile has no {', '.join(missing)}: reduce's output is needed")
     z = prof["z"].values.astype(float)
     out = {k: prof[k].values.astype(float) for k in ("sigma_xz", "sigma_yy", "mu_w")}
     mu_pw = float(prof["mu_pw"]) if "mu_pw" in prof.variables else float(prof.attrs["mu_pw"])
