@@ -30,7 +30,8 @@ cases:
   # after about 1600 d, and here at 903 d the block above 15 d still sped up by 10 % of its
   # speed per 200 d (0.07 V, 30 sigma), just at the trend test's relevance threshold, with the
   # block at 0.68 V and the floor at 0.9 V (docs/notes/2026-12-17-paper-scale.md at commit 2276497, "2026-12-17, 17:26 UTC")
-  # It met the test at 1700 d, the plug at 0.83 V (archive/paper; docs/paper/README.md)
+  # Between the random walls it met the test at 1700 d, the plug at 0.83 V (archive/paper);
+  # between the lattices at 1700 d too, the plug at 0.99 V (archive/paper_square; docs/paper/README.md)
   - {V: 10, M: 0.2, mu_pw: 0.05, settings: {warmup_displacement: 1600.0}}
   - {V: 10, M: 0.2, mu_pw: 0.1}
   - {V: 10, M: 0.2, mu_pw: 0.2}
