@@ -580,7 +580,9 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
             use &= (z >= fit["wall_margin"]) & (z <= top - fit["wall_margin"])
             flagged = archive_io.flagged_z(ds.attrs)
         assert use.any() and len(row) == 1
-        assert row[0].split(" | ")[2].startswith(f"{mu[use].mean():.3f} +- ")
+        # beside it the paper's label for that case (V1 at mu_pw 0.1: C, 0.3: A; figure 3)
+        assert row[0].split(" | ")[2] == {0.1: "C", 0.3: "A"}[ds.attrs["mu_pw"]]
+        assert row[0].split(" | ")[3].startswith(f"{mu[use].mean():.3f} +- ")
         # the production's trend test travels to the manifest and the summary
         assert line["vx_trend_flagged_z"] == flagged
         assert (" none found " if not flagged else " up to ") in row[0]

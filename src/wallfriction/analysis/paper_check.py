@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from wallfriction.analysis.regimes import classify
+from wallfriction.analysis.regimes import classify, paper_regime
 from wallfriction.analysis.scaling_fit import SELECTION
 
 
@@ -96,13 +96,14 @@ def summary_table(rows: list[dict], extra: dict | None = None) -> str:
     rows = sorted(rows, key=lambda r: (r["M"], r["V"], r["mu_pw"]))
     extra = extra or {}
     cols = list(dict.fromkeys(k for e in extra.values() for k in e))  # in the order given
-    lines = ["| case | regime | mu_w/mu_pw (mean +- err) | min - max | v_x/V bottom, top | "
+    lines = ["| case | regime | the paper | mu_w/mu_pw (mean +- err) | min - max | v_x/V bottom, top | "
              + " | ".join(cols) + (" |" if cols else "|"),
-             "|---|---|---|---|---|" + "---|" * len(cols)]
+             "|---|---|---|---|---|---|" + "---|" * len(cols)]
     for r in rows:
         rng = f"{r['mu_ratio_min']:.3f} - {r['mu_ratio_max']:.3f}" if "mu_ratio" in r else "-"
         slip = f"{r['slip_bottom']:.3f}, {r['slip_top']:.3f}" if "slip_bottom" in r else "-"
-        cells = [r["case"], r["regime"], _pm(r.get("mu_ratio"), r.get("mu_ratio_err")), rng, slip]
+        paper = paper_regime(r["V"], r["M"], r["mu_pw"])[0] or "-"  # "-": not a paper case
+        cells = [r["case"], r["regime"], paper, _pm(r.get("mu_ratio"), r.get("mu_ratio_err")), rng, slip]
         cells += [str(extra.get(r["case"], {}).get(c, "")) for c in cols]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "Tangential wall force orientation: PDF near +-90 degrees over PDF near 180 degrees "
