@@ -70,7 +70,7 @@ preparation:
   # the bumpy walls: a square lattice of touching d spheres (scenes/walls.py; escape depth
   # 0.159 d, three times the random layer's 0.048 d). From one packing, LAMMPS gives the paper's
   # regime B at V~ = 10, mu_pw = 0.05 with these walls and C with the random layer, which
-  # archive/paper's cases ran with (docs/paper/README.md, "The walls"). Pitch and diameter are at
+  # archive/paper's cases ran with (docs/studies/walls.md). Pitch and diameter are at
   # their defaults, 1 d (spheres touching); spelled out here they would also merge into
   # archive/paper/walls.yaml's random layer, where they do not belong
   walls: {kind: square}

@@ -1,7 +1,7 @@
 """How the bumpy walls are built, and how well they grip.
 
 The paper does not say how its bumpy walls were made, and the choice decides the regime at low
-wall friction (docs/paper/README.md, "The walls"). Two constructions, both single layers of
+wall friction (docs/studies/walls.md). Two constructions, both single layers of
 glued spheres whose centres lie in one plane:
 
 - ``random``: random sequential addition of centres at least ``min_distance`` apart (default

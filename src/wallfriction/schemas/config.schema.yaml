@@ -132,8 +132,8 @@ properties:
           was reached
       walls:
         description: >
-          how the bumpy bottom and top walls are built (scenes/walls.py; docs/paper/README.md,
-          "The walls"): kind random, a disordered layer of d spheres by random sequential
+          how the bumpy bottom and top walls are built (scenes/walls.py;
+          docs/studies/walls.md): kind random, a disordered layer of d spheres by random sequential
           addition at least min_distance apart (shallow bumps); kind square, a square lattice
           of spheres of diameter at pitch (touching at pitch = diameter: deep pockets). Every
           packing, raw record and profile records it (wall_construction) with its grip

@@ -24,7 +24,7 @@ numbers (``source`` "warm-up"), the production's samples the rest (``source`` "s
 ``python -m wallfriction.studies.walls approach RAW... -o CSV --plot PDF`` writes the table and
 one plot of the four against d travelled, a line per run; ``rewall`` lays another construction
 around a packing, ``order`` prints the order near the walls, ``drive`` whether the bed could
-slide on the sidewalls (analysis/sidewall_drive.py) (docs/paper/README.md, "The walls").
+slide on the sidewalls (analysis/sidewall_drive.py) (docs/studies/walls.md).
 """
 
 from __future__ import annotations
