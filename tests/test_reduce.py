@@ -193,6 +193,10 @@ def test_the_fit_gives_each_cases_regime_and_its_points_mean_residual():
     x, y = np.concatenate(x), np.concatenate(y)
     weighted = sum(v["n_points"] * v["mean_residual_fit"] for v in cases.values()) / result["n_points"]
     assert weighted == pytest.approx(np.mean(y - scaling_fit.law(x, result["A"], result["B"])))
+    # the paper's curve on the same points, which the least-squares fit cannot do worse than
+    paper_rms = np.sqrt(np.mean((y - scaling_fit.law(x, 1.2, 1.7)) ** 2))
+    assert result["rms_residual_paper"] == pytest.approx(paper_rms)
+    assert result["rms_residual"] <= result["rms_residual_paper"]
     moved = ds.copy(deep=True)
     c = "V10_M0.2_mu0.1"
     moved["mu_w"].loc[{"case": c}] = moved["mu_w"].sel(case=c) + 0.05 * 0.1

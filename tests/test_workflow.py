@@ -15,6 +15,8 @@ import yaml
 
 from wallfriction import archive as archive_io
 from wallfriction import workflow as wf
+from wallfriction.analysis import scaling_fit
+from wallfriction.reduce.combine import combine
 from wallfriction.settings import RUN_OPTIONS
 from wallfriction.steadiness import RELEVANT_DRIFT
 from wallfriction.studies import plan
@@ -571,8 +573,9 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
     assert bad.returncode != 0 and "not from" in bad.stderr
     # summary.md: a row per case with its regime and mu_w / mu_pw over the fit's slices
     summary = (archive / "summary.md").read_text().splitlines()
+    first_table = summary[:summary.index("## The scaling fit over these cases")]
     for cid, line in manifest["cases"].items():
-        row = [r for r in summary if r.startswith(f"| {cid} | {line['regime']} | ")]
+        row = [r for r in first_table if r.startswith(f"| {cid} | {line['regime']} | ")]
         with xr.open_dataset(archive / line["file"], engine="netcdf4") as ds:
             z, mu = ds["z"].values, (ds["mu_w"] / ds.attrs["mu_pw"]).values
             top = z[np.isfinite(ds["vx"].values)].max()
@@ -586,6 +589,20 @@ def test_figures_build_from_an_archive_without_simulating(reduced_run, tmp_path)
         # the production's trend test travels to the manifest and the summary
         assert line["vx_trend_flagged_z"] == flagged
         assert (" none found " if not flagged else " up to ") in row[0]
+    # and the scaling fit over the seed-1 runs alone (the realisation left out), with each
+    # case's residual beside the paper's label, and the realisations' spread
+    own = {c: xr.load_dataset(archive / manifest["cases"][c]["file"])
+           for c in ("V1_M0.2_mu0.1", "V1_M0.2_mu0.3")}
+    expected = scaling_fit.fit_profiles(combine(own), fit)
+    text = "\n".join(summary)
+    assert "of 2 cases (one run each" in text
+    assert f"**A = {expected['A']:.2f} [" in text and f"B = {expected['B']:.2f} [" in text
+    paper_rms = expected["rms_residual_paper"]
+    assert f"the paper's A = 1.2, B = 1.7 on the same points: rms {paper_rms:.3f}" in text
+    line = expected["cases"]["V1_M0.2_mu0.3"]
+    assert any(r.startswith(f"| V1_M0.2_mu0.3 | {line['regime']} | A | {line['n_points']} | "
+                            f"{line['mean_residual_fit']:.3f} +- ") for r in summary)
+    assert any(r.startswith("| V1_M0.2_mu0.3 | V1_M0.2_mu0.3, V1_M0.2_mu0.3_seed2 | ") for r in summary)
     with xr.open_dataset(archive / "profiles/V1_M0.2_mu0.3.nc", engine="netcdf4") as ds:
         assert ds.attrs["regime"] in ("A", "B", "C", "ambiguous")
         assert json.loads(ds.attrs["run_case_spec"])["tol"] > 0 and ds.attrs["run_n_grains"] == 1000

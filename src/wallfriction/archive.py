@@ -84,6 +84,31 @@ def _trend_text(line: dict) -> str:
             + ", ".join(f"{h:g}" for h in flagged) + " d")
 
 
+def _fit_and_spread(folder, manifest: dict, selection: dict | None) -> str:
+    """summary.md's scaling fit over the archived cases (one run each: the packing seed's
+    own), and where a case has runs from other seeds, their spread against the block errors."""
+    import xarray as xr
+
+    from wallfriction.analysis.paper_check import fit_section
+    from wallfriction.analysis.scaling_fit import fit_profiles
+    from wallfriction.analysis.spread import spread, table
+    from wallfriction.reduce.combine import combine
+
+    seed = manifest["packing"]["spec"]["seed"]
+    runs = {cid: xr.load_dataset(Path(folder) / line["file"], engine="netcdf4")
+            for cid, line in manifest["cases"].items()}
+    own = {cid: ds for cid, ds in runs.items() if manifest["cases"][cid].get("seed", seed) == seed}
+    text = fit_section(fit_profiles(combine(own), selection)) if own else ""
+    try:
+        between = spread(list(runs.values()), selection)
+    except ValueError:  # no case has a second realisation
+        return text
+    return (text + "\n## The spread between realisations\n\nPer quantity, over a case's interior "
+            "slices: sqrt(sum of the runs' variance / sum of their squared block errors) "
+            "(analysis/spread.py): about 1 where the block errors say how far runs differ, above 1 "
+            "where they understate it.\n\n" + table(between))
+
+
 def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
     """summary.md: what every archived case shows of the paper's statements on figures 1-3
     (analysis/paper_check.py), with its warm-up, run length and cost."""
@@ -113,7 +138,7 @@ def write_summary(folder, manifest: dict, selection: dict | None = None) -> str:
             "the sidewall slices whose v_x drifted over the production beyond its noise (a line "
             f"through the block means, {100 * TREND_ALARM:g} % false-alarm rate over all slices; "
             "reduce/profiles.trend_attrs), with the largest drift relative to the slice's mean "
-            "v_x.\n\n" + summary_table(rows, extra))
+            "v_x.\n\n" + summary_table(rows, extra) + "\n" + _fit_and_spread(folder, manifest, selection))
     from wallfriction.io.atomic import atomic_path
 
     with atomic_path(Path(folder, "summary.md")) as tmp:  # like the manifest: never half-written

@@ -122,3 +122,37 @@ def summary_table(rows: list[dict], extra: dict | None = None) -> str:
             cells.append(f"{ratio} ({o['spread_deg']:.0f} deg)")
         lines.append(f"| {r['case']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _ci(result: dict, key: str) -> str:
+    lo_hi = result.get(f"{key}_ci95")
+    return f"{result[key]:.2f} [{lo_hi[0]:.2f}, {lo_hi[1]:.2f}]" if lo_hi else f"{result[key]:.2f}"
+
+
+def fit_section(result: dict) -> str:
+    """Markdown of a scaling fit (analysis/scaling_fit.fit_profiles): A and B with their
+    bootstrap intervals over cases, the rms residual of the fit and of the paper's curve on the
+    same points, and per case its label, the paper's and its points' mean residual against
+    both curves (the paper says some regime-C runs lie above its curve)."""
+    head = "## The scaling fit over these cases\n\n"
+    if "A" not in result:
+        return head + result.get("note", "no fit") + "\n"
+    sel = result["selection"]
+    lines = [head + f"mu_w / mu_pw = x^B / (A + x^B), x = v_x / sqrt(T_x), least squares over "
+             f"{result['n_points']} slices of {result['n_cases']} cases (one run each; at least "
+             f"{sel['min_contacts']:g} sidewall contacts, {sel['wall_margin']:g} d from the bumpy "
+             "walls, 0 < mu_w / mu_pw < 1; analysis/scaling_fit.py): "
+             f"**A = {_ci(result, 'A')}, B = {_ci(result, 'B')}** (95 % intervals from "
+             f"{result.get('n_boot', 0)} bootstrap resamplings of the cases), rms residual "
+             f"{result['rms_residual']:.3f}; the paper's A = 1.2, B = 1.7 on the same points: rms "
+             f"{result['rms_residual_paper']:.3f}. Mean residual: mu_w / mu_pw minus the curve over "
+             "a case's slices (+- the standard error over its slices, which are correlated: a "
+             "lower bound).", "",
+             "| case | regime | the paper | slices | mean residual, fit | mean residual, the paper's curve |",
+             "|---|---|---|---|---|---|"]
+    for cid, c in sorted(result["cases"].items(), key=lambda kv: (kv[1]["M"], kv[1]["V"], kv[1]["mu_pw"])):
+        paper = paper_regime(c["V"], c["M"], c["mu_pw"])[0] or "-"
+        lines.append(f"| {cid} | {c['regime']} | {paper} | {c['n_points']} | "
+                     f"{_pm(c['mean_residual_fit'], c['mean_residual_fit_err'])} | "
+                     f"{_pm(c['mean_residual_paper'], c['mean_residual_paper_err'])} |")
+    return "\n".join(lines) + "\n"

@@ -137,8 +137,12 @@ def fit_profiles(ds, selection: dict | None = None) -> dict:
         result["note"] = "fewer than 3 selected points: no fit"
         return result
     A, B, rms = fit(x, y)
-    result.update(A=A, B=B, rms_residual=rms)
+    # the paper's curve on the same points: how much worse than the best fit it does here
+    rms_paper = float(np.sqrt(np.mean((y - law(x, 1.2, 1.7)) ** 2)))
+    result.update(A=A, B=B, rms_residual=rms, rms_residual_paper=rms_paper)
     result["cases"] = case_residuals(groups, names, regimes, A, B)
+    for cid, line in result["cases"].items():  # the case's parameters, for tables beside the paper's
+        line.update({k: float(ds[k].sel(case=cid)) for k in ("V", "M", "mu_pw")})
     if len(groups) >= 2:
         result.update(bootstrap(groups))
     lx, ly = linearised(x, y)
