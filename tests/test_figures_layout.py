@@ -1,6 +1,7 @@
 """Every figure at its printed size (one PRL column, 8.6 cm, or two, 17.8 cm): no two texts
 overlap, none sticks out of the figure, and, drawn from the archived paper-scale profiles
-(archive/paper), no legend, inset or label hides data and every labelled axis shows values.
+(archive/paper; archive/paper_square for figures 4 and 5), no legend (every one of an axes),
+inset or label hides data and every labelled axis shows values.
 The synthetic profiles of the paper's ranges check the layout of all sixteen cases; the
 archived ones check it on the data the figures show (a made-up profile cannot see a legend
 over real points)."""
@@ -98,14 +99,16 @@ def test_a_fit_at_its_bound_says_so():
 ARCHIVE = Path(__file__).resolve().parents[1] / "archive" / "paper"
 
 
-def _archived(number, other_runs=False):
+def _archived(number, other_runs=False, folder=ARCHIVE):
     """Figure ``number`` from archive/paper's profiles, as the workflow builds it from the
     archive (fig4 and fig5 from the cases shipped there, fig5 with their own fit). With
     ``other_runs``, figures 2 and 5 draw archive/paper_square's runs as other realisations (the
-    same cases between other walls: real profiles, where a second seed's would lie)."""
+    same cases between other walls: real profiles, where a second seed's would lie). ``folder``:
+    another archive for figures 4 and 5 (archive/paper_square: the lattice runs, which figures
+    4 and 5 will show)."""
     from wallfriction.analysis import scaling_fit
 
-    prof = {p.stem: xr.load_dataset(p) for p in sorted((ARCHIVE / "profiles").glob("*.nc"))}
+    prof = {p.stem: xr.load_dataset(p) for p in sorted((folder / "profiles").glob("*.nc"))}
     others = ([xr.load_dataset(p) for p in sorted((ARCHIVE.parent / "paper_square/profiles").glob("*.nc"))]
               if other_runs else [])
     v10 = [prof[f"V10_M0.2_mu{mu}"] for mu in ("0.05", "0.1", "0.2", "0.3")]
@@ -123,14 +126,15 @@ def _archived(number, other_runs=False):
     return figs.fig5(combined, scaling_fit.fit_profiles(combined), None, realisations=others)
 
 
-@pytest.mark.parametrize("number,other_runs", [(1, False), (2, False), (2, True), (3, False), (4, False),
-                                               (5, False), (5, True)])
-def test_a_figure_of_the_archived_runs_hides_no_data(number, other_runs, monkeypatch):
+@pytest.mark.parametrize("number,other_runs,folder", [
+    (1, False, "paper"), (2, False, "paper"), (2, True, "paper"), (3, False, "paper"), (4, False, "paper"),
+    (5, False, "paper"), (5, True, "paper"), (4, False, "paper_square"), (5, False, "paper_square")])
+def test_a_figure_of_the_archived_runs_hides_no_data(number, other_runs, folder, monkeypatch):
     import matplotlib.pyplot as plt
 
     shown = []
     monkeypatch.setattr(style, "save", lambda fig, out, notes="": shown.append(fig))
-    _archived(number, other_runs)
+    _archived(number, other_runs, ARCHIVE.parent / folder)
     fig = shown[0]
     try:
         assert style.text_overlaps(fig) == []
@@ -152,6 +156,16 @@ def test_the_data_check_sees_a_legend_over_points_and_a_curve_through_a_label():
     ax.set_xlabel("x")
     found = dict(style.data_under_text(fig))
     assert any(k.startswith("legend") for k in found) and found.get("on the curve", 0) > 0
+    plt.close(fig)
+    # of two legends, the first (kept as a plain artist, as figures 4 and 5 keep their colours'
+    # legend) over the points and the last clear of them: the first is found
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot(x, 0.5 + 0 * x, "o", color="k")
+    first = ax.legend(handles=ax.get_lines(), labels=["over the points"], loc="center")
+    ax.add_artist(first)
+    ax.legend(handles=ax.get_lines(), labels=["clear of them"], loc="upper left")
+    found = dict(style.data_under_text(fig))
+    assert "legend: over the points" in found and "legend: clear of them" not in found
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([2.0, 5.0], [1.0, 2.0])

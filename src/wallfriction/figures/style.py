@@ -188,8 +188,10 @@ def data_under_text(fig, pad: float = 0.5) -> list[tuple[str, int]]:
             continue
         abb = ax.get_window_extent(renderer)
         covers = []
-        legend = ax.get_legend()
-        if legend is not None and legend.get_visible():
+        # every legend of the axes: ax.get_legend() is only the last one, and a figure with
+        # two (colours and markers) keeps the first as a plain artist
+        legends = [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
+        for legend in (lg for lg in legends if lg.get_visible()):
             covers += [(f"legend: {t.get_text()}", t.get_window_extent(renderer)) for t in legend.get_texts()]
             covers += [(f"legend handle {k}", h.get_window_extent(renderer))
                        for k, h in enumerate(legend.legend_handles) if h is not None]
