@@ -207,3 +207,27 @@ def test_the_regimes_fit_and_figure_jobs_import_neither_the_engine_nor_numba(tmp
     fit = json.loads((tmp_path / "fit.json").read_text())
     assert fit["n_cases"] == len(prof) and "A" in fit and "A_ci95" in fit
     assert (tmp_path / "regimes.csv").read_text().count("\n") == len(prof) + 2  # comment, header, rows
+
+
+def test_a_placed_legend_avoids_the_points_and_the_legend_before_it():
+    """Points filling the left half: the legend goes right, where it hides none (the first
+    place, upper left, would hide many); a second one avoids the first, which matplotlib's
+    "best" does not see."""
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(3, 2.4))
+    gx, gy = np.meshgrid(np.linspace(0.0, 0.45, 20), np.linspace(0.0, 1.0, 20))
+    ax.plot(gx.ravel(), gy.ravel(), "o", ms=2, color="k")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    handles = [Line2D([], [], marker="o", ls="", color="k", label=f"entry {k}") for k in range(3)]
+    first = style.place_legend(ax, handles=handles, frameon=False)
+    ax.add_artist(first)
+    second = style.place_legend(ax, handles=handles[:1], frameon=False)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    assert first._loc != 2  # matplotlib's code of "upper left", the first place tried
+    assert not first.get_window_extent(r).overlaps(second.get_window_extent(r))
+    assert style.data_under_text(fig) == []
+    plt.close(fig)

@@ -135,10 +135,10 @@ def fig4(ds, out):
     ax.set_yscale("log")
     ax.set_xlabel(r"$d\,|\partial v_x/\partial z|\ /\sqrt{gd}$")
     ax.set_ylabel(r"$\sqrt{T_x}/\sqrt{gd}$")
-    panels.legends(ax, ds)
     panels.loglog_inset(ax, ds, [0.66, 0.13, 0.31, 0.31], lambda d: d["inertial_number"].values,
                         lambda d: np.sqrt(d["Tx"].values) / np.abs(d["gamma_dot_side"].values),
                         r"$I$", r"$\sqrt{T_x}/(\dot\gamma d)$")
+    panels.legends(ax, ds)  # after the inset, which they keep clear of
     return style.save(fig, out, run_notes(ds))
 
 
@@ -170,9 +170,9 @@ def fig5(ds, fit, out, realisations=()):
     ax.set_xlabel(r"$v_x/\sqrt{T_x}$")
     ax.set_ylabel(r"$\mu_w/\mu_{pw}$")
     ax.set_ylim(0, 1.25)
-    ax.legend(loc="upper left", frameon=False)
     panels.loglog_inset(ax, ds, [0.64, 0.13, 0.33, 0.33], x, lambda d: y(d) / (1 - y(d)),
                         r"$v_x/\sqrt{T_x}$", r"$\frac{\mu_w/\mu_{pw}}{1-\mu_w/\mu_{pw}}$", used=used)
+    style.place_legend(ax, frameon=False)  # after the inset, which it keeps clear of
     return style.save(fig, out, run_notes(ds, realisations))
 
 

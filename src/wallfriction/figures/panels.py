@@ -108,7 +108,7 @@ def scatter_groups(ax, ds, x, y, xerr=None, yerr=None, used=None):
 
 
 def legends(ax, ds):
-    """Two legends: colours (mu_pw) and markers ((M~, V~) groups)."""
+    """Two legends: colours (mu_pw) and markers ((M~, V~) groups). Draw the insets first."""
     from matplotlib.lines import Line2D
 
     mus = sorted({float(m) for m in ds["mu_pw"].values})
@@ -116,9 +116,11 @@ def legends(ax, ds):
     h1 = [Line2D([], [], color=style.colour(m), marker="o", ls="", label=style.mu_label(m)) for m in mus]
     h2 = [Line2D([], [], color="k", marker=style.marker(M, V), ls="", label=style.group_label(M, V))
           for M, V in groups]
-    first = ax.legend(handles=h1, loc="upper left", frameon=False)
+    # each where it hides the fewest points, the second clear of the first (and of an inset)
+    first = style.place_legend(ax, handles=h1, frameon=False)
     ax.add_artist(first)
-    ax.legend(handles=h2, loc="center left", frameon=False)
+    style.place_legend(ax, handles=h2, frameon=False,
+                       places=("center left", *(p for p in style.LEGEND_PLACES if p != "center left")))
 
 
 def small_axes(inset, xlabel, ylabel):

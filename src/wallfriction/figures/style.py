@@ -163,6 +163,55 @@ def _data_points(ax, renderer, step_px: float = 2.0):
     return xy[inside]
 
 
+def _legends(ax) -> list:
+    """Every legend of ``ax``: ax.get_legend() is only the last one, and a figure with two
+    (colours and markers) keeps the first as a plain artist."""
+    return [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
+
+
+def _legend_boxes(legend, renderer) -> list:
+    """(name, display box) of a legend's texts and handles: what of it can hide data (a
+    frameless legend's blank space between entries hides nothing)."""
+    boxes = [(f"legend: {t.get_text()}", t.get_window_extent(renderer)) for t in legend.get_texts()]
+    boxes += [(f"legend handle {k}", h.get_window_extent(renderer))
+              for k, h in enumerate(legend.legend_handles) if h is not None]
+    return boxes
+
+
+def _points_in(xy, bb, px: float = 0.0) -> int:
+    return int(((xy[:, 0] > bb.x0 + px) & (xy[:, 0] < bb.x1 - px)
+                & (xy[:, 1] > bb.y0 + px) & (xy[:, 1] < bb.y1 - px)).sum())
+
+
+LEGEND_PLACES = ("upper left", "center left", "lower left", "upper right", "center right",
+                 "lower right", "upper center", "lower center")
+
+
+def place_legend(ax, places=LEGEND_PLACES, **kwargs):
+    """``ax.legend(**kwargs)`` at the first of ``places`` under whose texts and handles the
+    fewest data points and curves lie (:func:`_data_points`, the measure of
+    :func:`data_under_text`) and which overlaps none of the axes' other legends and insets
+    (matplotlib's "best" sees neither). Draw the data, the insets and any earlier legend (kept
+    with ``ax.add_artist``) first."""
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    xy = _data_points(ax, renderer)
+    taken = [lg.get_window_extent(renderer) for lg in _legends(ax)]
+    taken += [child.get_window_extent(renderer) for child in ax.child_axes if child.get_visible()]
+    scores = []
+    for loc in places:
+        legend = ax.legend(loc=loc, **kwargs)
+        legend.draw(renderer)  # lays out its texts and handles (the saved figure is drawn anew)
+        box = legend.get_window_extent(renderer)
+        clash = any(box.overlaps(other) for other in taken)
+        hidden = sum(_points_in(xy, bb) for _, bb in _legend_boxes(legend, renderer))
+        scores.append((clash, hidden))
+        legend.remove()
+    best = places[min(range(len(places)), key=lambda k: scores[k])]  # ties: the first
+    return ax.legend(loc=best, **kwargs)
+
+
 def data_under_text(fig, pad: float = 0.5) -> list[tuple[str, int]]:
     """What hides data: (the text, legend or inset, the number of data points under it) for
     every legend, text, tick label drawn inside an axes, and inset axes of ``fig`` whose box
@@ -190,11 +239,8 @@ def data_under_text(fig, pad: float = 0.5) -> list[tuple[str, int]]:
         covers = []
         # every legend of the axes: ax.get_legend() is only the last one, and a figure with
         # two (colours and markers) keeps the first as a plain artist
-        legends = [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
-        for legend in (lg for lg in legends if lg.get_visible()):
-            covers += [(f"legend: {t.get_text()}", t.get_window_extent(renderer)) for t in legend.get_texts()]
-            covers += [(f"legend handle {k}", h.get_window_extent(renderer))
-                       for k, h in enumerate(legend.legend_handles) if h is not None]
+        for legend in (lg for lg in _legends(ax) if lg.get_visible()):
+            covers += _legend_boxes(legend, renderer)
         # its texts and its insets' (their labels and tick labels) drawn inside the plot: polar
         # radial labels, an inset's axis label over the main curves
         owners = (ax, *ax.child_axes)
@@ -209,8 +255,7 @@ def data_under_text(fig, pad: float = 0.5) -> list[tuple[str, int]]:
         for name, bb in covers:
             if bb.width <= 0 or bb.height <= 0:
                 continue
-            n = int(((xy[:, 0] > bb.x0 + px) & (xy[:, 0] < bb.x1 - px)
-                     & (xy[:, 1] > bb.y0 + px) & (xy[:, 1] < bb.y1 - px)).sum())
+            n = _points_in(xy, bb, px)
             if n:
                 out.append((name, n))
     return out
