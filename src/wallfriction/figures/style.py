@@ -166,7 +166,8 @@ def _data_points(ax, renderer, step_px: float = 2.0):
 def _legends(ax) -> list:
     """Every legend of ``ax``: ax.get_legend() is only the last one, and a figure with two
     (colours and markers) keeps the first as a plain artist."""
-    return [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
+    found = [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
+    return list({id(lg): lg for lg in found}.values())  # ax.legend_ may also be a child
 
 
 def _legend_boxes(legend, renderer) -> list:
@@ -279,28 +280,3 @@ def unlabelled_axes(fig) -> list[str]:
             if not any(id(lab) in shown for lab in labels):
                 out.append(f"{axis.label.get_text()} ({name} axis of {ax.get_title() or 'an axes'})")
     return out
-
-
-def emptiest_box(ax, width: float, height: float, margin: float = 0.03) -> list[float]:
-    """[x0, y0, width, height] in axes fraction: of the four corners of ``ax`` (``margin`` in),
-    the one over the fewest of its data points and curves (:func:`_data_points`), for an inset
-    or a legend to sit where it hides the least. Ties go to the first of upper right, lower
-    right, upper left, lower left."""
-    import numpy as np
-
-    fig = ax.figure
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    pts = _data_points(ax, renderer)
-    xy = ax.transAxes.inverted().transform(pts) if len(pts) else np.zeros((0, 2))
-    lo_x, hi_x = margin, 1.0 - margin - width
-    lo_y, hi_y = margin, 1.0 - margin - height
-    corners = [(hi_x, hi_y), (hi_x, lo_y), (lo_x, hi_y), (lo_x, lo_y)]
-
-    def under(c):
-        x0, y0 = c
-        inside = (xy[:, 0] > x0) & (xy[:, 0] < x0 + width) & (xy[:, 1] > y0) & (xy[:, 1] < y0 + height)
-        return int(inside.sum())
-
-    best = min(corners, key=under)
-    return [best[0], best[1], width, height]
