@@ -30,8 +30,8 @@ cases:
   # after about 1600 d, and here at 903 d the block above 15 d still sped up by 10 % of its
   # speed per 200 d (0.07 V, 30 sigma), just at the trend test's relevance threshold, with the
   # block at 0.68 V and the floor at 0.9 V (docs/notes/2026-12-17-paper-scale.md at commit 2276497, "2026-12-17, 17:26 UTC")
-  # Between the random walls it met the test at 1700 d, the plug at 0.83 V (archive/paper);
-  # between the lattices at 1700 d too, the plug at 0.99 V (archive/paper_square; docs/paper/README.md)
+  # Between the random walls it met the test at 1700 d, the plug at 0.83 V (archive/paper_random);
+  # between the lattices at 1700 d too, the plug at 0.99 V (archive/paper; docs/paper/README.md)
   - {V: 10, M: 0.2, mu_pw: 0.05, settings: {warmup_displacement: 1600.0}}
   - {V: 10, M: 0.2, mu_pw: 0.1}
   - {V: 10, M: 0.2, mu_pw: 0.2}
@@ -70,9 +70,9 @@ preparation:
   # the bumpy walls: a square lattice of touching d spheres (scenes/walls.py; escape depth
   # 0.159 d, three times the random layer's 0.048 d). From one packing, LAMMPS gives the paper's
   # regime B at V~ = 10, mu_pw = 0.05 with these walls and C with the random layer, which
-  # archive/paper's cases ran with (docs/studies/walls.md). Pitch and diameter are at
+  # archive/paper_random's cases ran with (docs/studies/walls.md). Pitch and diameter are at
   # their defaults, 1 d (spheres touching); spelled out here they would also merge into
-  # archive/paper/walls.yaml's random layer, where they do not belong
+  # archive/paper_random/walls.yaml's random layer, where they do not belong
   walls: {kind: square}
 simulate:
   displacement_per_step: 5.0e-3  # was 2e-3 (docs/studies/accuracy_paper.md)

@@ -8,7 +8,7 @@ history, kn = 2e5 m g / d, dt = 1e-4 sqrt(d/g), one MPI rank in this process.
 
 Prints one JSON object as its last line: ms per step and seconds per time unit sqrt(d/g).
 
-    python benchmarks/lammps_cell.py --packing archive/paper/prepared/N10000_seed1.nc \
+    python benchmarks/lammps_cell.py --packing archive/paper_random/prepared/N10000_seed1.nc \
         --steps 3000 --threads 1,2 --rounds 3
 
 times the OPENMP package's threads against one (studies.yaml's accuracy_paper.reference_threads):

@@ -1,6 +1,6 @@
 """Every figure at its printed size (one PRL column, 8.6 cm, or two, 17.8 cm): no two texts
 overlap, none sticks out of the figure, and, drawn from the archived paper-scale profiles
-(archive/paper; archive/paper_square for figures 4 and 5), no legend (every one of an axes),
+(archive/paper, config.yaml's walls, and archive/paper_random), no legend (every one of an axes),
 inset or label hides data and every labelled axis shows values.
 The synthetic profiles of the paper's ranges check the layout of all sixteen cases; the
 archived ones check it on the data the figures show (a made-up profile cannot see a legend
@@ -96,45 +96,55 @@ def test_a_fit_at_its_bound_says_so():
     assert "[3.00, bound]" in label and "$B=1.60$ [1.20, 2.00]" in label
 
 
-ARCHIVE = Path(__file__).resolve().parents[1] / "archive" / "paper"
+ARCHIVES = Path(__file__).resolve().parents[1] / "archive"
+ARCHIVE = ARCHIVES / "paper"  # config.yaml's walls and settings, filling up to the sixteen cases
 
 
-def _archived(number, other_runs=False, folder=ARCHIVE):
-    """Figure ``number`` from archive/paper's profiles, as the workflow builds it from the
-    archive (fig4 and fig5 from the cases shipped there, fig5 with their own fit). With
-    ``other_runs``, figures 2 and 5 draw archive/paper_square's runs as other realisations (the
-    same cases between other walls: real profiles, where a second seed's would lie). ``folder``:
-    another archive for figures 4 and 5 (archive/paper_square: the lattice runs, which figures
-    4 and 5 will show)."""
+def _archived(number, folder=ARCHIVE, others_from=None):
+    """Figure ``number`` from the profiles of the archive ``folder``, as the workflow builds it
+    from an archive: figure 1 with the archive's packing, figures 4 and 5 from every case of its
+    own seed (figure 5 with their own fit), its runs from other seeds as the realisations of
+    figures 2 and 5. With ``others_from``, figures 2 and 5 also draw that archive's runs of the
+    same cases as realisations (the same cases between other walls: real profiles, where a
+    second seed's would lie). A figure whose cases the archive does not hold yet is skipped,
+    saying which."""
     from wallfriction.analysis import scaling_fit
 
-    prof = {p.stem: xr.load_dataset(p) for p in sorted((folder / "profiles").glob("*.nc"))}
-    others = ([xr.load_dataset(p) for p in sorted((ARCHIVE.parent / "paper_square/profiles").glob("*.nc"))]
-              if other_runs else [])
-    v10 = [prof[f"V10_M0.2_mu{mu}"] for mu in ("0.05", "0.1", "0.2", "0.3")]
+    runs = {p.stem: xr.load_dataset(p) for p in sorted((folder / "profiles").glob("*.nc"))}
+    prof = {c: d for c, d in runs.items() if "_seed" not in c}
+    others = [d for c, d in runs.items() if "_seed" in c]
+    if others_from is not None:
+        others += [xr.load_dataset(p) for p in sorted((others_from / "profiles").glob("*.nc"))]
+    need = {1: V10, 2: V10, 3: ("V1_M0.2_mu0.1", "V1_M0.2_mu0.3")}.get(number, ())
+    if any(c not in prof for c in need):
+        pytest.skip(f"{folder.name} does not hold figure {number}'s cases yet: "
+                    f"{[c for c in need if c not in prof]}")
     if number == 1:
-        with xr.open_dataset(ARCHIVE / "prepared" / "N10000_seed1.nc") as p:
+        with xr.open_dataset(folder / "prepared" / "N10000_seed1.nc") as p:
             packing = {k: p[k].values for k in p.data_vars}
-        return figs.fig1(v10, packing, None)
+        return figs.fig1([prof[c] for c in V10], packing, None)
     if number == 2:
-        return figs.fig2(v10, None, realisations=others)
+        return figs.fig2([prof[c] for c in V10], None, realisations=others)
     if number == 3:
-        return figs.fig3([prof["V1_M0.2_mu0.1"], prof["V1_M0.2_mu0.3"]], None)
+        return figs.fig3([prof[c] for c in need], None)
     combined = combine(prof)
     if number == 4:
         return figs.fig4(combined, None)
     return figs.fig5(combined, scaling_fit.fit_profiles(combined), None, realisations=others)
 
 
-@pytest.mark.parametrize("number,other_runs,folder", [
-    (1, False, "paper"), (2, False, "paper"), (2, True, "paper"), (3, False, "paper"), (4, False, "paper"),
-    (5, False, "paper"), (5, True, "paper"), (4, False, "paper_square"), (5, False, "paper_square")])
-def test_a_figure_of_the_archived_runs_hides_no_data(number, other_runs, folder, monkeypatch):
+V10 = tuple(f"V10_M0.2_mu{mu}" for mu in ("0.05", "0.1", "0.2", "0.3"))
+
+
+@pytest.mark.parametrize("number,folder,others_from", [
+    *[(k, "paper", None) for k in (1, 2, 3, 4, 5)], (2, "paper", "paper_random"),
+    (5, "paper", "paper_random"), *[(k, "paper_random", None) for k in (1, 2, 3, 4, 5)]])
+def test_a_figure_of_the_archived_runs_hides_no_data(number, folder, others_from, monkeypatch):
     import matplotlib.pyplot as plt
 
     shown = []
     monkeypatch.setattr(style, "save", lambda fig, out, notes="": shown.append(fig))
-    _archived(number, other_runs, ARCHIVE.parent / folder)
+    _archived(number, ARCHIVES / folder, others_from and ARCHIVES / others_from)
     fig = shown[0]
     try:
         assert style.text_overlaps(fig) == []

@@ -165,7 +165,7 @@ def test_fit_recovers_known_parameters_within_its_interval():
 
 
 def test_the_fit_gives_each_cases_regime_and_its_points_mean_residual():
-    """On archive/paper's seven runs: each case's label is the archive's (the same classifier on
+    """On archive/paper_random's seven runs: each case's label is the archive's (the same classifier on
     the same profile), its points and mean residual add up to the fit's (the points of every
     case weighted by their number give the mean of all residuals), and a case moved up by 0.05
     in mu_w / mu_pw reads about 0.05 higher than before against the paper's fixed curve."""
@@ -176,7 +176,7 @@ def test_the_fit_gives_each_cases_regime_and_its_points_mean_residual():
 
     from wallfriction.reduce.combine import combine
 
-    folder = Path(__file__).resolve().parents[1] / "archive/paper"
+    folder = Path(__file__).resolve().parents[1] / "archive/paper_random"
     manifest = json.loads((folder / "manifest.json").read_text())
     prof = {c: xr.load_dataset(folder / line["file"]) for c, line in manifest["cases"].items()}
     ds = combine(prof)

@@ -11,7 +11,7 @@ import xarray as xr
 from wallfriction.analysis.sidewall_drive import balance, drive_ratio
 
 LY, MU_PW = 10.0, 0.1
-ARCHIVED = Path(__file__).resolve().parents[1] / "archive/paper/profiles/V10_M0.2_mu0.1.nc"
+ARCHIVED = Path(__file__).resolve().parents[1] / "archive/paper_random/profiles/V10_M0.2_mu0.1.nc"
 
 
 def _profile(z, sxz, syy, mu_w):

@@ -115,10 +115,10 @@ def test_a_packing_prepared_on_square_walls_records_them_and_its_grains_rest_on_
 
 
 def test_an_archive_of_random_walls_matches_a_config_that_names_them_and_refuses_the_lattice():
-    """archive/paper predates the option (its packing spec has no walls): a config that spells
+    """archive/paper_random predates the option (its packing spec has no walls): a config that spells
     out the random layer matches it, one with the square lattice is refused by name."""
     config = wf.load_config([ROOT / "config.yaml"])
-    config["archive"] = "archive/paper"
+    config["archive"] = "archive/paper_random"
     config["preparation"]["walls"] = {"kind": "random", "min_distance": 0.6}
     assert wf.archive_index(config, ROOT)["cases"]
     config["preparation"]["walls"] = {"kind": "square"}
@@ -232,8 +232,8 @@ def test_a_profile_compared_with_itself_differs_by_nothing_and_with_another_by_i
 
     from wallfriction.studies.walls import compare_profiles
 
-    a = ROOT / "archive/paper/profiles/V10_M0.2_mu0.3.nc"
-    b = ROOT / "archive/paper/profiles/V10_M0.2_mu0.2.nc"
+    a = ROOT / "archive/paper_random/profiles/V10_M0.2_mu0.3.nc"
+    b = ROOT / "archive/paper_random/profiles/V10_M0.2_mu0.2.nc"
     same = compare_profiles(a, a)
     assert same["vx_max_diff"] == 0.0 and same["mu_ratio_max_diff_inner"] == 0.0
     assert same["regime_a"] == same["regime_b"] == "A"

@@ -521,10 +521,11 @@ def test_an_archives_settings_that_differ_from_the_config_are_listed_even_where_
     """archive_index lists every numerical setting an archived case ran with that the config
     changes, and counts an option that the run's version did not have at its default (which is
     what that version did). The case: a manifest whose V~ = 1 run predates the trend test."""
-    manifest = json.loads((ROOT / "archive/paper/manifest.json").read_text())
+    manifest = json.loads((ROOT / "archive/paper_random/manifest.json").read_text())
     config = {**_config(), "archive": str(tmp_path)}
-    # the archive's walls, as its README command gives them (archive/paper/walls.yaml)
-    config["preparation"] = {**config["preparation"], **_config("archive/paper/walls.yaml")["preparation"]}
+    # the archive's walls, as its README command gives them (archive/paper_random/walls.yaml)
+    walls = _config("archive/paper_random/walls.yaml")["preparation"]
+    config["preparation"] = {**config["preparation"], **walls}
     wf.validate_config(config)  # fills in the defaults, as the Snakefile does
     cid = "V1_M0.2_mu0.3"
     spec = {**wf.case_spec(config, cid), "tol": 3e-4}
@@ -909,20 +910,40 @@ def test_a_first_compile_says_so(tmp_path):
 def test_a_one_figure_run_hears_only_of_the_cases_it_needs():
     """From the archive, figure 1 (the V~ = 10 cases) simulates nothing: it used to say that
     fig4 and fig5 'also need 9 cases ... and simulate them', and list the V~ = 1 cases' settings."""
-    walls = str(ROOT / "archive/paper/walls.yaml")
-    one = _snakemake("-n", "results/figures/fig1.pdf", "--config", "archive=archive/paper",
+    walls = str(ROOT / "archive/paper_random/walls.yaml")
+    one = _snakemake("-n", "results/figures/fig1.pdf", "--config", "archive=archive/paper_random",
                      "--configfile", walls)
     assert one.returncode == 0, one.stderr[-2000:]
     assert "also needs" not in one.stderr and "V1_M0.2" not in one.stderr
     assert "archive: V10_M0.2_mu0.1 was run with" in one.stderr  # a shown case's settings: said
-    five = _snakemake("-n", "results/figures/fig5.pdf", "--config", "archive=archive/paper",
+    five = _snakemake("-n", "results/figures/fig5.pdf", "--config", "archive=archive/paper_random",
                       "--configfile", walls)
-    held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
-    # archive/paper/walls.yaml turns the second realisations off (they have the lattice walls)
+    held = json.loads((ROOT / "archive/paper_random/manifest.json").read_text())["cases"]
+    # archive/paper_random/walls.yaml turns the second realisations off (they have the lattice walls)
     config = wf.load_config([ROOT / "config.yaml", walls])
     assert wf.realisations(config) == {}
     missing = len([c for c in wf.run_ids(config) if c not in held])
     assert five.stderr.count(f"archive: fig5 also needs {missing} case(s)") == 1
+
+
+def test_the_lattice_archive_serves_config_yaml_as_it_stands():
+    """archive/paper ran with config.yaml's walls and settings: read with config.yaml alone (no
+    walls file), figure 1 plans its figure job and nothing else, silently (no case ran with other
+    settings), and figure 2 names exactly the second realisations the archive does not hold yet."""
+    one = _snakemake("-n", "results/figures/fig1.pdf", "--config", "archive=archive/paper")
+    assert one.returncode == 0, one.stderr[-2000:]
+    assert "rule fig1:" in one.stdout and "rule simulate" not in one.stdout
+    assert "also needs" not in one.stderr and "was run with" not in one.stderr
+    two = _snakemake("-n", "results/figures/fig2.pdf", "--config", "archive=archive/paper")
+    assert two.returncode == 0, two.stderr[-2000:]
+    held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
+    config = wf.load_config([ROOT / "config.yaml"])
+    wanted = [c for c in wf.realisations(config) if c not in held]
+    if wanted:
+        assert f"archive: fig2 also needs {len(wanted)} case(s)" in two.stderr
+        assert all(c in two.stderr for c in wanted)
+    else:
+        assert "also needs" not in two.stderr and "rule simulate" not in two.stdout
 
 
 def test_the_paper_pipeline_plans_and_reads_nothing_of_the_studies_unless_asked():

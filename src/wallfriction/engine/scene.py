@@ -27,7 +27,7 @@ from wallfriction.errors import SceneError  # re-exported by wallfriction.engine
 
 AXES = ("x", "y", "z")
 # 1 % of d: ten times the deepest overlap of a packing that the engine prepared at rest
-# (9.5e-4 d, archive/paper/prepared/N10000_seed1.nc), far below a misplaced body's tenths of d
+# (9.5e-4 d, archive/paper_random/prepared/N10000_seed1.nc), far below a misplaced body's tenths of d
 DEFAULT_OVERLAP_TOLERANCE = 0.01
 
 
