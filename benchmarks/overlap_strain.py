@@ -2,7 +2,7 @@
 
 Reads a packing or state file (``positions``, ``radii``, the walls) or a raw file's last
 sample, and prints per 2 d slice the overlapping pairs, their mean overlap, the volumetric
-strain they store (analysis/overlaps.py) and the state's own phi (one snapshot, with the
+strain they store (reduce/overlaps.py) and the state's own phi (one snapshot, with the
 reduction's exact sphere-slice volumes); with ``--profiles RUN REF`` also each profile's phi
 and the relative differences RUN / REF - 1 and STATE / REF - 1, to set the stored strain
 beside them. A snapshot of a creeping bed stands in for a profile only roughly: the plain
@@ -25,7 +25,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from wallfriction.analysis.overlaps import grain_gaps, overlap_strain, stored_strain
+from wallfriction.reduce.overlaps import grain_gaps, overlap_strain, stored_strain
 from wallfriction.reduce.slabs import bin_sum, volume_fractions
 from wallfriction.studies.accuracy_paper import BED_MARGIN
 

@@ -5,7 +5,7 @@ From the same state, ``--steps`` production steps with each slop (0: the plain s
 ``--rounds`` alternating rounds: CPU seconds per d of bottom-wall displacement, median NLGS
 sweeps, the projection's sweeps (first step, median, median over the last quarter of the
 steps) and its share of the steps' time; the stored
-overlap strain (analysis/overlaps.py: sum of overlap times branch over the bed's volume) at
+overlap strain (reduce/overlaps.py: sum of overlap times branch over the bed's volume) at
 the start and at the end; and the top wall's rise. A state that holds overlaps (a long slow
 shear-in) is pushed apart in the first steps, as LAMMPS's soft contacts pushed it apart at
 once (docs/studies/accuracy_paper.md, "Slow shear in its steady state, against LAMMPS").
@@ -28,7 +28,7 @@ import numba
 
 
 def bed_strain(sim, ly):
-    from wallfriction.analysis.overlaps import grain_gaps, stored_strain
+    from wallfriction.reduce.overlaps import grain_gaps, stored_strain
 
     height = float(sim.x[:, 2].max() - sim.x[:, 2].min()) + 2.0 * float(sim.radius.mean())
     return stored_strain(grain_gaps(sim.x, sim.radius, float(sim.box[0])), float(sim.box[0]) * ly * height)

@@ -188,3 +188,15 @@ def contact_moments(sim):
             for col, (a, b) in enumerate(comps):
                 out[g, col] += lever[a] * force[b]
     return out
+
+
+def stored_strain(pos, radius, lx, volume):
+    """sum over every overlapping grain pair of overlap times centre distance, over ``volume``,
+    by brute force over all pairs (minimum image along x only)."""
+    d = pos[:, None, :] - pos[None, :, :]
+    d[..., 0] -= lx * np.round(d[..., 0] / lx)
+    dist = np.linalg.norm(d, axis=2)
+    gap = dist - radius[:, None] - radius[None, :]
+    upper = np.triu(np.ones_like(gap, dtype=bool), k=1)
+    over = upper & (gap < 0)
+    return float(np.sum(-gap[over] * dist[over]) / volume)

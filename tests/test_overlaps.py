@@ -1,9 +1,9 @@
-"""analysis/overlaps.py: the pair search against a brute-force one, and the stored strain."""
+"""reduce/overlaps.py: the pair search against a brute-force one, and the stored strain."""
 
 import numpy as np
 import pytest
 
-from wallfriction.analysis.overlaps import grain_gaps, overlap_strain, stored_strain
+from wallfriction.reduce.overlaps import grain_gaps, overlap_strain, stored_strain
 
 
 def brute_gaps(x, r, lx):
@@ -54,3 +54,14 @@ def test_the_stored_strain_of_one_overlap_sits_in_its_slice():
     assert s["max_overlap"] == pytest.approx(delta)
     # over the whole 12 d column: the same sum, over six slices' volume
     assert stored_strain(gaps, lx * ly * 12.0) == pytest.approx(expected[1] / 6, rel=1e-12)
+
+
+def test_a_run_whose_overlaps_store_more_than_half_the_phi_target_is_flagged():
+    """run_health flags a profile whose last sample stores more than 0.25 % (half phi's 0.5 %
+    target), not one below it, nor one reduced before the attribute existed."""
+    from wallfriction.analysis.run_health import profile_warnings
+
+    flagged = profile_warnings({"stored_overlap_strain": 3e-3})
+    assert len(flagged) == 1 and flagged[0].startswith("overlaps store 0.3 % of the bed's volume")
+    assert profile_warnings({"stored_overlap_strain": 1.4e-3}) == []  # V1_M2_mu0.1's 0.14 %
+    assert profile_warnings({}) == []

@@ -390,6 +390,26 @@ _E2E_CONSOLE = {}  # what the reduced run printed
 
 
 @pytest.mark.slow
+def test_the_stored_overlap_strain_of_each_profile_is_its_runs_last_sample_by_brute_force(reduced_run):
+    """End to end: each profile's ``stored_overlap_strain`` (reduce's run_attrs) is the strain
+    the overlaps of its raw file's last sample store over the grains' span, recomputed over
+    every pair (tests/naive.py); and the reduced runs, short as they are, store some."""
+    import naive
+    from wallfriction.io.packing import box_of
+
+    for raw in sorted((reduced_run / "results/raw").glob("*.nc")):
+        with xr.open_dataset(raw, engine="netcdf4") as ds:
+            pos = ds["position"][-1].values.astype(float)
+            rad = ds["radius"].values.astype(float)
+            lx, ly = box_of(ds.attrs)
+        with xr.open_dataset(reduced_run / "results/profiles" / raw.name) as prof:
+            got = float(prof.attrs["stored_overlap_strain"])
+        want = naive.stored_strain(pos, rad, lx, lx * ly * (pos[:, 2].max() - pos[:, 2].min()))
+        assert want > 0, raw.stem
+        assert got == pytest.approx(want, rel=1e-9), raw.stem  # the same sums in another order
+
+
+@pytest.mark.slow
 def test_what_the_runs_checks_flag_reaches_the_console_the_table_and_the_figures(reduced_run):
     """A warning in a job's log is seen by nobody: each case's flagged checks (an unsteady
     warm-up here: the reduced cases' 4 d cap) appear at the end of the Snakemake run, in the

@@ -29,6 +29,7 @@ import xarray as xr
 
 from wallfriction import units
 from wallfriction.io.packing import box_of
+from wallfriction.reduce.overlaps import grain_gaps, stored_strain
 from wallfriction.reduce.slabs import bin_sum, centre_slice, slice_edges, volume_fractions
 from wallfriction.steadiness import TREND_ALARM, line_trend, trend_flags
 
@@ -269,7 +270,8 @@ def run_attrs(ds: xr.Dataset) -> dict:
     gone (issue 15's archive): the raw file's attributes as ``run_<name>`` (case spec, code
     and package versions, warm-up and steadiness, drift, balances, cost), and the solver's
     statistics over the production steps (sweeps per step, share of steps converged, largest
-    residual and overlap)."""
+    residual and overlap), and the strain the last sample's overlaps store
+    (:func:`last_sample_strain`)."""
     out = {f"run_{k}": v for k, v in ds.attrs.items() if k not in _FILE_ATTRS}
     first = production_record(ds.attrs)
     if "sweeps" in ds:
@@ -281,7 +283,21 @@ def run_attrs(ds: xr.Dataset) -> dict:
                        solver_converged_fraction=float(ds["converged"].values[first:].mean()),
                        solver_residual_max=float(ds["residual"].values[first:].max()),
                        max_overlap=float(ds["max_overlap"].values[first:].max()))
+    if "position" in ds and ds.sizes.get("sample", 0):
+        out["stored_overlap_strain"] = last_sample_strain(ds)
     return out
+
+
+def last_sample_strain(ds: xr.Dataset) -> float:
+    """The volumetric strain the grain-grain overlaps of the last sample store over the bed
+    (reduce/overlaps.py: sum of overlap times branch length over lx ly times the grains' span
+    in z; a raw file keeps no wall spheres). Rigid contacts never push an overlap back, so the
+    store grows where a run's solves leave overlaps; removing them would dilate the bed by at
+    most this, which bounds what they can shift phi."""
+    pos = ds["position"][-1].values.astype(float)
+    lx, ly = box_of(ds.attrs)
+    gaps = grain_gaps(pos, ds["radius"].values.astype(float), lx)
+    return stored_strain(gaps, lx * ly * float(pos[:, 2].max() - pos[:, 2].min()))
 
 
 META = {

@@ -219,7 +219,7 @@ class Cell:
         return out
 
     def max_overlap(self, x) -> float:
-        from wallfriction.analysis.overlaps import grain_gaps
+        from wallfriction.reduce.overlaps import grain_gaps
 
         gap = grain_gaps(x, self.radii, self.lx)["gap"]
         return float(max(0.0, -gap.min())) if len(gap) else 0.0
