@@ -40,16 +40,18 @@ cases:
   - {V: 1, M: 2, mu_pw: 0.1}
   - {V: 1, M: 2, mu_pw: 0.2}
   - {V: 1, M: 2, mu_pw: 0.3}
-# Second realisations, from the packing of seed 2, of one shear band and one plug (figure 2's
-# group): block errors see the noise within one run, and at mu_pw = 0.3 a second run from the
-# same state differed by about 3 block errors in mu_w / mu_pw (docs/paper/README.md). Figures 2
-# and 5 draw them beside the seed-1 runs, results/spread.nc compares the spread between runs
-# with the block errors (analysis/spread.py); the fit keeps one run per case
+# Second realisations, from the packing of seed 2, of one shear band (figure 2's group) and one
+# plug (regime B at V~ = 1): block errors see the noise within one run, and at mu_pw = 0.3 a
+# second run from the same state differed by about 3 block errors in mu_w / mu_pw
+# (docs/paper/README.md). Figures 2 and 5 draw them beside the seed-1 runs, results/spread.nc
+# compares the spread between runs with the block errors (analysis/spread.py); the fit keeps one
+# run per case. The plug is V~ = 1's (1.2 CPU h) rather than V~ = 10's figure-1 case (7.4 CPU h,
+# 1600 d of warm-up at least), whose second run is not a paper case (docs/status.md)
 realisations:
   seeds: [2]
   cases:
     - {V: 10, M: 0.2, mu_pw: 0.3}
-    - {V: 10, M: 0.2, mu_pw: 0.05}
+    - {V: 1, M: 0.2, mu_pw: 0.05}
 preparation:
   reference_load: 0.2
   coarse_dt: 1.0e-2

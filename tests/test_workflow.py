@@ -489,16 +489,23 @@ def test_a_realisation_is_its_case_from_the_packing_of_its_seed():
     wf.validate_config(config)
     runs = wf.realisations(config)
     assert runs == {"V10_M0.2_mu0.3_seed2": {"case": "V10_M0.2_mu0.3", "seed": 2},
-                    "V10_M0.2_mu0.05_seed2": {"case": "V10_M0.2_mu0.05", "seed": 2}}
-    spec = wf.case_spec(config, "V10_M0.2_mu0.05_seed2")
-    assert spec == {**wf.case_spec(config, "V10_M0.2_mu0.05"), "case": "V10_M0.2_mu0.05_seed2"}
-    assert spec["warmup_displacement"] == 1600.0  # the case's own setting travels with it
-    assert (wf.run_seed(config, "V10_M0.2_mu0.05_seed2"), wf.run_seed(config, "V10_M0.2_mu0.05")) == (2, 1)
+                    "V1_M0.2_mu0.05_seed2": {"case": "V1_M0.2_mu0.05", "seed": 2}}
+    spec = wf.case_spec(config, "V1_M0.2_mu0.05_seed2")
+    assert spec == {**wf.case_spec(config, "V1_M0.2_mu0.05"), "case": "V1_M0.2_mu0.05_seed2"}
+    assert (wf.run_seed(config, "V1_M0.2_mu0.05_seed2"), wf.run_seed(config, "V1_M0.2_mu0.05")) == (2, 1)
+    # a case's own settings travel with its realisation
+    with_own = {**config, "realisations": {"seeds": [2], "cases": [{"V": 10, "M": 0.2, "mu_pw": 0.05}]}}
+    wf.validate_config(with_own)
+    own = wf.case_spec(with_own, "V10_M0.2_mu0.05_seed2")
+    assert own == {**wf.case_spec(config, "V10_M0.2_mu0.05"), "case": "V10_M0.2_mu0.05_seed2"}
+    assert own["warmup_displacement"] == 1600.0 != spec["warmup_displacement"]
     assert wf.run_ids(config) == list(wf.cases(config)) + list(runs)
-    assert wf.figure_realisations(config, 2) == wf.figure_realisations(config, 5) == list(runs)
+    # figure 2 draws the V~ = 10 group's, figure 5 every case's
+    assert wf.figure_realisations(config, 2) == ["V10_M0.2_mu0.3_seed2"]
+    assert wf.figure_realisations(config, 5) == list(runs)
     assert all(wf.figure_realisations(config, n) == [] for n in (1, 3, 4))
     assert wf.spread_runs(config) == ["V10_M0.2_mu0.3", "V10_M0.2_mu0.3_seed2",
-                                      "V10_M0.2_mu0.05", "V10_M0.2_mu0.05_seed2"]
+                                      "V1_M0.2_mu0.05", "V1_M0.2_mu0.05_seed2"]
     res = _snakemake("-n", "--forceall", "results/raw/V10_M0.2_mu0.3_seed2.nc")
     assert res.returncode == 0, res.stderr[-2000:]
     assert "results/prepared/N10000_seed2.nc" in res.stdout and "N10000_seed1.nc" not in res.stdout
@@ -949,7 +956,8 @@ def test_a_one_figure_run_hears_only_of_the_cases_it_needs():
 def test_the_lattice_archive_serves_config_yaml_as_it_stands():
     """archive/paper ran with config.yaml's walls and settings: read with config.yaml alone (no
     walls file), figure 1 plans its figure job and nothing else, silently (no case ran with other
-    settings), and figure 2 names exactly the second realisations the archive does not hold yet."""
+    settings), and figure 2 names exactly the second realisations of its group that the archive
+    does not hold yet."""
     one = _snakemake("-n", "results/figures/fig1.pdf", "--config", "archive=archive/paper")
     assert one.returncode == 0, one.stderr[-2000:]
     assert "rule fig1:" in one.stdout and "rule simulate" not in one.stdout
@@ -958,7 +966,7 @@ def test_the_lattice_archive_serves_config_yaml_as_it_stands():
     assert two.returncode == 0, two.stderr[-2000:]
     held = json.loads((ROOT / "archive/paper/manifest.json").read_text())["cases"]
     config = wf.load_config([ROOT / "config.yaml"])
-    wanted = [c for c in wf.realisations(config) if c not in held]
+    wanted = [c for c in wf.figure_realisations(config, 2) if c not in held]
     if wanted:
         assert f"archive: fig2 also needs {len(wanted)} case(s)" in two.stderr
         assert all(c in two.stderr for c in wanted)
