@@ -106,8 +106,8 @@ def test_full_config_dry_run_has_sixteen_simulations_and_reductions():
                       "fig5": 1, "all": 1, "total": 49}
 
 
-# figures 2 and 5 draw the second realisations of two V~ = 10 cases too
-@pytest.mark.parametrize("target,simulations", [("fig1", 4), ("fig2", 6), ("fig3", 2), ("fig4", 16),
+# figure 2 draws the second realisation of its V~ = 10 band too, figure 5 both realisations
+@pytest.mark.parametrize("target,simulations", [("fig1", 4), ("fig2", 5), ("fig3", 2), ("fig4", 16),
                                                 ("fig5", 18)])
 def test_single_figure_targets_build_only_their_cases(target, simulations):
     res = _snakemake(f"results/figures/{target}.pdf", "-n", "--forceall")
