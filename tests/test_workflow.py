@@ -707,7 +707,12 @@ def test_estimate_prints_every_case_and_the_total(capsys):
         assert c["hours"] == pytest.approx(c["steps"] * c["seconds_per_step"] / 3600)
     n, spec = config["n_grains"], wf.case_spec(config, "V0.1_M0.2_mu0.3")
     sweeps = wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"], 0.1)
-    assert sweeps == pytest.approx(wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"]) * 22 / 75)
+    assert sweeps == pytest.approx(wf.sweeps_per_step(n, 0.2, spec["max_sweeps"], spec["tol"]) * 22 / 74)
+    # fast shear: the measured V~ = 10 factor, held beyond the table's ends, and between V~ = 1
+    # and 10 a value between the two
+    assert wf.sweep_factor(10.0) == pytest.approx(40.5 / 74) == wf.sweep_factor(100.0)
+    assert wf.sweep_factor(0.01) == pytest.approx(22 / 74)
+    assert 40.5 / 74 < wf.sweep_factor(3.0) < 1.0
     # the slow-shear group runs with the position projection: its step costs the measured factor
     # more (34.1 CPU s per d against 31.6 at projection_tol 1, one thread)
     assert spec["projection_slop"] > 0 and spec["projection_tol"] == 1.0

@@ -441,23 +441,27 @@ def archive_index(config: dict, basedir) -> dict:
 
 
 # -- cost model (cluster resources and the `estimate` command) ------------------------------------
-# Measured at N = 10000, V~ = 1, M~ = 0.2, mu_pw = 0.3, the default solver (docs/studies.md, "Benchmarks
-# and cost" and "Solver convergence"): 449 sweeps per step, 0.45 s per step on one thread, 0.26 s
-# on two (1.72x); M~ = 2 needs 557 sweeps. Sweeps grow as the bed height^0.5 (so N^0.5 at a
-# fixed box) and a sweep's cost as N.
-SWEEP_SECONDS_PER_GRAIN = 0.45 / 449 / 10000  # one thread
-# the rest of a step (contacts, Delassus blocks, records): 24-37 ms at N = 10000 at tol 1e-3
-# (99 ms per step at 75 sweeps, 123 ms at 86: docs/studies/accuracy_paper.md);
-# negligible against 450 sweeps, a quarter of the step at 75
-STEP_SECONDS_PER_GRAIN = 3.0e-6
-SWEEPS_N10000 = {0.2: 449.0, 2.0: 557.0}
-MEASURED_TOL = 1.666e-4
-TWO_THREAD_SPEEDUP = 1.72
-# Slow shear needs fewer sweeps per step: at N = 10000, tol 1e-3, a median of 22 at V~ = 0.1
-# with config.yaml's dt there (1e-2; 36 at dt 5e-3) against 75 at V~ = 1 with dt 5e-3
-# (docs/notes/2026-12-16-slow-shear.md at commit 2276497); between the two the factor is
-# interpolated in log V, and taken as 1 above V~ = 1 (V~ = 10: not measured)
-SWEEP_FACTOR_BY_V = {0.1: 22.0 / 75.0, 1.0: 1.0}
+# One thread, nothing else running. A step is its NLGS sweeps plus the rest (contacts, Delassus
+# blocks, diagnostics, records); both scale as N. Measured at N = 10000, V~ = 1, M~ = 0.2,
+# mu_pw = 0.3 with config.yaml's settings, from a steady state (benchmarks/cost_vs_lammps.py,
+# benchmarks/results/cost_vs_lammps_2026-12-24.json; docs/studies.md, "Where a step's time
+# goes"): 16.25 s per d in the sweeps at 200 steps per d and a median of 73 sweeps per step,
+# 1.57 s per d in the rest. The sheared runs of archive/paper, most beside another run on a
+# 2-core machine, cost 0.99-1.27 times the model, median 1.09 (benchmarks/cost_model.py).
+SWEEP_SECONDS_PER_GRAIN = 16.25 / (200 * 73) / 10000
+STEP_SECONDS_PER_GRAIN = 1.57 / 200 / 10000
+TWO_THREAD_SPEEDUP = 1.72  # the sweep on two threads (benchmarks/results/threads_2026-12-15.json)
+# Median sweeps per step at N = 10000 and tol 1e-3 in the productions of archive/paper (its
+# manifest's solver_sweeps_median), for the sheared cases: V~ = 1, M~ = 0.2, mu_pw 0.1-0.3: 74, 74,
+# 76; V~ = 1, M~ = 2: 59, 57. A plug (mu_pw = 0.05) needs fewer (33 at V~ = 1), which the model,
+# knowing no regime, overestimates.
+SWEEPS_N10000 = {0.2: 74.0, 2.0: 58.0}
+MEASURED_TOL = 1.0e-3
+# Slow and fast shear need fewer sweeps per step than V~ = 1: medians of 22 at V~ = 0.1
+# (docs/studies.md, "Where a step's time goes") and of 39, 40, 41 and 45 at V~ = 10 (archive/paper,
+# mu_pw 0.1-0.3 and the second realisation) against 74 at V~ = 1; interpolated in log V between
+# these and held beyond them
+SWEEP_FACTOR_BY_V = {0.1: 22.0 / 74.0, 1.0: 1.0, 10.0: 40.5 / 74.0}
 
 
 # The position projection (engine/projection.py; the V~ = 0.1 cases' default since 2026-12-23)
@@ -493,9 +497,9 @@ def projection_factor(projection_slop: float, projection_tol: float) -> float:
 
 def sweeps_per_step(n: int, M: float, max_sweeps: int, tol: float = MEASURED_TOL, V: float = 1.0) -> float:
     """Median sweeps per step. The warm sheared cell's Quad falls about as 1 / sweeps
-    (benchmarks/convergence.png), so the sweeps scale as MEASURED_TOL / tol: at tol 1e-3 the
-    N = 10000 cell took a median of 61-92 sweeps (docs/notes/2026-12-15.md at commit 2276497)
-    where the rule gives 75; times ``sweep_factor(V)`` for slow shear."""
+    (benchmarks/convergence.png), so the sweeps scale as MEASURED_TOL / tol (at tol 1.666e-4
+    the cell took 449, six times the 74 at tol 1e-3), and as the bed height^0.5 (N^0.5 at a
+    fixed box); times ``sweep_factor(V)`` for slow and fast shear."""
     base = SWEEPS_N10000[2.0] if M >= 1.0 else SWEEPS_N10000[0.2]
     return min(base * (n / 10000) ** 0.5 * MEASURED_TOL / tol * sweep_factor(V), float(max_sweeps))
 
@@ -532,9 +536,10 @@ def case_cost(config: dict, cid: str, threads: int | None = None) -> dict:
 
 
 def simulate_runtime_minutes(config: dict, cid: str, threads: int | None = None, safety: float = 2.0) -> int:
-    """SLURM ``runtime`` of a simulate job: the model's estimate times ``safety`` (the model is
-    good to about 30 % on the cases it was measured on; a V~ = 10 or a plug case can need more
-    sweeps), at least 10 minutes. A job killed at its limit resumes from its checkpoint."""
+    """SLURM ``runtime`` of a simulate job: the model's estimate times ``safety`` (the archived
+    sheared runs cost up to 1.27 times the model, the V~ = 10 plug 1.3 times; and a warm-up until
+    steady can run longer than the least the model counts), at least 10 minutes. A job killed
+    at its limit resumes from its checkpoint."""
     return max(10, int(60.0 * safety * case_cost(config, cid, threads)["hours"]) + 1)
 
 
